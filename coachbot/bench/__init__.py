@@ -1,0 +1,41 @@
+"""Side-by-side benchmarks. Each entry is ``module:function`` so nothing heavy is imported until used."""
+
+from __future__ import annotations
+
+import importlib
+import json
+import sys
+
+BENCHMARKS: dict[str, tuple[str, str]] = {
+    "mdp": ("coachbot.bench.mdp:run", "value iteration: vectorised vs a naive per-state loop, 1k-100k states"),
+}
+
+
+def run_benchmark(name: str, *, json_output: bool = False, quick: bool = False) -> int:
+    """Run a benchmark by name and print its table (rich) or one JSON object."""
+    entry, _ = BENCHMARKS[name]
+    module, _, func = entry.partition(":")
+    result = getattr(importlib.import_module(module), func)(quick=quick)
+    if json_output:
+        sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+        return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    rows = result["rows"]
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    table = Table(title=f"coachbot bench {name}  {result.get('settings', '')}")
+    for c in columns:
+        table.add_column(c, justify="right" if c != "method" else "left")
+    for r in rows:
+        table.add_row(*[_cell(r.get(c)) for c in columns])
+    Console().print(table)
+    return 0
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)

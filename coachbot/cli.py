@@ -1,0 +1,289 @@
+"""``coachbot``: the command line. Every command imports what it needs only when it runs.
+
+``coachbot --help`` therefore loads no torch, pulp or nltk, and starts fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from coachbot import __version__
+from coachbot.errors import CoachbotError
+
+
+def _print_json(obj: Any) -> None:
+    sys.stdout.write(json.dumps(obj, sort_keys=True, default=str) + "\n")
+
+
+# --------------------------------------------------------------------------- play / demo
+def _play(args: argparse.Namespace) -> int:
+    from coachbot.scenarios import DEFAULT_SCENARIO, open_scenario
+    from coachbot.session.driver import default_log_path
+
+    target = args.scenario or DEFAULT_SCENARIO
+    session = open_scenario(target, seed=args.seed, condition=args.condition)
+    log = Path(args.log) if args.log else default_log_path(session.scenario, args.seed)
+    if args.headless or not sys.stdout.isatty():
+        return _headless(session, log, json_output=getattr(args, "json", False))
+    from coachbot.tui.app import run_app
+
+    path = run_app(session, log)
+    print(f"session log: {path}")
+    return 0
+
+
+def _headless(session, log: Path, *, json_output: bool = False) -> int:
+    """Play the session without a terminal UI: autoplay, and ask the coach why when it speaks."""
+    from rich.console import Console
+
+    from coachbot.session.driver import SessionRunner
+    from coachbot.session.printer import print_events
+    from coachbot.session.turns import UserTurn
+
+    console = Console(stderr=json_output)
+    console.rule(f"coachbot {__version__} · {session.scenario} · seed {session.seed} · headless demo")
+    def warned(events) -> bool:
+        return any(e.kind == "coach_utterance" and e.data["template"].startswith("warn") for e in events)
+
+    with SessionRunner(session, log) as runner:
+        events = runner.start()
+        print_events(console, events)
+        while True:
+            if warned(events):
+                print_events(console, runner.step(UserTurn.say("why?")))
+            if runner.finished:
+                break
+            events = runner.step(UserTurn.tick())
+            print_events(console, events, steps=True)
+        print_events(console, runner.step(UserTurn.say("where are you?")))
+        end = next((e.data for e in reversed(runner.events) if e.kind == "episode_end"), {})
+    console.print(f"[dim]session log: {log}[/dim]")
+    if json_output:
+        _print_json({"scenario": session.scenario, "seed": session.seed, "log": str(log),
+                     "outcome": end.get("outcome"), "steps": end.get("steps"), "return": end.get("return"),
+                     "events": len(runner.events)})
+    return 0
+
+
+# --------------------------------------------------------------------------- replay
+def _replay(args: argparse.Namespace) -> int:
+    path = Path(args.file)
+    if path.suffix == ".mcap":
+        return _replay_log(path, args)
+    return _replay_transcript(path, args)
+
+
+def _replay_log(path: Path, args: argparse.Namespace) -> int:
+    from coachbot.session.replay import replay_log
+
+    report = replay_log(path)
+    if args.json:
+        _print_json(report.to_json())
+    else:
+        from rich.console import Console
+
+        console = Console()
+        if report.truncated:
+            console.print(f"[yellow]log is truncated: {report.truncated}; compared what was read[/yellow]")
+        if report.identical:
+            console.print(f"[green]identical[/green]: {report.compared} events reproduced exactly "
+                          f"from {report.user_turns} user turns")
+        else:
+            diff = report.first_difference or {}
+            console.print(f"[red]diverged[/red] at event {diff.get('index')}")
+            console.print(f"  expected: {json.dumps(diff.get('expected'), sort_keys=True)}")
+            console.print(f"  got:      {json.dumps(diff.get('got'), sort_keys=True)}")
+    return 0 if report.identical else 1
+
+
+def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from coachbot.session.driver import default_log_path
+    from coachbot.session.printer import print_events
+    from coachbot.session.replay import run_transcript
+    from coachbot.session.transcript import dump_transcript, load_transcript
+
+    transcript = load_transcript(path)
+    scenario = transcript.scenario.partition(":")[0]
+    log = Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed)
+    console = Console(stderr=args.json)
+    console.rule(f"{path} · {transcript.scenario} · seed {transcript.seed}")
+    results, failed = [], None
+    for result in run_transcript(transcript, log):
+        results.append(result)
+        print_events(console, result.events)
+        if not result.ok and failed is None:
+            failed = result
+            console.print(f"[red]divergence at turn {result.number} ({result.label})[/red]")
+            console.print(f"  expected: {list(result.expected or [])}")
+            console.print(f"  got:      {result.got}")
+            if args.check:
+                break
+    if args.update:
+        per_turn = [r.got for r in results[1:]]
+        path.write_text(dump_transcript(transcript, results[0].got, per_turn), encoding="utf-8")
+        console.print(f"[yellow]updated expected lines in {path}[/yellow]")
+        failed = None
+    console.print(f"[dim]session log: {log}[/dim]")
+    if args.json:
+        _print_json({"transcript": str(path), "ok": failed is None, "turns": len(results) - 1, "log": str(log),
+                     "divergence": None if failed is None else
+                     {"turn": failed.number, "label": failed.label, "expected": list(failed.expected or []),
+                      "got": failed.got}})
+    return 1 if (failed is not None and args.check) else 0
+
+
+# --------------------------------------------------------------------------- other commands
+def _doctor(args: argparse.Namespace) -> int:
+    from coachbot.doctor import command
+
+    return command(json_output=args.json)
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from coachbot.bench import run_benchmark
+
+    return run_benchmark(args.name, json_output=args.json, quick=args.quick)
+
+
+def _scenarios(args: argparse.Namespace) -> int:
+    from coachbot.scenarios import SCENARIOS
+
+    rows = [{"id": s.id, "title": s.title, "default": s.default_domain, "conditions": list(s.conditions),
+             "domains": sorted(s.domain_files())} for s in SCENARIOS.values()]
+    if args.json:
+        _print_json({"scenarios": rows})
+    else:
+        for r in rows:
+            print(f"{r['id']}: {r['title']}\n  domains: {', '.join(r['domains'])} (default {r['default']})"
+                  f"\n  conditions: {', '.join(r['conditions'])}")
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from coachbot.sim.evacuation.building import parse_building
+    from coachbot.sim.evacuation.generate import generate_building
+
+    text = generate_building(np.random.default_rng(args.seed), height=args.size, width=args.size, rooms=args.rooms,
+                             hallways=args.hallways, exits=args.exits, fires=args.fires,
+                             name=args.name or f"Generated building (seed {args.seed})")
+    b = parse_building(text, args.output or "<generated>")
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+    else:
+        sys.stdout.write(text)
+    if args.json:
+        _print_json({"path": args.output, "height": b.height, "width": b.width, "exits": len(b.exits),
+                     "fires": len(b.fires), "regions": len(b.regions), "seed": args.seed})
+    elif args.output:
+        print(f"wrote {args.output}: {b.height}x{b.width}, {len(b.exits)} exits, {len(b.regions)} regions")
+    return 0
+
+
+def _inspect(args: argparse.Namespace) -> int:
+    from collections import Counter
+
+    from coachbot.session.reader import read_log
+
+    contents = read_log(args.log)
+    kinds = Counter(e.kind for _, e in contents.events)
+    summary = {"path": contents.path, "complete": contents.complete, "error": contents.error,
+               "metadata": contents.metadata, "attachments": sorted(contents.attachments),
+               "events": len(contents.events), "by_kind": dict(sorted(kinds.items()))}
+    if args.json:
+        _print_json(summary)
+    else:
+        from rich.console import Console
+
+        from coachbot.session.printer import print_events
+
+        console = Console()
+        console.print(f"{contents.path}: {len(contents.events)} events, "
+                      + ("complete" if contents.complete else f"[yellow]incomplete: {contents.error}[/yellow]"))
+        console.print(f"metadata: {contents.metadata.get('coachbot', {})}")
+        print_events(console, [e for _, e in contents.events])
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="coachbot", description="A robot coach that explains itself, in your terminal.")
+    p.add_argument("--version", action="version", version=f"coachbot {__version__}")
+    sub = p.add_subparsers(dest="command")
+
+    play = sub.add_parser("play", help="play a scenario in the TUI (headless demo when stdout is not a terminal)")
+    play.add_argument("scenario", nargs="?", help="scenario id, id:name (evacuation:office) or a domain .toml file")
+    play.add_argument("--seed", type=int, default=0)
+    play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
+    play.add_argument("--condition", help="study condition, e.g. coach or silent")
+    play.add_argument("--headless", action="store_true", help="print a demo session instead of opening the TUI")
+    play.add_argument("--json", action="store_true", help="headless only: print a JSON summary on stdout")
+    play.set_defaults(func=_play)
+
+    rep = sub.add_parser("replay", help="replay a session log (.mcap) or a transcript (.toml)")
+    rep.add_argument("file")
+    rep.add_argument("--check", action="store_true", help="transcripts: exit non-zero at the first divergence")
+    rep.add_argument("--update", action="store_true", help="transcripts: rewrite the expected coach lines")
+    rep.add_argument("--log", help="transcripts: where to write the session log")
+    rep.add_argument("--json", action="store_true")
+    rep.set_defaults(func=_replay)
+
+    doc = sub.add_parser("doctor", help="check dependencies, WordNet, MILP solvers and the terminal")
+    doc.add_argument("--json", action="store_true")
+    doc.set_defaults(func=_doctor)
+
+    from coachbot.bench import BENCHMARKS
+
+    bench = sub.add_parser("bench", help="side-by-side benchmarks against baselines")
+    bench.add_argument("name", choices=sorted(BENCHMARKS))
+    bench.add_argument("--json", action="store_true")
+    bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
+    bench.set_defaults(func=_bench)
+
+    sc = sub.add_parser("scenarios", help="list scenarios and their domain files")
+    sc.add_argument("--json", action="store_true")
+    sc.set_defaults(func=_scenarios)
+
+    gen = sub.add_parser("generate", help="generate a random evacuation building in the domain format")
+    gen.add_argument("kind", choices=["evacuation"])
+    gen.add_argument("--seed", type=int, default=0)
+    gen.add_argument("--size", type=int, default=40)
+    gen.add_argument("--rooms", type=int, default=10)
+    gen.add_argument("--hallways", type=int, default=40)
+    gen.add_argument("--exits", type=int, default=5)
+    gen.add_argument("--fires", type=int, default=6)
+    gen.add_argument("--name")
+    gen.add_argument("-o", "--output")
+    gen.add_argument("--json", action="store_true")
+    gen.set_defaults(func=_generate)
+
+    ins = sub.add_parser("inspect", help="summarise a session log, even a truncated one")
+    ins.add_argument("log")
+    ins.add_argument("--json", action="store_true")
+    ins.set_defaults(func=_inspect)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        args = parser.parse_args(["play", *(argv or [])])
+    try:
+        return int(args.func(args) or 0)
+    except CoachbotError as exc:
+        print(f"coachbot: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("coachbot: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

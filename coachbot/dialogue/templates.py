@@ -1,0 +1,122 @@
+"""What the coach says, from ``dialogues/*.toml``: templates with variants, never the same twice in a row.
+
+A dialogue file maps a template key to a list of variant strings with ``{field}`` slots::
+
+    [warn_fire]
+    text = ["Careful: your route goes through {region}, and there's fire there."]
+
+A slot spelled with a capital first letter (``{Region}``) gets the value with its first letter
+capitalised, for use at the start of a sentence.
+"""
+
+from __future__ import annotations
+
+import string
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from coachbot.errors import DomainError
+from coachbot.paths import dialogues_dir
+
+
+class _Formatter(string.Formatter):
+    def get_value(self, key, args, kwargs):
+        if isinstance(key, str) and key not in kwargs and key[:1].isupper() and key[:1].lower() + key[1:] in kwargs:
+            value = str(kwargs[key[:1].lower() + key[1:]])
+            return value[:1].upper() + value[1:]
+        return super().get_value(key, args, kwargs)
+
+
+_FORMATTER = _Formatter()
+
+
+@dataclass(frozen=True)
+class Utterance:
+    """A rendered line and the template variant it came from (``key.index``)."""
+
+    text: str
+    template: str
+
+
+@dataclass
+class Templates:
+    """Template variants by key, with the memory that stops a variant repeating back to back."""
+
+    variants: dict[str, tuple[str, ...]]
+    sources: dict[str, str] = field(default_factory=dict)
+    _last: str | None = field(default=None, repr=False)
+
+    def render(self, key: str, rng: np.random.Generator, **fields: Any) -> Utterance:
+        """Fill a variant of ``key`` chosen with ``rng``, never the variant used just before.
+
+        Raises:
+            KeyError: ``key`` is not in any loaded dialogue file.
+        """
+        options = self.variants.get(key)
+        if not options:
+            raise KeyError(f"no dialogue template {key!r} (loaded from {sorted(set(self.sources.values()))})")
+        choices = [i for i in range(len(options)) if f"{key}.{i}" != self._last] or [0]
+        index = choices[int(rng.integers(len(choices)))] if len(choices) > 1 else choices[0]
+        template_id = f"{key}.{index}"
+        self._last = template_id
+        try:
+            text = _FORMATTER.format(options[index], **fields)
+        except (KeyError, IndexError) as exc:
+            raise DomainError(self.sources.get(key, "<dialogues>"), f"template needs slot {exc}", key=template_id) from exc
+        return Utterance(text, template_id)
+
+    def has(self, key: str) -> bool:
+        return key in self.variants
+
+
+def parse_templates(text: str, path: str) -> dict[str, tuple[str, ...]]:
+    """Parse one dialogue file; raise :class:`DomainError` naming the file, line and key on any problem."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        line = getattr(exc, "lineno", None)
+        raise DomainError(path, f"not valid TOML: {exc}", line=line) from exc
+    out: dict[str, tuple[str, ...]] = {}
+    for key, table in data.items():
+        line = _line_of(text, f"[{key}]")
+        if not isinstance(table, dict) or set(table) != {"text"}:
+            raise DomainError(path, "expected a table with exactly one key `text`, a list of strings", line=line, key=key)
+        variants = table["text"]
+        if isinstance(variants, str):
+            variants = [variants]
+        if not variants or not all(isinstance(v, str) and v.strip() for v in variants):
+            raise DomainError(path, f"expected a non-empty list of non-empty strings, got {variants!r}",
+                              line=line, key=f"{key}.text")
+        for v in variants:
+            try:
+                list(_FORMATTER.parse(v))
+            except ValueError as exc:
+                raise DomainError(path, f"bad {{slot}} syntax in {v!r}: {exc}", line=line, key=f"{key}.text") from exc
+        out[key] = tuple(variants)
+    return out
+
+
+def _line_of(text: str, needle: str) -> int | None:
+    for number, line in enumerate(text.splitlines(), start=1):
+        if line.strip().startswith(needle):
+            return number
+    return None
+
+
+def load_templates(*names: str, directory: Path | None = None) -> Templates:
+    """Load and merge dialogue files by name (``common``, ``evacuation``...); later files override earlier."""
+    root = directory or dialogues_dir()
+    variants: dict[str, tuple[str, ...]] = {}
+    sources: dict[str, str] = {}
+    for name in names:
+        path = root / f"{name}.toml"
+        if not path.is_file():
+            raise DomainError(path, "dialogue file not found")
+        parsed = parse_templates(path.read_text(encoding="utf-8"), str(path))
+        variants.update(parsed)
+        sources.update({k: str(path) for k in parsed})
+    return Templates(variants, sources)

@@ -1,0 +1,118 @@
+"""The scenario registry: plain entries with string entry points, so nothing heavy loads until used.
+
+A scenario id (``evacuation``) names a folder of domain files under ``domains/``, a default file
+in it, and the session class that runs it. ``coachbot play`` accepts an id, ``id:name`` for another
+file of that scenario (``evacuation:office``), or a path to a domain ``.toml`` file whose
+``[scenario] id`` says which scenario it belongs to.
+"""
+
+from __future__ import annotations
+
+import importlib
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from coachbot.errors import DomainError, UnknownScenario
+from coachbot.paths import domains_dir
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A registry entry.
+
+    Attributes:
+        id: The scenario id used on the command line and in logs.
+        title: One line for pickers and ``coachbot scenarios``.
+        default_domain: File stem of the default domain in ``domains/<id>/``.
+        loader: ``module:function`` that turns (text, path) into a domain object.
+        session: ``module:Class`` of the session; called as ``Class(domain, seed=, condition=)``.
+        conditions: The conditions the session accepts; the first is the default.
+    """
+
+    id: str
+    title: str
+    default_domain: str
+    loader: str
+    session: str
+    conditions: tuple[str, ...]
+
+    def domain_files(self) -> dict[str, Path]:
+        folder = domains_dir() / self.id
+        return {p.stem: p for p in sorted(folder.glob("*.toml"))}
+
+    def default_path(self) -> Path:
+        return domains_dir() / self.id / f"{self.default_domain}.toml"
+
+
+SCENARIOS: dict[str, Scenario] = {
+    "evacuation": Scenario(
+        id="evacuation",
+        title="Emergency evacuation: a coach warns an evacuee who doesn't know where the fires are",
+        default_domain="tutorial",
+        loader="coachbot.sim.evacuation.building:parse_building",
+        session="coachbot.session.evacuation:EvacuationSession",
+        conditions=("coach", "silent"),
+    ),
+}
+
+DEFAULT_SCENARIO = "evacuation"
+
+
+def _load(entry: str) -> Any:
+    module, _, name = entry.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def resolve(target: str) -> tuple[Scenario, Path]:
+    """Return the scenario and domain file for ``target``: an id, ``id:name`` or a path.
+
+    Raises:
+        UnknownScenario: Not an id, and not an existing file.
+        DomainError: A file whose ``[scenario] id`` is missing or unknown.
+    """
+    path = Path(target)
+    if target.endswith(".toml") or path.is_file():
+        if not path.is_file():
+            raise DomainError(path, "domain file not found")
+        return _scenario_of_file(path), path
+    sid, _, name = target.partition(":")
+    scenario = SCENARIOS.get(sid)
+    if scenario is None:
+        raise UnknownScenario(target, sorted(SCENARIOS))
+    if not name:
+        return scenario, scenario.default_path()
+    files = scenario.domain_files()
+    if name not in files:
+        raise UnknownScenario(target, [f"{sid}:{n}" for n in files])
+    return scenario, files[name]
+
+
+def _scenario_of_file(path: Path) -> Scenario:
+    text = path.read_text(encoding="utf-8")
+    try:
+        sid = tomllib.loads(text).get("scenario", {}).get("id")
+    except tomllib.TOMLDecodeError as exc:
+        raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+    if sid not in SCENARIOS:
+        raise DomainError(path, f"[scenario] id must be one of {sorted(SCENARIOS)}, got {sid!r}", key="scenario.id")
+    return SCENARIOS[sid]
+
+
+def load_domain(scenario: Scenario, text: str, path: str) -> Any:
+    """Parse a domain file's text with the scenario's loader (raises :class:`DomainError`)."""
+    return _load(scenario.loader)(text, path)
+
+
+def create_session(scenario: Scenario, domain: Any, *, seed: int, condition: str | None = None):
+    """Instantiate the scenario's session class."""
+    cls = _load(scenario.session)
+    return cls(domain, seed=seed, condition=condition or scenario.conditions[0])
+
+
+def open_scenario(target: str, *, seed: int, condition: str | None = None):
+    """Resolve ``target``, load its domain file and return a new (not yet started) session."""
+    scenario, path = resolve(target)
+    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    return create_session(scenario, domain, seed=seed, condition=condition)

@@ -1,0 +1,293 @@
+"""The evacuation session: a coach watching a simulated evacuee, as an event stream.
+
+``start()`` runs the evacuee's exploration (which the coach observes) and the coach's first
+decision. Each ``tick`` moves the evacuee one step under the true dynamics, then the coach decides
+again whether to warn. Each ``say`` is answered. Every output is an :class:`Event`; the same seed
+and the same turns always give the same events.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from coachbot import __version__
+from coachbot.dialogue.coach import Decision, choose_warning, decide
+from coachbot.dialogue.intents import parse
+from coachbot.dialogue.templates import Templates, Utterance, load_templates
+from coachbot.errors import CoachbotError
+from coachbot.planning.rollout import step as mdp_step
+from coachbot.session.events import Event
+from coachbot.session.turns import UserTurn
+from coachbot.sim.evacuation.building import Building, Cell
+from coachbot.sim.evacuation.evacuee import EvacueeState, Exploration, explore, initial_state
+from coachbot.sim.evacuation.world import Belief, EvacuationWorld
+
+#: ``coach`` warns when the plan walks into fire; ``silent`` never interrupts (the baseline).
+CONDITIONS = ("coach", "silent")
+
+
+@dataclass(frozen=True)
+class EvacuationView:
+    """What a world view needs to draw the evacuation (a plain snapshot, no behaviour)."""
+
+    building: Building
+    position: Cell
+    trail: tuple[Cell, ...]
+    plan: tuple[Cell, ...]
+    known_exits: frozenset[str]
+    believed_fires: frozenset[Cell]
+    highlight: frozenset[Cell]
+    steps: int
+    score: float
+    outcome: str | None
+
+
+class EvacuationSession:
+    """One evacuation episode with a coach. See the module docstring."""
+
+    scenario = "evacuation"
+
+    def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
+        if condition not in CONDITIONS:
+            raise CoachbotError(f"unknown condition {condition!r} for evacuation; expected one of {', '.join(CONDITIONS)}")
+        self.building = building
+        self.seed = int(seed)
+        self.condition = condition
+        self.world = EvacuationWorld(building)
+        self.templates = templates or load_templates("common", "evacuation")
+        self._rng_explore, self._rng_world, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
+        self.turn = 0
+        self._out: list[Event] = []
+        self._started = False
+        self.exploration: Exploration | None = None
+        self.evacuee: EvacueeState | None = None
+        self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief
+        self.warned: frozenset[str] = frozenset()
+        self.decision: Decision | None = None
+        self.last_warning: Decision | None = None
+        self.last_line: str | None = None
+        self.trail: list[Cell] = []
+        self.highlight: frozenset[Cell] = frozenset()
+
+    # ----------------------------------------------------------------- driver interface
+    def metadata(self) -> dict[str, str]:
+        return {
+            "scenario": self.scenario,
+            "domain": self.building.path,
+            "domain_name": self.building.name,
+            "seed": str(self.seed),
+            "condition": self.condition,
+            "coachbot_version": __version__,
+        }
+
+    def attachments(self) -> dict[str, bytes]:
+        return {"domain.toml": self.building.source.encode("utf-8")}
+
+    @property
+    def finished(self) -> bool:
+        return self.evacuee is not None and self.evacuee.finished
+
+    def start(self) -> list[Event]:
+        """Begin the session: exploration, the coach's first estimate and decision."""
+        if self._started:
+            raise CoachbotError("session already started")
+        self._started = True
+        self._emit("session_started", {"scenario": self.scenario, "domain": self.building.name,
+                                       "seed": self.seed, "condition": self.condition})
+        self.exploration = explore(self.building, self._rng_explore)
+        self.evacuee = initial_state(self.building, self.exploration)
+        self.trail = [self.evacuee.position]
+        self._emit("observation", {"what": "exploration", "episodes": self.exploration.episodes,
+                                   "visited": self.exploration.visited, "exits": list(self.exploration.exits),
+                                   "fallback": self.exploration.fallback})
+        # The coach watched the exploration: its estimate is what the evacuee could have seen.
+        self.estimate = Belief(frozenset(self.exploration.exits))
+        self._say("intro", n_exits=len(self.exploration.exits))
+        self._coach_decides()
+        return self._flush()
+
+    def step(self, turn: UserTurn) -> list[Event]:
+        """Apply one user turn and return the events it produced."""
+        if not self._started:
+            raise CoachbotError("call start() before step()")
+        self.turn += 1
+        self._emit("user_turn", turn.to_data())
+        if turn.kind == "tick":
+            self._tick()
+        else:
+            self._answer(turn.text)
+        return self._flush()
+
+    def view(self) -> EvacuationView:
+        """Return a snapshot for drawing the world."""
+        assert self.evacuee is not None, "start() first"
+        plan = self.decision.plan if self.decision is not None and not self.finished else ()
+        return EvacuationView(
+            self.building, self.evacuee.position, tuple(self.trail), plan, self.evacuee.belief.exits,
+            self.evacuee.belief.fires, self.highlight, self.evacuee.steps, self.evacuee.total, self.evacuee.outcome,
+        )
+
+    # ----------------------------------------------------------------- world
+    def _tick(self) -> None:
+        ev = self.evacuee
+        assert ev is not None
+        if ev.finished:
+            self._say("session_over")
+            return
+        grid = self.world.grid
+        state = grid.state_of(ev.position)
+        action = int(self.world.policy(ev.belief)[state])
+        nxt, reward, outcome = mdp_step(grid.mdp, state, action, self._rng_world)
+        cell = grid.cell_of(nxt)
+        ev = replace(ev, position=cell, steps=ev.steps + 1, total=ev.total + reward)
+        self.trail.append(cell)
+        self._emit("world_step", {"position": list(cell), "action": grid.mdp.action_names[action],
+                                  "reward": reward, "slipped": outcome != action and grid.mdp.probs.shape[2] > 1,
+                                  "step": ev.steps})
+        if self.world.exit_at(cell) is not None:
+            ev = replace(ev, outcome="exit")
+        elif self.world.is_fire(cell):
+            ev = replace(ev, outcome="fire")
+        elif ev.steps >= self.building.max_steps:
+            ev = replace(ev, outcome="timeout")
+        self.evacuee = ev
+        if ev.finished:
+            self._finish()
+        else:
+            self._coach_decides()
+
+    def _finish(self) -> None:
+        ev = self.evacuee
+        assert ev is not None and ev.outcome is not None
+        self.highlight = frozenset()
+        self._emit("episode_end", {"outcome": ev.outcome, "steps": ev.steps, "return": ev.total})
+        score = f"{ev.total:g}"
+        if ev.outcome == "exit":
+            exit_ = self.world.exit_at(ev.position)
+            self._say("escaped", exit=exit_.phrase if exit_ else "an exit", steps=ev.steps, score=score)
+        elif ev.outcome == "fire":
+            self._say("burned", place=self._place(ev.position), steps=ev.steps, score=score)
+        else:
+            self._say("timed_out", steps=ev.steps, score=score)
+
+    # ----------------------------------------------------------------- coach
+    def _coach_decides(self) -> None:
+        ev, estimate = self.evacuee, self.estimate
+        assert ev is not None and estimate is not None
+        decision = decide(self.world, estimate, ev.position, self.warned)
+        if decision.speak and self.condition == "silent":
+            decision = replace(decision, speak=False, reason="condition_silent")
+        self.decision = decision
+        self._emit("decision", decision.to_data())
+        if not decision.speak:
+            return
+        self.last_warning = decision
+        self.warned = self.warned | {decision.region.id if decision.region else f"{decision.fire[0]},{decision.fire[1]}"}
+        warning = choose_warning(self.world, estimate, decision, ev.position)
+        cells = warning.cells
+        self.highlight = cells
+        if decision.region is not None and not warning.precise:
+            self._say("warn_fire", highlight=cells, region=decision.region.phrase)
+        elif decision.region is not None:
+            self._say("warn_fire_part", highlight=cells, region=decision.region.phrase,
+                      steps=decision.numbers["fire_step"])
+        else:
+            self._say("warn_fire_cell", highlight=cells, steps=decision.numbers["fire_step"])
+        # The simulated evacuee hears the warning and re-plans; the coach updates its estimate the same way.
+        self.evacuee = replace(ev, belief=ev.belief.with_fires(cells))
+        self.estimate = estimate.with_fires(cells)
+        plan = self.world.rollout_in_truth(self.estimate, ev.position)
+        self._emit("belief", {"known_exits": sorted(self.estimate.exits),
+                              "known_fires": [list(c) for c in sorted(self.estimate.fires)],
+                              "plan": [list(self.world.cell(s)) for s in plan.states],
+                              "plan_return": round(plan.total, 3)})
+
+    def _answer(self, text: str) -> None:
+        intent = parse(text)
+        name = intent.name
+        if name == "why":
+            self._why()
+        elif name == "where_are_you":
+            ev = self.evacuee
+            assert ev is not None
+            exit_ = self.world.exit_at(ev.position)
+            if exit_ is not None:
+                self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=ev.steps)
+                return
+            self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0],
+                      col=ev.position[1], steps=ev.steps)
+        elif name == "repeat":
+            if self.last_line is None:
+                self._say("repeat_nothing", intent="repeat")
+            else:
+                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
+        elif name == "help":
+            self._say("help", intent="help", suggestions=self._line("suggestions"), keys=self._line("keys"))
+        elif name == "quit":
+            ev = self.evacuee
+            assert ev is not None
+            if not ev.finished:
+                self.evacuee = replace(ev, outcome="quit")
+                self._emit("episode_end", {"outcome": "quit", "steps": ev.steps, "return": ev.total})
+            self._say("goodbye", intent="quit")
+        elif name in ("yes", "no"):
+            self._say("yes_no_nothing", intent=name)
+        else:
+            self._say("didnt_catch", intent="unknown", suggestions=self._line("suggestions"))
+
+    def _why(self) -> None:
+        warning = self.last_warning
+        if warning is not None:
+            n = warning.numbers
+            exit_ = next((e for e in self.building.exits if e.id == n.get("safe_exit")), None)
+            fields = dict(fire_step=n["fire_step"], plan_return=f"{n['plan_return']:g}",
+                          safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=n["safe_steps"],
+                          safe_return=f"{n['safe_return']:g}")
+            if warning.region is not None:
+                self._say("why_warning", intent="why", region=warning.region.phrase, **fields)
+            else:
+                self._say("why_warning_cell", intent="why", **fields)
+            return
+        decision = self.decision
+        if decision is not None and decision.reason == "condition_silent":
+            self._say("why_silent", intent="why", place=self._place(decision.plan[-1]),
+                      steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
+            return
+        if decision is None or decision.reason != "plan_safe":
+            self._say("why_quiet_lost", intent="why")
+            return
+        exit_ = self.world.exit_at(decision.plan[-1])
+        self._say("why_quiet", intent="why", exit=exit_.phrase if exit_ else "an exit",
+                  steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
+
+    # ----------------------------------------------------------------- helpers
+    def _place(self, cell: Cell) -> str:
+        region = self.building.region_of(cell)
+        return region.phrase if region is not None else self._line("unnamed_place")
+
+    def _line(self, key: str) -> str:
+        """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
+        return self.templates.variants[key][0]
+
+    def _say(self, key: str, *, intent: str | None = None, highlight=frozenset(), remember: bool = True,
+             **fields: Any) -> Utterance:
+        utterance = self.templates.render(key, self._rng_talk, **fields)
+        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
+        if intent is not None:
+            data["intent"] = intent
+        if highlight:
+            data["highlight"] = [list(c) for c in sorted(highlight)]
+        self._emit("coach_utterance", data)
+        if remember:
+            self.last_line = utterance.text
+        return utterance
+
+    def _emit(self, kind: str, data: dict[str, Any]) -> None:
+        self._out.append(Event(kind, self.turn, data))
+
+    def _flush(self) -> list[Event]:
+        out, self._out = self._out, []
+        return out

@@ -1,0 +1,261 @@
+"""Read a session MCAP log, tolerating truncation and corruption.
+
+Records are read one after another from the start of the file, never through the summary or
+indexes: a recorder killed mid-session leaves neither. Framing (opcode + length) is checked here so
+that an error can name the byte offset and the record kind; record bodies are decoded with
+:mod:`mcap.records`, the same parsers :class:`mcap.stream_reader.StreamReader` uses. At the
+first truncated or corrupt record, reading stops and everything before it is kept.
+
+Only a missing file or a file that is not MCAP at all (empty, bad magic bytes) raises
+:class:`~coachbot.errors.LogError`; every later problem is reported in :attr:`LogContents.error`.
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from dataclasses import dataclass, field
+from io import BytesIO
+from pathlib import Path
+
+from mcap.data_stream import ReadDataStream
+from mcap.exceptions import EndOfFile
+from mcap.opcode import Opcode
+from mcap.records import Attachment, Channel, Chunk, DataEnd, Footer, Header, Message, Metadata
+from mcap.stream_reader import breakup_chunk
+
+from coachbot.errors import LogError
+from coachbot.session.events import TOPIC_PREFIX, Event
+
+MAGIC = b"\x89MCAP0\r\n"
+_RECORD_PREFIX = 9  # opcode (1 byte) + record length (8 bytes)
+_MESSAGE_FIXED = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+_FOOTER_FIXED = 8 + 8  # summary start, summary offset start (the CRC covers these)
+
+
+@dataclass
+class LogContents:
+    """Everything recovered from one session log.
+
+    Attributes:
+        path: The file read.
+        metadata: Metadata records by name (the recorder writes one named ``"coachbot"``).
+        attachments: Attachment bytes by name.
+        events: ``(log_time_ns, event)`` for every ``/coachbot/`` message, in file order.
+        complete: True iff the file ended with a valid footer and closing magic bytes.
+        error: Where reading stopped and why, or None if the file was read to a clean end.
+    """
+
+    path: str
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+    events: list[tuple[int, Event]] = field(default_factory=list)
+    complete: bool = False
+    error: str | None = None
+
+
+class _Broken(Exception):
+    """Internal: reading must stop; the message is the user-facing reason."""
+
+
+class _ExactStream(ReadDataStream):
+    """A :class:`ReadDataStream` that fails on a short read instead of returning fewer bytes."""
+
+    def read(self, length: int) -> bytes:
+        data = super().read(length)
+        if len(data) != length:
+            raise EndOfFile()
+        return data
+
+
+def _record_name(opcode: int) -> str:
+    try:
+        return Opcode(opcode).name.title().replace("_", "")  # e.g. "Message", "DataEnd"
+    except ValueError:
+        return f"unknown (opcode 0x{opcode:02x})"
+
+
+def _load(path: Path) -> bytes:
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise LogError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise LogError(f"{path}: is a directory, not an MCAP file") from None
+    except OSError as exc:
+        raise LogError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if not data:
+        raise LogError(f"{path}: not an MCAP file (empty file)")
+    if data[: len(MAGIC)] != MAGIC:
+        raise LogError(f"{path}: not an MCAP file (bad magic bytes)")
+    return data
+
+
+class _Parser:
+    """Sequential record walker over an in-memory MCAP file."""
+
+    def __init__(self, path: str, data: bytes) -> None:
+        self.out = LogContents(path=path)
+        self.data = data
+        self.view = memoryview(data)
+        self.channels: dict[int, Channel] = {}
+        self.data_end: int | None = None  # byte just past the DataEnd record, once seen
+
+    def run(self) -> LogContents:
+        size = len(self.data)
+        pos = len(MAGIC)
+        try:
+            if pos == size:
+                raise _Broken(f"truncated at byte {size}: no Header record after the magic bytes")
+            while pos < size:
+                if size - pos < _RECORD_PREFIX:
+                    raise _Broken(
+                        f"truncated at byte {size} while reading a record header at byte {pos} "
+                        f"(needs {_RECORD_PREFIX} bytes, {size - pos} present)"
+                    )
+                opcode = self.data[pos]
+                (length,) = struct.unpack_from("<Q", self.data, pos + 1)
+                end = pos + _RECORD_PREFIX + length
+                if end > size:
+                    raise _Broken(
+                        f"truncated at byte {size} of {end} while reading a {_record_name(opcode)} record "
+                        f"(starting at byte {pos})"
+                    )
+                if pos == len(MAGIC) and opcode != Opcode.HEADER:
+                    raise _Broken(
+                        f"corrupt file: expected a Header record at byte {pos}, found {_record_name(opcode)}"
+                    )
+                body = self.view[pos + _RECORD_PREFIX : end]
+                try:
+                    footer = self._record(opcode, pos, body)
+                except _Broken:
+                    raise
+                except Exception as exc:  # any parser failure means corruption: stop, keep the rest
+                    raise _Broken(
+                        f"corrupt {_record_name(opcode)} record at byte {pos}: {type(exc).__name__}: {exc}"
+                    ) from None
+                if opcode == Opcode.DATA_END:
+                    self.data_end = end
+                if footer is not None:
+                    self._footer(footer, pos, end)
+                    return self.out
+                pos = end
+            raise _Broken(f"ends at byte {size} without a footer (the recorder was not closed)")
+        except _Broken as broken:
+            self.out.error = str(broken)
+        return self.out
+
+    def _record(self, opcode: int, pos: int, body: memoryview) -> Footer | None:
+        """Apply one record; return the Footer if this is it."""
+        if opcode == Opcode.MESSAGE:
+            if len(body) < _MESSAGE_FIXED.size:
+                raise _Broken(f"corrupt Message record at byte {pos}: {len(body)} bytes is too short")
+            channel_id, _seq, log_time, _pub = _MESSAGE_FIXED.unpack_from(body)
+            self._message(channel_id, log_time, bytes(body[_MESSAGE_FIXED.size :]), pos)
+            return None
+        if opcode not in _PARSED:
+            return None  # schemas, indexes, statistics, unknown records: skipped by length
+        stream = _ExactStream(BytesIO(body))
+        if opcode == Opcode.HEADER:
+            Header.read(stream)
+        elif opcode == Opcode.CHANNEL:
+            channel = Channel.read(stream)
+            self.channels[channel.id] = channel
+        elif opcode == Opcode.METADATA:
+            record = Metadata.read(stream)
+            self.out.metadata.setdefault(record.name, {}).update(record.metadata)
+        elif opcode == Opcode.ATTACHMENT:
+            attachment = Attachment.read(stream)
+            used = stream.count
+            (stored,) = struct.unpack_from("<I", body, used - 4)
+            computed = zlib.crc32(body[: used - 4])
+            if stored != 0 and stored != computed:
+                raise _Broken(
+                    f"corrupt Attachment record at byte {pos} ({attachment.name!r}): "
+                    f"CRC mismatch (stored {stored:#010x}, computed {computed:#010x})"
+                )
+            self.out.attachments[attachment.name] = attachment.data
+        elif opcode == Opcode.CHUNK:
+            for inner in breakup_chunk(Chunk.read(stream), validate_crc=True):
+                if isinstance(inner, Channel):
+                    self.channels[inner.id] = inner
+                elif isinstance(inner, Message):
+                    self._message(inner.channel_id, inner.log_time, inner.data, pos)
+        elif opcode == Opcode.DATA_END:
+            stored = DataEnd.read(stream).data_section_crc
+            computed = zlib.crc32(self.view[:pos])
+            if stored != 0 and stored != computed:
+                raise _Broken(
+                    f"corrupt data section: CRC mismatch at the DataEnd record at byte {pos} "
+                    f"(stored {stored:#010x}, computed {computed:#010x})"
+                )
+        elif opcode == Opcode.FOOTER:
+            return Footer.read(stream)
+        return None
+
+    def _message(self, channel_id: int, log_time: int, payload: bytes, pos: int) -> None:
+        channel = self.channels.get(channel_id)
+        if channel is None:
+            raise _Broken(f"corrupt Message record at byte {pos}: unknown channel id {channel_id}")
+        if not channel.topic.startswith(TOPIC_PREFIX):
+            return
+        try:
+            event = Event.from_json(channel.topic, payload)
+        except Exception as exc:
+            raise _Broken(
+                f"corrupt Message record at byte {pos} on {channel.topic}: "
+                f"bad JSON body ({type(exc).__name__}: {exc})"
+            ) from None
+        self.out.events.append((log_time, event))
+
+    def _footer(self, footer: Footer, pos: int, end: int) -> None:
+        size = len(self.data)
+        if self.data_end is None:
+            raise _Broken(f"corrupt file: Footer record at byte {pos} without a DataEnd record before it")
+        start = footer.summary_start or pos
+        if start != self.data_end:
+            raise _Broken(
+                f"corrupt Footer record at byte {pos}: summary start {start} is not the end of the "
+                f"DataEnd record ({self.data_end})"
+            )
+        if footer.summary_crc != 0:
+            computed = zlib.crc32(self.view[start : pos + _RECORD_PREFIX + _FOOTER_FIXED])
+            if computed != footer.summary_crc:
+                raise _Broken(
+                    f"corrupt summary section (bytes {start}-{pos}): CRC mismatch "
+                    f"(stored {footer.summary_crc:#010x}, computed {computed:#010x})"
+                )
+        tail = self.data[end:]
+        if len(tail) < len(MAGIC) and MAGIC.startswith(tail):
+            raise _Broken(f"truncated at byte {size} while reading the closing magic bytes at byte {end}")
+        if tail[: len(MAGIC)] != MAGIC:
+            raise _Broken(f"bad closing magic bytes at byte {end}")
+        if len(tail) > len(MAGIC):
+            raise _Broken(f"{len(tail) - len(MAGIC)} unexpected bytes after the closing magic at byte {end + len(MAGIC)}")
+        self.out.complete = True
+
+
+_PARSED = frozenset(
+    {Opcode.HEADER, Opcode.CHANNEL, Opcode.METADATA, Opcode.ATTACHMENT, Opcode.CHUNK, Opcode.DATA_END, Opcode.FOOTER}
+)
+
+
+def read_log(path: str | Path) -> LogContents:
+    """Read a session log as far as it is intact.
+
+    Args:
+        path: The ``.mcap`` file.
+
+    Returns:
+        Metadata, attachments and events recovered; ``complete``/``error`` say how the file ended.
+
+    Raises:
+        LogError: If the file does not exist, cannot be read, is empty or lacks the MCAP magic.
+    """
+    p = Path(path)
+    return _Parser(str(p), _load(p)).run()
+
+
+def read_events(path: str | Path) -> list[Event]:
+    """Return the events of a session log in file order (tolerant, like :func:`read_log`)."""
+    return [event for _, event in read_log(path).events]

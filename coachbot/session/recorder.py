@@ -1,0 +1,184 @@
+"""Write a session as an MCAP log that survives the process being killed.
+
+The file is written *unchunked*: every record goes straight to the file object as it is added,
+so after :meth:`SessionRecorder.flush` every event written so far is in the OS page cache and
+stays readable even if the process is killed with SIGKILL (no fsync: a power cut may still lose
+it). Session metadata and attachments are written first, right after the MCAP header, so even a
+truncated file carries them. :meth:`SessionRecorder.close` appends the summary and footer.
+
+Layout: one Metadata record ``"coachbot"``; one Attachment per supplied file; per event kind one
+JSON Schema (``coachbot.<kind>``, encoding ``jsonschema``) and one channel (topic
+``/coachbot/<kind>``, message encoding ``json``); one Message per event.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import time
+from pathlib import Path
+from types import TracebackType
+from typing import BinaryIO
+
+from mcap.writer import CompressionType, Writer
+
+from coachbot.session.events import Event, schema_for
+
+#: Name of the Metadata record holding the session's metadata.
+METADATA_NAME = "coachbot"
+SCHEMA_ENCODING = "jsonschema"
+MESSAGE_ENCODING = "json"
+PROFILE = ""
+LIBRARY = "coachbot"
+
+# A CRC over the data section (checked by the reader at DataEnd) costs one crc32 per record.
+# Older mcap releases lack the option; the reader then skips the check (the CRC field is 0).
+_DATA_CRCS = (
+    {"enable_data_crcs": True} if "enable_data_crcs" in inspect.signature(Writer.__init__).parameters else {}
+)
+
+
+def media_type_for(name: str) -> str:
+    """Return the attachment media type for a file name (TOML or opaque bytes)."""
+    return "application/toml" if name.lower().endswith(".toml") else "application/octet-stream"
+
+
+def _check_metadata(metadata: dict[str, str]) -> None:
+    for key, value in metadata.items():
+        if not isinstance(key, str) or not isinstance(value, str):
+            raise TypeError(
+                f"session metadata must map str to str; got {key!r}: {value!r} "
+                f"({type(key).__name__} -> {type(value).__name__})"
+            )
+
+
+class SessionRecorder:
+    """Append-only MCAP recorder for one session.
+
+    Args:
+        path: The ``.mcap`` file to create (overwritten if it exists).
+        metadata: String-to-string session facts (scenario, domain, seed, condition, version),
+            stored as the Metadata record named ``"coachbot"``.
+        attachments: Optional name -> bytes files to embed (e.g. the domain TOML).
+
+    Attributes:
+        path: The file being written.
+
+    Raises:
+        TypeError: If ``metadata`` is not string-to-string.
+        OSError: If the file cannot be created.
+
+    Example:
+        >>> with SessionRecorder("s.mcap", metadata={"seed": "1"}) as rec:  # doctest: +SKIP
+        ...     rec.write(Event("user_turn", 1, {"kind": "tick"}), log_time_ns=1)
+        ...     rec.flush()
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        metadata: dict[str, str],
+        attachments: dict[str, bytes] | None = None,
+    ) -> None:
+        _check_metadata(metadata)
+        self.path = Path(path)
+        self._file: BinaryIO = open(self.path, "wb")
+        self._closed = False
+        self._channels: dict[str, int] = {}  # event kind -> channel id
+        self._sequence: dict[int, int] = {}  # channel id -> next sequence number
+        try:
+            self._writer = Writer(
+                self._file,
+                use_chunking=False,  # each record goes straight to the file object
+                compression=CompressionType.NONE,
+                **_DATA_CRCS,
+            )
+            self._writer.start(profile=PROFILE, library=LIBRARY)
+            self._writer.add_metadata(METADATA_NAME, dict(metadata))
+            now = time.time_ns()
+            for name, data in (attachments or {}).items():
+                self._writer.add_attachment(
+                    create_time=0, log_time=now, name=name, media_type=media_type_for(name), data=bytes(data)
+                )
+            self.flush()
+        except BaseException:
+            self._closed = True
+            self._file.close()
+            raise
+
+    def _channel_for(self, event: Event) -> int:
+        channel_id = self._channels.get(event.kind)
+        if channel_id is None:
+            schema = json.dumps(schema_for(event.kind), sort_keys=True, separators=(",", ":")).encode()
+            schema_id = self._writer.register_schema(
+                name=f"coachbot.{event.kind}", encoding=SCHEMA_ENCODING, data=schema
+            )
+            channel_id = self._writer.register_channel(
+                topic=event.topic, message_encoding=MESSAGE_ENCODING, schema_id=schema_id
+            )
+            self._channels[event.kind] = channel_id
+            self._sequence[channel_id] = 0
+        return channel_id
+
+    def write(self, event: Event, log_time_ns: int) -> None:
+        """Append one event.
+
+        The first event of a kind also writes its Schema and Channel records. The message's
+        log and publish time are ``log_time_ns``; its sequence number counts from 0 per channel.
+        The bytes reach the file object immediately; call :meth:`flush` to hand them to the OS.
+
+        Args:
+            event: The event to record.
+            log_time_ns: Timestamp in nanoseconds (non-negative, fits in 64 bits).
+
+        Raises:
+            ValueError: If the recorder is closed.
+        """
+        if self._closed:
+            raise ValueError(f"{self.path}: session recorder is closed")
+        channel_id = self._channel_for(event)
+        sequence = self._sequence[channel_id]
+        self._sequence[channel_id] = sequence + 1
+        self._writer.add_message(
+            channel_id=channel_id,
+            log_time=log_time_ns,
+            data=event.to_json(),
+            publish_time=log_time_ns,
+            sequence=sequence & 0xFFFFFFFF,
+        )
+
+    def flush(self) -> None:
+        """Hand everything written so far to the OS (no fsync).
+
+        After this returns, a SIGKILL of the process loses nothing already written.
+        """
+        if not self._closed:
+            self._writer.flush()
+
+    def close(self) -> None:
+        """Write the summary and footer and close the file. Safe to call more than once."""
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._writer.finish()
+            self._file.flush()
+        finally:
+            self._file.close()
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has been called."""
+        return self._closed
+
+    def __enter__(self) -> "SessionRecorder":
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
