@@ -24,7 +24,8 @@ def run_benchmark(name: str, *, json_output: bool = False, quick: bool = False) 
 
     rows = result["rows"]
     columns = list(dict.fromkeys(k for r in rows for k in r))
-    table = Table(title=f"coachbot bench {name}  {result.get('settings', '')}")
+    settings = ", ".join(f"{k}={v}" for k, v in result.get("settings", {}).items())
+    table = Table(title=f"coachbot bench {name}", caption=settings or None)
     for c in columns:
         table.add_column(c, justify="right" if c != "method" else "left")
     for r in rows:
