@@ -116,4 +116,7 @@ def test_bench_mdp_quick_json(capsys):
     assert ("naive-loop", 1024) in methods and ("vectorised", 10000) in methods
     for r in result["rows"]:
         assert r["seconds"] > 0 and r["iterations"] > 0
-    assert all("speedup" in r for r in result["rows"] if r["method"] == "vectorised")
+    naive_sizes = {r["states"] for r in result["rows"] if r["method"] == "naive-loop"}
+    for r in result["rows"]:
+        if r["method"] == "vectorised":
+            assert ("speedup" in r) == (r["states"] in naive_sizes)
