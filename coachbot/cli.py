@@ -31,9 +31,9 @@ def _play(args: argparse.Namespace) -> int:
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
 
-    path = run_app(session, log)
+    path, code = run_app(session, log)
     print(f"session log: {path}")
-    return 0
+    return code
 
 
 def _headless(session, log: Path, *, json_output: bool = False) -> int:
@@ -151,6 +151,37 @@ def _bench(args: argparse.Namespace) -> int:
     return run_benchmark(args.name, json_output=args.json, quick=args.quick)
 
 
+def _study(args: argparse.Namespace) -> int:
+    import importlib
+
+    from coachbot.bench import print_rows
+    from coachbot.studies import STUDIES
+
+    module, _, func = STUDIES[args.name][0].partition(":")
+    result = getattr(importlib.import_module(module), func)(args)
+    if args.json:
+        _print_json(result)
+    else:
+        print_rows(f"coachbot study {args.name}", result)
+    return 0
+
+
+def _parsec(args: argparse.Namespace) -> int:
+    from coachbot.parsec.commands import parsec_command
+
+    return parsec_command(args)
+
+
+def _eval(args: argparse.Namespace) -> int:
+    if args.targets and args.targets[0] == "parsec":
+        from coachbot.parsec.commands import eval_command
+
+        return eval_command(args)
+    from coachbot.evaluate.commands import eval_command as eval_logs
+
+    return eval_logs(args)
+
+
 def _scenarios(args: argparse.Namespace) -> int:
     from coachbot.scenarios import SCENARIOS
 
@@ -245,6 +276,34 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true")
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
     bench.set_defaults(func=_bench)
+
+    from coachbot.studies import STUDIES
+
+    st = sub.add_parser("study", help="simulated studies with the thesis's conditions")
+    st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"])
+    st.add_argument("--participants", type=int, default=None, help="simulated participants (study default if unset)")
+    st.add_argument("--sessions", type=int, default=None, help="sessions, for the soak run")
+    st.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--json", action="store_true")
+    st.set_defaults(func=_study)
+
+    ps = sub.add_parser("parsec", help="PARSEC: repair a tabletop skill from an explanation, over shuffled trials")
+    ps.add_argument("task", help="handoff, pouring or cleaning")
+    ps.add_argument("--explanation", required=True, help="what the user says went wrong")
+    ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"])
+    ps.add_argument("--trials", type=int, default=100)
+    ps.add_argument("--seed", type=int, default=0)
+    ps.add_argument("--json", action="store_true")
+    ps.set_defaults(func=_parsec)
+
+    ev = sub.add_parser("eval", help="evaluate session logs, or `eval parsec --explanations FILE`")
+    ev.add_argument("targets", nargs="+", help="LOG.mcap files, or the word parsec")
+    ev.add_argument("--explanations", help="eval parsec: TSV of task<TAB>explanation[<TAB>quality]")
+    ev.add_argument("--svg", help="write an SVG report here")
+    ev.add_argument("--html", help="write an HTML report here")
+    ev.add_argument("--json", action="store_true")
+    ev.set_defaults(func=_eval)
 
     sc = sub.add_parser("scenarios", help="list scenarios and their domain files")
     sc.add_argument("--json", action="store_true")

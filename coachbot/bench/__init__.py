@@ -19,19 +19,27 @@ def run_benchmark(name: str, *, json_output: bool = False, quick: bool = False) 
     if json_output:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
         return 0
+    print_rows(f"coachbot bench {name}", result)
+    return 0
+
+
+def print_rows(title: str, result: dict) -> None:
+    """Print ``result["rows"]`` as a rich table, with the settings as caption and notes below."""
     from rich.console import Console
     from rich.table import Table
 
     rows = result["rows"]
     columns = list(dict.fromkeys(k for r in rows for k in r))
     settings = ", ".join(f"{k}={v}" for k, v in result.get("settings", {}).items())
-    table = Table(title=f"coachbot bench {name}", caption=settings or None)
+    table = Table(title=title, caption=settings or None)
     for c in columns:
         table.add_column(c, justify="right" if c != "method" else "left")
     for r in rows:
         table.add_row(*[_cell(r.get(c)) for c in columns])
-    Console().print(table)
-    return 0
+    console = Console()
+    console.print(table)
+    for note in result.get("notes", []):
+        console.print(f"[dim]{note}[/dim]")
 
 
 def _cell(value) -> str:

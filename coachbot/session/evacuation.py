@@ -71,6 +71,7 @@ class EvacuationSession:
         self.last_line: str | None = None
         self.trail: list[Cell] = []
         self.highlight: frozenset[Cell] = frozenset()
+        self.plan: tuple[Cell, ...] = ()  # the evacuee's plan as the coach now estimates it
 
     # ----------------------------------------------------------------- driver interface
     def metadata(self) -> dict[str, str]:
@@ -124,9 +125,8 @@ class EvacuationSession:
     def view(self) -> EvacuationView:
         """Return a snapshot for drawing the world."""
         assert self.evacuee is not None, "start() first"
-        plan = self.decision.plan if self.decision is not None and not self.finished else ()
         return EvacuationView(
-            self.building, self.evacuee.position, tuple(self.trail), plan, self.evacuee.belief.exits,
+            self.building, self.evacuee.position, tuple(self.trail), () if self.finished else self.plan, self.evacuee.belief.exits,
             self.evacuee.belief.fires, self.highlight, self.evacuee.steps, self.evacuee.total, self.evacuee.outcome,
         )
 
@@ -181,6 +181,7 @@ class EvacuationSession:
         if decision.speak and self.condition == "silent":
             decision = replace(decision, speak=False, reason="condition_silent")
         self.decision = decision
+        self.plan = decision.plan
         self._emit("decision", decision.to_data())
         if not decision.speak:
             return
@@ -200,6 +201,7 @@ class EvacuationSession:
         self.evacuee = replace(ev, belief=ev.belief.with_fires(cells))
         self.estimate = estimate.with_fires(cells)
         plan = self.world.rollout_in_truth(self.estimate, ev.position)
+        self.plan = tuple(self.world.cell(s) for s in plan.states)
         self._emit("belief", {"known_exits": sorted(self.estimate.exits),
                               "known_fires": [list(c) for c in sorted(self.estimate.fires)],
                               "plan": [list(self.world.cell(s)) for s in plan.states],

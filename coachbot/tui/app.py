@@ -1,0 +1,262 @@
+"""The terminal UI: a thin Textual shell around :class:`~coachbot.session.driver.SessionRunner`.
+
+The app has no session logic: every key that moves the world or talks to the coach becomes a
+:class:`~coachbot.session.turns.UserTurn` given to the runner, whose events are shown in the chat
+(through :func:`~coachbot.session.printer.event_line`) and redrawn in the world view. The runner
+flushes the log after every turn; quitting closes it, and :func:`run_app` closes it in a
+``finally`` whatever happens.
+
+Layout: world view (left) | chat (right), then the input line, the status bar and the footer.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from rich.text import Text
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal
+from textual.timer import Timer
+from textual.widget import Widget
+from textual.widgets import Footer, Input, RichLog
+
+from coachbot.session.driver import SessionRunner
+from coachbot.session.events import Event
+from coachbot.session.printer import event_line
+from coachbot.session.turns import UserTurn
+from coachbot.tui.lines import line
+from coachbot.tui.world import WorldView, world_view_for
+
+#: Autoplay speeds, seconds per step, slowest first; ``+`` moves right, ``-`` left.
+SPEEDS = (2.0, 1.0, 0.5, 0.25, 0.1)
+DEFAULT_SPEED = 0.5
+#: Style of the TUI's own chat lines (hints), distinct from the coach's, the user's and the system's.
+NOTE_STYLE = "italic yellow"
+STATUS_SEPARATOR = " │ "
+
+
+class ChatLog(RichLog, can_focus=False):
+    """The conversation. Not focusable, so keys stay with the world view or the input."""
+
+
+class ChatInput(Input):
+    """The line for talking to the coach; Escape gives focus back to the world view."""
+
+    BINDINGS = [Binding("escape", "app.focus_world", line("key_back"))]
+
+
+class StatusBar(Widget):
+    """One line: step, score, playing/paused, speed, log file; cut with an ellipsis if too long."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.parts: list[str] = []
+
+    def set_parts(self, parts: list[str]) -> None:
+        self.parts = parts
+        self.refresh()
+
+    @property
+    def text(self) -> Text:
+        return Text(STATUS_SEPARATOR.join(self.parts))
+
+    def render(self) -> Text:
+        text = self.text
+        text.truncate(max(self.size.width, 1), overflow="ellipsis")
+        text.no_wrap = True
+        return text
+
+
+class CoachApp(App[Path | None]):
+    """The coaching TUI for one session; the app's result is the log path.
+
+    Args:
+        session: A not yet started session.
+        log_path: Where the runner writes the MCAP log.
+    """
+
+    CSS_PATH = "app.tcss"
+    TITLE = "coachbot"
+    ENABLE_COMMAND_PALETTE = False  # its footer entry would crowd the keys out at 80 columns
+    BINDINGS = [Binding("ctrl+q", "quit", line("key_quit"), priority=True)]
+
+    def __init__(self, session: Any, log_path: str | Path | None, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.session = session
+        self.runner = SessionRunner(session, log_path)
+        self.speed_index = SPEEDS.index(DEFAULT_SPEED)
+        self.playing = False
+        self._timer: Timer | None = None
+        self._closed = False
+
+    # ------------------------------------------------------------------ layout
+    def compose(self) -> ComposeResult:
+        with Horizontal(id="main"):
+            yield world_view_for(self.session, id="world")
+            yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
+        yield ChatInput(placeholder=line("input_placeholder"), id="say")
+        yield StatusBar(id="status")
+        yield Footer()
+
+    @property
+    def world(self) -> WorldView:
+        return self.query_one("#world", WorldView)
+
+    @property
+    def chat(self) -> ChatLog:
+        return self.query_one("#chat", ChatLog)
+
+    @property
+    def status(self) -> StatusBar:
+        return self.query_one("#status", StatusBar)
+
+    @property
+    def speed(self) -> float:
+        return SPEEDS[self.speed_index]
+
+    def on_mount(self) -> None:
+        self._show(self.runner.start())
+        self.note(line("hint"))
+        self.world.focus()
+
+    # ------------------------------------------------------------------ turns
+    def play_turn(self, turn: UserTurn) -> list[Event]:
+        """Give ``turn`` to the runner and show what it produced."""
+        events = self.runner.step(turn)
+        self._show(events)
+        return events
+
+    def _show(self, events: list[Event]) -> None:
+        for event in events:
+            text = event_line(event)
+            if text is not None:
+                self.chat.write(text)
+        self.world.refresh_view()
+        self._update_status()
+
+    def note(self, text: str) -> None:
+        """A line of the TUI's own (not part of the session or its log)."""
+        self.chat.write(Text(text, style=NOTE_STYLE))
+
+    def _update_status(self) -> None:
+        step, score = 0, 0.0
+        for event in self.runner.events:
+            if event.kind == "world_step":
+                step = int(event.data.get("step", step + 1))
+                score += float(event.data.get("reward", 0.0))
+        if self.playing:
+            state = line("state_playing")
+        elif self.runner.finished:
+            state = line("state_over")
+        else:
+            state = line("state_paused")
+        parts = [line("status_step", step=step), line("status_score", score=f"{score:g}"), state,
+                 line("status_speed", speed=f"{self.speed:g}")]
+        if self.runner.log_path is not None:
+            parts.append(line("status_log", log=self.runner.log_path.name))
+        self.status.set_parts(parts)
+
+    # ------------------------------------------------------------------ autoplay
+    def _start_autoplay(self) -> None:
+        self._stop_timer()
+        self.playing = True
+        self._timer = self.set_interval(self.speed, self._autoplay_tick)
+        self._update_status()
+
+    def _stop_timer(self) -> None:
+        if self._timer is not None:
+            self._timer.stop()
+            self._timer = None
+
+    def _pause(self) -> None:
+        self._stop_timer()
+        self.playing = False
+        self._update_status()
+
+    def _autoplay_tick(self) -> None:
+        if self.runner.finished or self._closed:
+            self._pause()
+            return
+        self.play_turn(UserTurn.tick())
+        if self.runner.finished:
+            self._pause()
+
+    # ------------------------------------------------------------------ actions
+    def action_toggle_play(self) -> None:
+        if self.playing:
+            self._pause()
+        elif self.runner.finished:
+            self.note(line("already_over"))
+        else:
+            self._start_autoplay()
+
+    def action_step_once(self) -> None:
+        """Pause autoplay and advance the world one step (after the end the coach says it's over)."""
+        if self.playing:
+            self._pause()
+        self.play_turn(UserTurn.tick())
+
+    def action_faster(self) -> None:
+        self._set_speed(min(self.speed_index + 1, len(SPEEDS) - 1))
+
+    def action_slower(self) -> None:
+        self._set_speed(max(self.speed_index - 1, 0))
+
+    def _set_speed(self, index: int) -> None:
+        self.speed_index = index
+        if self.playing:
+            self._start_autoplay()  # restart the timer at the new interval
+        else:
+            self._update_status()
+
+    def action_talk(self) -> None:
+        self.query_one("#say", ChatInput).focus()
+
+    def action_focus_world(self) -> None:
+        self.world.focus()
+
+    async def action_quit(self) -> None:
+        self.quit_session()
+
+    def quit_session(self) -> None:
+        """Stop autoplay, finish the log and exit with its path."""
+        self._pause()
+        path = self.close_runner()
+        self.exit(path, message=Text(line("quit_confirmation"), style="dim"))
+
+    def close_runner(self) -> Path | None:
+        """Finish the log (idempotent)."""
+        self._closed = True
+        return self.runner.close()
+
+    # ------------------------------------------------------------------ input
+    def on_input_submitted(self, message: Input.Submitted) -> None:
+        text = message.value.strip()
+        message.input.clear()
+        if not text:
+            return
+        events = self.play_turn(UserTurn.say(text))
+        if _asked_to_quit(events):
+            self.quit_session()
+
+
+def _asked_to_quit(events: list[Event]) -> bool:
+    """The coach understood "quit": it ended the episode, or said goodbye after it had ended."""
+    return any((e.kind == "episode_end" and e.data.get("outcome") == "quit")
+               or (e.kind == "coach_utterance" and e.data.get("intent") == "quit") for e in events)
+
+
+def run_app(session: Any, log_path: Path) -> tuple[Path, int]:
+    """Run the TUI on ``session``, logging to ``log_path``; return the log path and the app's exit code.
+
+    The runner is closed (the log finished) however the app ends: quit, crash or interrupt. Textual
+    prints a crash's traceback itself and sets a non-zero return code, which the CLI passes on.
+    """
+    app = CoachApp(session, log_path)
+    try:
+        app.run()
+    finally:
+        path = app.close_runner()
+    return (path if path is not None else Path(log_path)), int(app.return_code or 0)

@@ -1,0 +1,164 @@
+"""The evacuation world view: the building as the coach knows it.
+
+:func:`render_evacuation` is a pure function from an :class:`EvacuationView` snapshot to a Rich
+:class:`~rich.text.Text` no larger than the size it is given: walls, floor, every fire (the coach
+knows them all), exits (those the evacuee knows bright, the others dim), the evacuee ``@``, its
+believed plan, its trail, and the cells of the coach's last warning on a red background.
+
+Small maps draw each cell two characters wide so they look square. A map taller or wider than the
+space shows a viewport centred on the evacuee (clamped to the map's edges), so the evacuee and
+the cells around it are always on screen. Under the map is a legend, wrapped to the width.
+"""
+
+from __future__ import annotations
+
+from rich.console import RenderableType
+from rich.text import Text
+
+from coachbot.session.evacuation import EvacuationView
+from coachbot.sim.evacuation.building import WALL
+from coachbot.tui.lines import line
+from coachbot.tui.world import WorldView
+
+Cell = tuple[int, int]
+
+# Glyph and style of each kind of cell. Highlighted cells get WARNED_BG behind their glyph.
+WALL_STYLE = "grey50"
+WALL_GLYPH = "█"
+EVACUEE = ("@", "bold bright_yellow")
+EVACUEE_BURNED = ("@", "bold bright_white on red")
+FIRE = ("F", "bold bright_red")
+EXIT_KNOWN = ("E", "bold bright_green")
+EXIT_UNKNOWN = ("E", "dim green")
+PLAN = ("·", "bold cyan")
+TRAIL = (".", "yellow")
+WARNED = ("░", "red")
+WARNED_BG = "on dark_red"
+TITLE_STYLE = "bold"
+
+#: Below this many map rows (or the whole map, if smaller) the title goes, then the legend.
+MIN_MAP_ROWS = 5
+
+
+def _cell_glyph(view: EvacuationView, cell: Cell, exits_by_cell: dict[Cell, str], fires: frozenset[Cell],
+                plan: frozenset[Cell], trail: frozenset[Cell]) -> tuple[str, str]:
+    """Glyph and style of ``cell`` (walls are handled by the caller)."""
+    if cell == view.position:
+        return EVACUEE_BURNED if view.outcome == "fire" else EVACUEE
+    if cell in fires:
+        return FIRE
+    exit_id = exits_by_cell.get(cell)
+    if exit_id is not None:
+        return EXIT_KNOWN if exit_id in view.known_exits else EXIT_UNKNOWN
+    if cell in plan:
+        return PLAN
+    if cell in trail:
+        return TRAIL
+    if cell in view.highlight:
+        return WARNED
+    return (" ", "")
+
+
+def _legend_items() -> list[tuple[str, str, str]]:
+    return [
+        (EVACUEE[0], EVACUEE[1], line("legend_evacuee")),
+        (EXIT_KNOWN[0], EXIT_KNOWN[1], line("legend_exit")),
+        (EXIT_UNKNOWN[0], EXIT_UNKNOWN[1], line("legend_unknown_exit")),
+        (FIRE[0], FIRE[1], line("legend_fire")),
+        (PLAN[0], PLAN[1], line("legend_plan")),
+        (TRAIL[0], TRAIL[1], line("legend_trail")),
+        (WARNED[0], f"{WARNED[1]} {WARNED_BG}", line("legend_warned")),
+    ]
+
+
+def legend_lines(max_width: int) -> list[Text]:
+    """The legend, wrapped into lines of at most ``max_width`` cells (items are never split)."""
+    lines: list[Text] = []
+    current = Text()
+    for glyph, style, label in _legend_items():
+        item = Text.assemble((glyph, style), " ", label)
+        if item.cell_len > max_width:
+            item.truncate(max_width)
+        gap = 2 if current.cell_len else 0
+        if current.cell_len and current.cell_len + gap + item.cell_len > max_width:
+            lines.append(current)
+            current = Text()
+            gap = 0
+        if gap:
+            current.append(" " * gap)
+        current.append_text(item)
+    if current.cell_len:
+        lines.append(current)
+    return lines
+
+
+def _window(size: int, shown: int, centre: int) -> int:
+    """First index of a window of ``shown`` out of ``size`` centred on ``centre``, kept on the map."""
+    return max(0, min(centre - shown // 2, size - shown))
+
+
+def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) -> Text:
+    """Draw ``view`` in at most ``max_width`` columns and ``max_height`` rows.
+
+    Layout, top to bottom: the building's name, the map (or a viewport of it around the evacuee),
+    the legend. When space is short the title goes first, then the legend; the map always keeps
+    at least one row, with the evacuee on it.
+    """
+    if max_width < 1 or max_height < 1:
+        return Text("")
+    b = view.building
+    cell_width = 2 if b.width * 2 <= max_width else 1
+    cols = min(b.width, max_width // cell_width)
+    legend = legend_lines(max_width)
+    want = min(b.height, MIN_MAP_ROWS)
+    title = True
+    rows = min(b.height, max_height - 1 - len(legend))
+    if rows < want:
+        title = False
+        rows = min(b.height, max_height - len(legend))
+    if rows < want:
+        legend = []
+        rows = min(b.height, max_height)
+    r0 = _window(b.height, rows, view.position[0])
+    c0 = _window(b.width, cols, view.position[1])
+
+    exits_by_cell = {e.cell: e.id for e in b.exits}
+    fires = frozenset(b.fires)
+    plan = frozenset(view.plan)
+    trail = frozenset(view.trail)
+    out = Text(no_wrap=True, overflow="crop", end="")
+    lines: list[Text] = []
+    if title:
+        lines.append(Text(b.name[:max_width], style=TITLE_STYLE))
+    for r in range(r0, r0 + rows):
+        row = Text()
+        for c in range(c0, c0 + cols):
+            cell = (r, c)
+            if b.terrain[r][c] == WALL:
+                row.append(WALL_GLYPH * cell_width, WALL_STYLE)
+                continue
+            glyph, style = _cell_glyph(view, cell, exits_by_cell, fires, plan, trail)
+            if cell in view.highlight:
+                style = f"{style} {WARNED_BG}".strip()
+            row.append(glyph.ljust(cell_width), style)
+        lines.append(row)
+    lines.extend(legend)
+    for i, text in enumerate(lines):
+        if i:
+            out.append("\n")
+        out.append_text(text)
+    return out
+
+
+class EvacuationWorldView(WorldView):
+    """The evacuation map widget: redraws from ``session.view()`` after every turn."""
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return render_evacuation(self.session.view(), max_width=width, max_height=height)
+
+    def get_content_width(self, container, viewport) -> int:
+        """Two columns per cell if that fits in half the screen, else one; never more than half."""
+        limit = max(16, viewport.width // 2)
+        width = self.session.building.width
+        natural = width * 2 if width * 2 <= limit else min(width, limit)
+        return max(natural, 16)

@@ -1,0 +1,93 @@
+"""World views: the left pane of the TUI, one per scenario, looked up by ``session.scenario``.
+
+A world view is a focusable widget that draws the session's world and carries the map-mode key
+bindings (play, step, speed, talk, quit); it has focus by default. The app calls
+:meth:`WorldView.refresh_view` after every turn. Scenarios register theirs in :data:`WORLD_VIEWS`
+as ``module:Class`` strings (imported only when used), like :mod:`coachbot.scenarios` does; a
+scenario without one gets :class:`PlaceholderView`.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from rich.console import RenderableType
+from rich.text import Text
+from textual.binding import Binding
+from textual.widget import Widget
+
+from coachbot.tui.lines import line
+
+#: Scenario id -> ``module:Class`` (or the class itself) of its world view.
+WORLD_VIEWS: dict[str, str | type["WorldView"]] = {
+    "evacuation": "coachbot.tui.evacuation_view:EvacuationWorldView",
+}
+
+
+def register_world_view(scenario: str, view: str | type["WorldView"]) -> None:
+    """Make ``view`` (a class or a ``module:Class`` string) the world view of ``scenario``."""
+    WORLD_VIEWS[scenario] = view
+
+
+def world_view_class(scenario: str) -> type["WorldView"]:
+    """The world view class for ``scenario``; :class:`PlaceholderView` when none is registered."""
+    entry = WORLD_VIEWS.get(scenario)
+    if entry is None:
+        return PlaceholderView
+    if isinstance(entry, str):
+        module, _, name = entry.partition(":")
+        entry = getattr(importlib.import_module(module), name)
+    return entry
+
+
+def world_view_for(session: Any, **kwargs: Any) -> "WorldView":
+    """A new world view widget for ``session`` (keyword arguments go to the widget)."""
+    return world_view_class(getattr(session, "scenario", ""))(session, **kwargs)
+
+
+class WorldView(Widget, can_focus=True):
+    """Base class of world views: the session, the map-mode bindings and a redraw hook.
+
+    Subclasses override :meth:`render_world` (and may override ``get_content_width``).
+    """
+
+    BINDINGS = [
+        Binding("space", "app.toggle_play", line("key_play")),
+        Binding("n", "app.step_once", line("key_step")),
+        Binding("plus", "app.faster", line("key_faster"), key_display="+"),
+        Binding("equals_sign", "app.faster", line("key_faster"), show=False),
+        Binding("minus", "app.slower", line("key_slower"), key_display="-"),
+        Binding("slash", "app.talk", line("key_talk"), key_display="/"),
+        Binding("i,enter", "app.talk", line("key_talk"), show=False),
+        Binding("q", "app.quit", line("key_quit")),
+    ]
+
+    def __init__(self, session: Any, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.session = session
+        self.ready = False  # set by the first refresh_view(), once the session has started
+
+    def refresh_view(self) -> None:
+        """Redraw from the session's current state (called by the app after every turn)."""
+        self.ready = True
+        self.refresh()
+
+    def render(self) -> RenderableType:
+        if not self.ready:
+            return Text("")
+        return self.render_world(self.size.width, self.size.height)
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        """Draw the world within ``width`` x ``height`` cells."""
+        raise NotImplementedError
+
+
+class PlaceholderView(WorldView):
+    """The world view of a scenario that has none: one line saying so."""
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return Text(line("no_world_view", scenario=getattr(self.session, "scenario", "?")), style="dim italic")
+
+    def get_content_width(self, container, viewport) -> int:
+        return max(12, min(30, container.width // 3))
