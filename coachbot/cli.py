@@ -47,7 +47,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
     console = Console(stderr=json_output)
     console.rule(f"coachbot {__version__} · {session.scenario} · seed {session.seed} · headless demo")
     def warned(events) -> bool:
-        return any(e.kind == "coach_utterance" and e.data["template"].startswith("warn") for e in events)
+        return any(e.kind == "decision" and e.data["speak"] for e in events)
 
     with SessionRunner(session, log) as runner:
         events = runner.start()

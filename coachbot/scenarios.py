@@ -55,6 +55,46 @@ SCENARIOS: dict[str, Scenario] = {
         session="coachbot.session.evacuation:EvacuationSession",
         conditions=("coach", "silent"),
     ),
+    "tabletop": Scenario(
+        id="tabletop",
+        title="Tabletop repair (PARSEC): tell the robot what went wrong and it fixes its skill in a few yes/no questions",
+        default_domain="handoff",
+        loader="coachbot.sim.tabletop.domain:parse_tabletop",
+        session="coachbot.session.tabletop:TabletopSession",
+        conditions=("tree-nlp", "tree", "nlp"),
+    ),
+    "minesweeper": Scenario(
+        id="minesweeper",
+        title="Minesweeper: defuse 4 hidden mines in a 9x5 field, guided by a drone's arrows and heatmap",
+        default_domain="field_a",
+        loader="coachbot.sim.minesweeper:parse_minefield",
+        session="coachbot.session.minesweeper:MinesweeperSession",
+        conditions=("combined", "arrow", "heatmap"),
+    ),
+    "treasure": Scenario(
+        id="treasure",
+        title="Treasure hunt: dig up treasures in a maze in 60 turns, with drones' paths and justifications",
+        default_domain="maze",
+        loader="coachbot.sim.treasure:parse_treasure",
+        session="coachbot.session.treasure:TreasureSession",
+        conditions=("auto", "global_policy", "local_policy", "global_environment", "local_environment", "none"),
+    ),
+    "sudoku": Scenario(
+        id="sudoku",
+        title="Colour Sudoku with a robot: RARE infers which rule you don't know and interrupts at staging",
+        default_domain="thesis",
+        loader="coachbot.sim.sudoku.board:parse_sudoku",
+        session="coachbot.session.sudoku:SudokuSession",
+        conditions=("justification", "control", "none"),
+    ),
+    "two-rewards": Scenario(
+        id="two-rewards",
+        title="Two rewards (thesis Fig. 3.2): RARE infers which reward an agent doesn't know from its path",
+        default_domain="fig32",
+        loader="coachbot.sim.gridworld.domain:parse_two_rewards",
+        session="coachbot.session.two_rewards:TwoRewardsSession",
+        conditions=("justification", "control", "none"),
+    ),
 }
 
 DEFAULT_SCENARIO = "evacuation"

@@ -7,4 +7,13 @@ as a table, or the whole object with ``--json``.
 
 from __future__ import annotations
 
-STUDIES: dict[str, tuple[str, str]] = {}
+STUDIES: dict[str, tuple[str, str]] = {
+    "voi-timing": ("coachbot.session.search_studies:voi_timing",
+                   "justifications per timing strategy (always / every 4 turns / VOI) over 21-turn treasure hunts"),
+    "justification": ("coachbot.session.search_studies:justification",
+                      "treasure hunt per justification condition: compliance, targets found, moves"),
+    "rare": ("coachbot.session.rare_study:study",
+             "colour Sudoku per condition (none / control / justification): terminations, interruptions, moves"),
+    "hmars": ("coachbot.session.search_studies:hmars",
+              "targets found in a fixed step budget vs map size: H-MARS, no phase 1, flat MARS, A*"),
+}

@@ -41,10 +41,13 @@ def test_default_map_coach_warns_and_the_evacuee_escapes():
     decisions = [e for e in events if e.kind == "decision"]
     spoken = [d for d in decisions if d.data["speak"]]
     assert spoken, "the tutorial's evacuee heads for the fire, so the coach must warn"
-    assert spoken[0].data["reason"] == "plan_enters_fire"
-    assert spoken[0].data["numbers"]["plan_return"] < spoken[0].data["numbers"]["safe_return"]
-    warn = next(e for e in events if e.kind == "coach_utterance" and e.data["template"].startswith("warn_fire"))
-    assert warn.data["highlight"], "the warning names cells for the TUI to highlight"
+    assert spoken[0].data["reason"] == "spear_update"
+    n = spoken[0].data["numbers"]
+    assert n["case"] == 1 and n["plan_return"] <= n["threshold"] < n["after_return"]
+    assert n["plan_return"] < n["safe_return"]
+    warn = next(e for e in events if e.kind == "coach_utterance" and e.data["template"].startswith("spear_"))
+    assert warn.data["highlight"], "the update names cells for the TUI to highlight"
+    assert spoken[0].data["update"]["dnf"] in warn.data["text"]
     end = next(e for e in events if e.kind == "episode_end")
     assert end.data["outcome"] == "exit"
     assert session.view().outcome == "exit"
@@ -52,7 +55,7 @@ def test_default_map_coach_warns_and_the_evacuee_escapes():
 
 def test_silent_condition_lets_the_evacuee_walk_into_fire():
     _, events = play(seed=0, condition="silent", says=())
-    assert not any(e.kind == "coach_utterance" and e.data["template"].startswith("warn") for e in events)
+    assert not any(e.kind == "coach_utterance" and e.data["template"].startswith("spear_") for e in events)
     assert any(e.kind == "decision" and e.data["reason"] == "condition_silent" for e in events)
     end = next(e for e in events if e.kind == "episode_end")
     assert end.data["outcome"] == "fire"
@@ -75,6 +78,7 @@ def test_why_answers_from_the_recorded_reasons():
     why = next(e for e in events if e.kind == "coach_utterance" and e.data.get("intent") == "why")
     n = next(e for e in events if e.kind == "decision" and e.data["speak"]).data["numbers"]
     assert f"{n['plan_return']:g}" in why.data["text"]
+    assert f"{n['after_return']:g}" in why.data["text"]
     assert f"{n['safe_return']:g}" in why.data["text"]
 
 
@@ -104,7 +108,7 @@ def test_templates_never_repeat_back_to_back():
 
 
 def test_unknown_condition_is_a_clear_error():
-    with pytest.raises(CoachbotError, match="unknown condition 'loud'.*coach, silent"):
+    with pytest.raises(CoachbotError, match="unknown condition .loud.*coach, baseline, exact, raw, silent"):
         open_scenario("evacuation", seed=0, condition="loud")
 
 
@@ -121,16 +125,39 @@ def test_exploration_is_seeded_and_finds_exits():
     assert a.exits and set(a.exits) <= {e.id for e in b.exits}
 
 
-def test_warning_changes_the_plan_away_from_fire():
+def test_spear_update_steers_the_plan_away_from_fire():
+    from coachbot.explain.predicates import building_predicates, with_composites
+
     b = load_building(SCENARIOS["evacuation"].default_path())
     world = EvacuationWorld(b)
+    preds = with_composites(building_predicates(b, world.grid), 2)
     believed = Belief(frozenset(e.id for e in b.exits))  # knows every exit, no fires
-    d = decide(world, believed, b.start, frozenset())
-    assert d.speak and world.is_fire(d.fire)
-    after = believed.with_fires(d.region.cells if d.region else [d.fire])
-    d2 = decide(world, after, b.start, frozenset({d.region.id if d.region else ""}))
-    assert not world.is_fire(d2.plan[-1])
-    assert world.exit_at(d2.plan[-1]) is not None
+    d = decide(world, preds, believed, b.start)
+    assert d.speak and d.targets and all(world.is_fire(c) for c in d.targets)
+    assert set(d.targets) <= set(d.claimed)  # the cover covers S-bar
+    after = believed.with_fires(d.claimed)
+    plan = world.rollout_in_truth(after, b.start)
+    assert world.exit_at(world.cell(plan.states[-1])) is not None
+    assert not any(world.is_fire(world.cell(s)) for s in plan.states)
+    assert not decide(world, preds, after, b.start).speak  # nothing more to say
+
+
+@pytest.mark.parametrize("condition,style", [("coach", "C3"), ("baseline", "C3"), ("exact", "C2"), ("raw", "C1")])
+def test_update_styles_in_the_session(condition, style):
+    _, events = play(seed=0, condition=condition, says=())
+    spoken = [e for e in events if e.kind == "decision" and e.data["speak"]]
+    assert spoken
+    n = spoken[0].data["numbers"]
+    if condition == "exact" and spoken[0].data["reason"] == "no_cover":
+        style = "C1"  # no predicate lies inside the fires: an exact cover falls back to naming the cells
+    assert n["style"] == style
+    assert {"overstatement", "understatement", "claimed"} <= set(n)
+    if style == "C1":
+        assert n["overstatement"] == 0 and n["understatement"] == 0
+    said = next(e for e in events if e.kind == "coach_utterance" and e.data["template"].startswith("spear_"))
+    if condition == "baseline":
+        assert said.data["text"].startswith("There's a bad reward in")
+    assert next(e for e in events if e.kind == "episode_end").data["outcome"] == "exit"
 
 
 @pytest.mark.parametrize("target", ["evacuation:tutorial", "evacuation:office", "evacuation:office_stochastic",

@@ -8,6 +8,9 @@ import sys
 
 BENCHMARKS: dict[str, tuple[str, str]] = {
     "mdp": ("coachbot.bench.mdp:run", "value iteration: vectorised vs a naive per-state loop, 1k-100k states"),
+    "spear": ("coachbot.bench.spear:run", "SPEAR-IP set cover: runtime vs predicate count; vs Quine-McCluskey"),
+    "mars": ("coachbot.bench.mars:run", "per-turn planning time: flat MARS vs H-MARS, 1k-100k states"),
+    "rare": ("coachbot.bench.rare:run", "RARE belief update per move over 2^n hypotheses, n=3-10: exact vs pruned"),
 }
 
 

@@ -14,10 +14,12 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.coach import Decision, choose_warning, decide
+from coachbot.dialogue.coach import STYLES, Decision, decide
 from coachbot.dialogue.intents import parse
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
+from coachbot.explain.describe import update_text
+from coachbot.explain.predicates import building_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session.events import Event
 from coachbot.session.turns import UserTurn
@@ -25,8 +27,12 @@ from coachbot.sim.evacuation.building import Building, Cell
 from coachbot.sim.evacuation.evacuee import EvacueeState, Exploration, explore, initial_state
 from coachbot.sim.evacuation.world import Belief, EvacuationWorld
 
-#: ``coach`` warns when the plan walks into fire; ``silent`` never interrupts (the baseline).
-CONDITIONS = ("coach", "silent")
+#: How the coach speaks: ``coach`` a relaxed cover in natural words (C3, the default); ``baseline``
+#: the same cover in the thesis's template ("There's a bad reward in ..."); ``exact`` an exact cover
+#: (C2); ``raw`` the states themselves (C1); ``silent`` never interrupts (the no-update baseline).
+CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
+#: Largest intersection of base predicates offered to SPEAR-IP ("the north half of the kitchen").
+COMPOSITE_SIZE = 2
 
 
 @dataclass(frozen=True)
@@ -57,15 +63,16 @@ class EvacuationSession:
         self.seed = int(seed)
         self.condition = condition
         self.world = EvacuationWorld(building)
-        self.templates = templates or load_templates("common", "evacuation")
-        self._rng_explore, self._rng_world, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
+        self.templates = templates or load_templates("common", "spear", "evacuation")
+        self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
+        rngs = np.random.default_rng(self.seed).spawn(4)
+        self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach = rngs
         self.turn = 0
         self._out: list[Event] = []
         self._started = False
         self.exploration: Exploration | None = None
         self.evacuee: EvacueeState | None = None
         self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief
-        self.warned: frozenset[str] = frozenset()
         self.decision: Decision | None = None
         self.last_warning: Decision | None = None
         self.last_line: str | None = None
@@ -177,34 +184,32 @@ class EvacuationSession:
     def _coach_decides(self) -> None:
         ev, estimate = self.evacuee, self.estimate
         assert ev is not None and estimate is not None
-        decision = decide(self.world, estimate, ev.position, self.warned)
-        if decision.speak and self.condition == "silent":
-            decision = replace(decision, speak=False, reason="condition_silent")
+        if self.condition == "silent":
+            decision = decide(self.world, self.predicates, estimate, ev.position, rng=self._rng_coach)
+            if decision.speak:
+                decision = replace(decision, speak=False, reason="condition_silent")
+        else:
+            decision = decide(self.world, self.predicates, estimate, ev.position, style=STYLES[self.condition],
+                              rng=self._rng_coach)
         self.decision = decision
         self.plan = decision.plan
         self._emit("decision", decision.to_data())
         if not decision.speak:
             return
+        assert decision.update is not None
         self.last_warning = decision
-        self.warned = self.warned | {decision.region.id if decision.region else f"{decision.fire[0]},{decision.fire[1]}"}
-        warning = choose_warning(self.world, estimate, decision, ev.position)
-        cells = warning.cells
+        cells = frozenset(decision.claimed) - {ev.position}  # they can see their own cell is not burning
         self.highlight = cells
-        if decision.region is not None and not warning.precise:
-            self._say("warn_fire", highlight=cells, region=decision.region.phrase)
-        elif decision.region is not None:
-            self._say("warn_fire_part", highlight=cells, region=decision.region.phrase,
-                      steps=decision.numbers["fire_step"])
-        else:
-            self._say("warn_fire_cell", highlight=cells, steps=decision.numbers["fire_step"])
-        # The simulated evacuee hears the warning and re-plans; the coach updates its estimate the same way.
+        said = update_text(decision.update, self.templates, self._rng_talk, baseline=self.condition == "baseline")
+        self._utter(said, highlight=cells)
+        # The simulated evacuee hears the update and re-plans; the coach updates its estimate the same way.
         self.evacuee = replace(ev, belief=ev.belief.with_fires(cells))
         self.estimate = estimate.with_fires(cells)
         plan = self.world.rollout_in_truth(self.estimate, ev.position)
         self.plan = tuple(self.world.cell(s) for s in plan.states)
         self._emit("belief", {"known_exits": sorted(self.estimate.exits),
                               "known_fires": [list(c) for c in sorted(self.estimate.fires)],
-                              "plan": [list(self.world.cell(s)) for s in plan.states],
+                              "plan": [list(c) for c in self.plan],
                               "plan_return": round(plan.total, 3)})
 
     def _answer(self, text: str) -> None:
@@ -242,16 +247,18 @@ class EvacuationSession:
 
     def _why(self) -> None:
         warning = self.last_warning
-        if warning is not None:
+        if warning is not None and warning.update is not None:
             n = warning.numbers
             exit_ = next((e for e in self.building.exits if e.id == n.get("safe_exit")), None)
-            fields = dict(fire_step=n["fire_step"], plan_return=f"{n['plan_return']:g}",
-                          safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=n["safe_steps"],
-                          safe_return=f"{n['safe_return']:g}")
-            if warning.region is not None:
-                self._say("why_warning", intent="why", region=warning.region.phrase, **fields)
+            if n["fire_step"] is None:  # stochastic: the most likely route is safe, but too many are not
+                key = "why_update_risk"
             else:
-                self._say("why_warning_cell", intent="why", **fields)
+                key = "why_update_raw" if warning.update.style == "C1" else "why_update"
+            self._say(key, intent="why", risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
+                      worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf, fire_step=n["fire_step"],
+                      plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
+                      safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=n["safe_steps"],
+                      safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=n["targets"])
             return
         decision = self.decision
         if decision is not None and decision.reason == "condition_silent":
@@ -276,7 +283,11 @@ class EvacuationSession:
 
     def _say(self, key: str, *, intent: str | None = None, highlight=frozenset(), remember: bool = True,
              **fields: Any) -> Utterance:
-        utterance = self.templates.render(key, self._rng_talk, **fields)
+        return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
+                           remember=remember)
+
+    def _utter(self, utterance: Utterance, *, intent: str | None = None, highlight=frozenset(),
+               remember: bool = True) -> Utterance:
         data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
         if intent is not None:
             data["intent"] = intent

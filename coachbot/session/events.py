@@ -94,8 +94,64 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
         ["text", "template"],
     ),
     "system_message": _obj({"text": {"type": "string"}}, ["text"]),
+    # search games (minesweeper, treasure): the shared PMF, MARS recommendations, justifications
+    "pmf": _obj({"values": {"type": "array", "items": {"type": "number"}}, "entropy": {"type": "number"}},
+                ["values"]),
+    "recommendation": _obj(
+        {"path": _CELLS, "actions": {"type": "array", "items": {"type": "string"}},
+         "goal": {"anyOf": [_CELL, {"type": "null"}]}, "goal_prob": {"type": "number"}, "value": {"type": "number"}},
+        ["path", "actions", "goal"],
+    ),
+    "justification": _obj(
+        {"kind": {"enum": ["global_policy", "local_policy", "global_environment", "local_environment"]},
+         "numbers": {"type": "object"}, "old_path": _CELLS, "new_path": _CELLS},
+        ["kind", "numbers"],
+    ),
+    # RARE (sudoku, two-rewards): the belief over comprehension hypotheses after each observed move
+    "comprehension": _obj(
+        {"moves": {"type": "integer"}, "observation": {"enum": ["bayes", "thesis"]},
+         "hypotheses": {"type": "array", "items": {"type": "object", "properties": {
+             "h": {"type": "integer"}, "label": {"type": "string"}, "p": {"type": "number"},
+             "lacks": {"type": "array", "items": {"type": "string"}},
+             "imagines": {"type": "array", "items": {"type": "string"}}}}},
+         "marginals": {"type": "object"}, "map": {"type": "integer"}, "log_likelihood": {"type": "number"}},
+        ["moves", "hypotheses", "marginals", "map"],
+    ),
+    # PARSEC (tabletop): runs of the skill, the explanation's scores, questions, answers, constraints
+    "parsec_run": _obj(
+        {"round": {"type": "integer"}, "constraints": {"type": "array", "items": {"type": "string"}},
+         "planned": {"type": "boolean"}, "success": {"type": "boolean"}, "steps": {"type": "integer"},
+         "path": {"type": "array", "items": {"type": "array", "items": {"type": "number"}}},
+         "failure": {"anyOf": [{"type": "null"}, {"type": "object"}]}},
+        ["round", "constraints", "planned", "success", "steps"],
+    ),
+    "parsec_ranking": _obj(
+        {"round": {"type": "integer"}, "explanation": {"type": "string"}, "guessing": {"type": "boolean"},
+         "wordnet": {"type": "boolean"}, "matches": {"type": "object"}, "top": {"type": "array"}},
+        ["round", "explanation", "guessing", "matches"],
+    ),
+    "parsec_question": _obj(
+        {"kind": {"enum": ["explain", "confirm", "value"]}, "number": {"type": "integer"},
+         "node": {"type": "string"}, "score": {"type": ["number", "null"]}},
+        ["kind", "number"],
+    ),
+    "parsec_answer": _obj(
+        {"number": {"type": "integer"}, "answer": {"type": "string"}, "by": {"enum": ["user", "simulated"]}},
+        ["number", "answer", "by"],
+    ),
+    "parsec_constraint": _obj(
+        {"constraint": {"type": "string"}, "signature": {"type": "string"}, "numbers": {"type": "array"}},
+        ["constraint", "signature"],
+    ),
+    "repair_end": _obj(
+        {"outcome": {"enum": ["repaired", "already_fine", "exhausted", "gave_up", "quit"]},
+         "questions": {"type": "integer"}, "value_questions": {"type": "integer"}, "rounds": {"type": "integer"},
+         "constraints": {"type": "array", "items": {"type": "string"}}},
+        ["outcome", "questions", "rounds"],
+    ),
     "episode_end": _obj(
-        {"outcome": {"enum": ["exit", "fire", "timeout", "quit"]}, "steps": {"type": "integer"},
+        {"outcome": {"enum": ["exit", "fire", "timeout", "quit", "cleared", "solved", "unsolvable", "terminal"]},
+         "steps": {"type": "integer"},
          "return": {"type": "number"}},
         ["outcome", "steps"],
     ),

@@ -22,6 +22,11 @@ from coachbot.tui.lines import line
 #: Scenario id -> ``module:Class`` (or the class itself) of its world view.
 WORLD_VIEWS: dict[str, str | type["WorldView"]] = {
     "evacuation": "coachbot.tui.evacuation_view:EvacuationWorldView",
+    "tabletop": "coachbot.tui.tabletop_view:TabletopWorldView",
+    "minesweeper": "coachbot.tui.search_view:SearchWorldView",
+    "treasure": "coachbot.tui.search_view:SearchWorldView",
+    "sudoku": "coachbot.tui.rare_view:SudokuWorldView",
+    "two-rewards": "coachbot.tui.rare_view:TwoRewardsWorldView",
 }
 
 

@@ -81,6 +81,24 @@ class EvacuationWorld:
     def cell(self, state: int) -> Cell:
         return self.grid.cell_of(state)
 
+    # --- what SPEAR needs (coachbot.explain.spear.SpearWorld) --------------------------------
+    @property
+    def mdp(self):
+        """The true MDP."""
+        return self.grid.mdp
+
+    def with_bad_states(self, belief: Belief, states) -> Belief:
+        """The belief after hearing "there's fire in these states"."""
+        return belief.with_fires(self.grid.cell_of(int(s)) for s in states)
+
+    def diverges(self, belief: Belief, state: int) -> bool:
+        """True if the believed reward of entering ``state`` is wrong: a fire they don't know of."""
+        cell = self.grid.cell_of(int(state))
+        return self.is_fire(cell) and cell not in belief.fires
+
+    def is_goal(self, state: int) -> bool:
+        return self.exit_at(self.grid.cell_of(int(state))) is not None
+
     def is_fire(self, cell: Cell) -> bool:
         return cell in self.true_belief.fires
 

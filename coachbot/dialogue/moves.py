@@ -1,0 +1,140 @@
+"""Typed moves for the RARE scenarios: colour-Sudoku moves and gridworld directions.
+
+``parse_sudoku_move`` understands "stage red" (also pick, take, choose, or just "red"), an
+optional target cell ("stage red at 2 3", "at row 2 column 3"), "place" / "put it down",
+"place red" (stage and place at once), "return" / "put it back", and "wait". A colour word that
+is not a colour of the board gives a :class:`MoveError`, so the session can say what the colours
+are; text that is not a move at all gives None, and the session tries the shared intents next.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from coachbot.dialogue.intents import normalise
+
+
+@dataclass(frozen=True)
+class SudokuMove:
+    """A parsed Sudoku move.
+
+    Attributes:
+        kind: ``stage``, ``place`` (the staged block), ``stage_place`` ("place red"), ``return`` or ``wait``.
+        colour: Colour index for ``stage`` and ``stage_place``.
+        cell: 0-based (row, col) if the player named one.
+    """
+
+    kind: str
+    colour: int | None = None
+    cell: tuple[int, int] | None = None
+
+
+@dataclass(frozen=True)
+class MoveError:
+    """A move that cannot be made as said: ``reason`` is ``unknown_colour`` (``word`` is not a
+    colour of the board) or ``no_colour`` ("stage" without saying which)."""
+
+    reason: str
+    word: str
+
+
+_STAGE = ("stage", "pick", "take", "choose", "select", "grab", "pick up")
+_PLACE = ("place", "put", "drop", "play", "set")
+_RETURN = re.compile(r"^(return( it| the block)?|put it back|back|undo|cancel|take it back|give it back)$")
+_PLACE_STAGED = re.compile(r"^(place|put|drop|play|set)( it)?( down| there)?$|^put it down$")
+_WAIT = re.compile(r"^(wait|pass|skip|hold on)$")
+_CELL = re.compile(r"\s+(?:at|in|on|to)\s+(?:row\s+)?(\d+)\s*(?:column\s+|col\s+)?(\d+)$")
+_QUESTION = re.compile(r"^(what do(es)? (you think )?(i|the player|they|he|she|the agent|it) know|what am i missing"
+                       r"|guess|your guess|belief|what do you think)\b")
+
+
+def parse_question(text: str) -> str | None:
+    """``guess`` for "what do you think I know?" and similar; None otherwise."""
+    return "guess" if _QUESTION.search(normalise(text)) else None
+
+
+def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") -> SudokuMove | MoveError | None:
+    """Parse a typed Sudoku move.
+
+    Example:
+        >>> names = ("red", "orange", "yellow", "green", "blue", "purple")
+        >>> parse_sudoku_move("Stage red at 6 6", names)
+        SudokuMove(kind='stage', colour=0, cell=(5, 5))
+        >>> parse_sudoku_move("place", names).kind, parse_sudoku_move("pick magenta", names).reason
+        ('place', 'unknown_colour')
+    """
+    norm = normalise(text).replace("?", "").strip()
+    if not norm:
+        return None
+    if _RETURN.match(norm):
+        return SudokuMove("return")
+    if _WAIT.match(norm):
+        return SudokuMove("wait")
+    if _PLACE_STAGED.match(norm):
+        return SudokuMove("place")
+    cell = None
+    m = _CELL.search(norm)
+    if m:
+        cell = (int(m.group(1)) - 1, int(m.group(2)) - 1)
+        norm = norm[:m.start()].strip()
+    words = norm.split()
+    if not words:
+        return None
+    kind, rest = None, words
+    for verb in sorted(_STAGE, key=len, reverse=True):
+        vw = verb.split()
+        if words[:len(vw)] == vw:
+            kind, rest = "stage", words[len(vw):]
+            break
+    if kind is None and words[0] in _PLACE:
+        kind, rest = "stage_place", words[1:]
+    if rest[:1] in (["a"], ["the"]):
+        rest = rest[1:]
+    if rest[-1:] in (["block"], ["one"]):
+        rest = rest[:-1]
+    if kind is None:
+        # A bare colour name stages it; bare letters do not ("y" is also "yes").
+        if len(rest) == 1 and _colour(rest[0], colours, "") is not None:
+            return SudokuMove("stage", _colour(rest[0], colours, ""), cell)
+        return None
+    if not rest:
+        return MoveError("no_colour", "")
+    if len(rest) != 1:
+        return MoveError("unknown_colour", " ".join(rest))
+    colour = _colour(rest[0], colours, letters)
+    if colour is None:
+        return MoveError("unknown_colour", rest[0])
+    return SudokuMove(kind, colour, cell)
+
+
+def _colour(word: str, colours: tuple[str, ...], letters: str) -> int | None:
+    names = [c.lower() for c in colours]
+    if word in names:
+        return names.index(word)
+    if len(word) == 1 and letters and word.upper() in letters:
+        return letters.index(word.upper())
+    return None
+
+
+_DIRECTIONS = {
+    "north": ("up", "north", "go up", "move up", "go north", "move north", "upwards"),
+    "south": ("down", "south", "go down", "move down", "go south", "move south", "downwards"),
+    "east": ("right", "east", "go right", "move right", "go east", "move east"),
+    "west": ("left", "west", "go left", "move left", "go west", "move west"),
+    "stay": ("stay", "wait", "stay put", "stop"),
+}
+
+
+def parse_grid_move(text: str) -> str | None:
+    """The gridworld action named by ``text`` (``north``, ``south``, ``east``, ``west``, ``stay``) or None.
+
+    Example:
+        >>> parse_grid_move("go left"), parse_grid_move("North!"), parse_grid_move("why")
+        ('west', 'north', None)
+    """
+    norm = normalise(text).replace("?", "").strip()
+    for action, phrases in _DIRECTIONS.items():
+        if norm in phrases:
+            return action
+    return None

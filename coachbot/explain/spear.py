@@ -1,0 +1,195 @@
+"""SPEAR, Algorithms 2 and 3 (thesis 3.2.4.4): which states to tell the novice about, and in what words.
+
+Algorithm 2 rolls the novice's policy (from their believed reward R_h) forward in the true world,
+accumulating the true reward, and records the first state where the running reward falls to the
+threshold R_L: that transition's true reward is what the novice is missing. Collected over k
+rollouts (k > 1 in stochastic worlds), these states are S-bar. Algorithm 3 takes the desired
+trajectory O-bar (the most likely path of the best policy the novice could then have) and solves
+SPEAR-IP for the cheapest predicate cover of S-bar that stays off O-bar.
+
+Case 3 (the cover must overlap O-bar, objective >= L) triggers the re-penalise-and-retry loop of
+Algorithm 2, lines 20-28: the overlapping states are penalised and the desired policy recomputed,
+so that the new O-bar avoids them, and the cover is solved again, until case 1 or 2. The thesis
+penalises them in R and restarts; a literal restart leaves pi_h* and so O-bar unchanged, so here
+the penalty is applied to the desired policy directly — the novice, once told, will avoid every
+covered state anyway, so O-bar is the path that avoids them. See docs/spear.md.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
+
+import numpy as np
+
+from coachbot.explain.spear_ip import CoverResult, solve_spear_ip
+from coachbot.planning import TabularMDP
+from coachbot.planning.rollout import most_likely_rollout
+
+
+class SpearWorld(Protocol):
+    """What SPEAR needs of a domain: the true MDP, and policies of beliefs about its rewards.
+
+    A belief is any hashable value; ``with_bad_states`` returns the belief after hearing "there is a
+    bad reward in these states", and ``diverges`` says whether the believed reward of reaching a state
+    differs from the true one (only such states are worth an update).
+    """
+
+    mdp: TabularMDP
+
+    def policy(self, belief: Any) -> np.ndarray: ...
+
+    def with_bad_states(self, belief: Any, states) -> Any: ...
+
+    def diverges(self, belief: Any, state: int) -> bool: ...
+
+    def is_goal(self, state: int) -> bool: ...
+
+
+@dataclass(frozen=True)
+class SpearResult:
+    """The outcome of one SPEAR call.
+
+    Attributes:
+        case: 0 nothing to say (S-bar empty), 1 low-cost cover, 2 no cover, 3 cover overlapping the
+            desired path even after retries.
+        targets: S-bar, the states to correct.
+        desired: O-bar of the last round.
+        cover: The last SPEAR-IP result (None when case 0).
+        claimed: States the cover names (what the update says is bad).
+        rounds: SPEAR-IP solves (1 + case-3 retries).
+        penalised: States penalised by the case-3 loop.
+        rollouts: The cumulative true reward of each of the k novice rollouts when it stopped.
+    """
+
+    case: int
+    targets: tuple[int, ...]
+    desired: tuple[int, ...]
+    cover: CoverResult | None
+    claimed: tuple[int, ...] = ()
+    rounds: int = 0
+    penalised: tuple[int, ...] = ()
+    rollouts: tuple[float, ...] = field(default_factory=tuple)
+
+    def numbers(self) -> dict[str, Any]:
+        """The figures behind the decision, for the log and for "why?"."""
+        c = self.cover
+        return {
+            "case": self.case, "targets": len(self.targets), "rounds": self.rounds, "penalised": len(self.penalised),
+            "objective": None if c is None or c.objective is None else round(float(c.objective), 3),
+            "cost": None if c is None else round(float(c.cost), 3), "overlap": None if c is None else c.overlap,
+            "approximate": False if c is None else c.approximate, "solver": None if c is None else c.solver,
+            "rollout_returns": [round(r, 3) for r in self.rollouts],
+        }
+
+
+def divergent_states(world: SpearWorld, belief: Any, start: int, threshold: float, *, k: int = 1,
+                     rng: np.random.Generator | None = None, max_steps: int = 1_000) -> tuple[list[int], list[float]]:
+    """Algorithm 2, lines 3-16: roll the novice's policy out k times and collect S-bar.
+
+    With ``rng`` None the rollout takes the most likely outcome (deterministic worlds, k = 1);
+    otherwise outcomes are sampled. A crossing state joins S-bar only if the novice's belief about
+    it is wrong (``world.diverges``): a long but correctly understood route needs no correction.
+
+    Returns:
+        S-bar (in order of discovery) and each rollout's cumulative true reward when it stopped.
+    """
+    mdp = world.mdp
+    policy = world.policy(belief)
+    targets: list[int] = []
+    returns: list[float] = []
+    for _ in range(k if rng is not None else 1):
+        s, total = start, 0.0
+        for _ in range(max_steps):
+            if mdp.terminal[s]:
+                break
+            a = int(policy[s])
+            p = mdp.probs[a, s]
+            o = int(np.argmax(p)) if rng is None else int(rng.choice(p.shape[0], p=p))
+            nxt = int(mdp.next_states[a, s, o])
+            total += float(mdp.rewards[a, s, o])
+            s = nxt
+            if total <= threshold:
+                if world.diverges(belief, s) and s not in targets:
+                    targets.append(s)
+                break
+        returns.append(total)
+    return targets, returns
+
+
+def desired_path(world: SpearWorld, belief: Any, start: int, max_steps: int = 1_000) -> tuple[int, ...]:
+    """Algorithm 3, lines 3-7: O-bar, the most likely path of the policy of ``belief`` from ``start``."""
+    return most_likely_rollout(world.mdp, world.policy(belief), start, max_steps=max_steps).states
+
+
+def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray, *, threshold: float, k: int = 1,
+          rng: np.random.Generator | None = None, L: float = 1e4, max_rounds: int = 8, time_limit: float = 2.0,
+          solver: str = "auto", max_steps: int = 1_000) -> SpearResult:
+    """Run SPEAR (Algorithms 2 and 3) from state ``start`` for a novice holding ``belief``.
+
+    Args:
+        world: The domain (see :class:`SpearWorld`).
+        belief: The coach's estimate of the novice's reward belief (R_h).
+        start: The current state s_c.
+        matrix: The state-by-predicate boolean matrix (``PredicateSet.matrix``).
+        costs: Predicate costs.
+        threshold: R_L.
+        k: Rollouts (used when ``rng`` is given, for stochastic worlds).
+        rng: Generator for sampled rollouts; None for most-likely (deterministic) rollouts.
+        L: The overlap penalty of SPEAR-IP.
+        max_rounds: Cap on case-3 retries.
+
+    Example:
+        A novice heading for a fire: ``spear(world, belief, s, preds.matrix, costs, threshold=-50)``
+        returns case 1 with a cover such as ``{room:kitchen}`` whose states are all off the safe path.
+    """
+    targets, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps)
+    if not targets:
+        return SpearResult(0, (), (), None, rollouts=tuple(returns))
+    corrected = world.with_bad_states(belief, targets)  # R_h*: the novice told only about S-bar
+    penalised: list[int] = []
+    target_arr = np.asarray(targets, dtype=np.int64)
+    cover: CoverResult | None = None
+    desired: tuple[int, ...] = ()
+    good: np.ndarray | None = None  # O-bar of the last round whose desired path reached a goal
+    rounds = 0
+    for rounds in range(1, max_rounds + 1):
+        desired_belief = world.with_bad_states(corrected, penalised) if penalised else corrected
+        path = desired_path(world, desired_belief, start, max_steps)
+        avoid = np.asarray([s for s in path if s != start], dtype=np.int64)
+        if good is not None and not world.is_goal(path[-1]):
+            # Penalising the overlap left no way to a goal: there is no alternative desired path.
+            # Keep the last one and allow only predicates that stay off it (the IP's hard variant).
+            cover = _solve_off_path(matrix, target_arr, good, costs, L=L, time_limit=time_limit, solver=solver)
+            break
+        desired = path
+        if world.is_goal(path[-1]):
+            good = avoid
+        cover = solve_spear_ip(matrix, target_arr, avoid, costs, L=L, time_limit=time_limit, solver=solver)
+        if cover.case != 3:
+            break
+        claimed = _claimed(matrix, cover.selected)
+        overlap = [s for s in avoid.tolist() if s in claimed and s not in penalised]
+        if not overlap:
+            break
+        penalised.extend(overlap)
+    assert cover is not None
+    claimed_states = tuple(sorted(_claimed(matrix, cover.selected))) if cover.case != 2 else ()
+    return SpearResult(cover.case, tuple(targets), desired, cover, claimed_states, rounds, tuple(penalised),
+                       tuple(returns))
+
+
+def _solve_off_path(matrix, targets: np.ndarray, path: np.ndarray, costs: np.ndarray, **kw) -> CoverResult:
+    """SPEAR-IP over only the predicates that hold on no state of ``path`` (case 2 if they can't cover)."""
+    csc = matrix.tocsc()
+    on_path = np.asarray(csc[path, :].sum(axis=0)).ravel() > 0 if len(path) else np.zeros(csc.shape[1], bool)
+    cols = np.flatnonzero(~on_path)
+    cover = solve_spear_ip(csc[:, cols], targets, path, np.asarray(costs)[cols], **kw)
+    return replace(cover, selected=tuple(sorted(int(cols[j]) for j in cover.selected)))
+
+
+def _claimed(matrix, selected) -> set[int]:
+    if not len(selected):
+        return set()
+    sub = matrix[:, list(selected)]
+    return set(np.flatnonzero(np.asarray(sub.sum(axis=1)).ravel() > 0).tolist())

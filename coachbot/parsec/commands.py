@@ -1,0 +1,189 @@
+"""``coachbot parsec TASK ...`` and ``coachbot eval parsec --explanations FILE``: the 4.4 evaluation.
+
+Both answer PARSEC's questions with the truthful oracle of the task's target, over trials with
+the tree's child order shuffled (4.4.2), and count the questions asked (yes/no questions plus
+the value question of a lifted constraint).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from coachbot.errors import CoachbotError, DomainError
+
+QUALITIES = ("high", "low")
+DEFAULT_TRIALS = 100
+
+
+def _repair_for(task: str, cache: dict[str, Any] | None = None):
+    """The PARSEC pieces for a task name (``handoff``) or a task file path; WordNet checked for CI."""
+    from coachbot.scenarios import load_domain, resolve  # noqa: PLC0415
+    from coachbot.sim.tabletop.repair import prepare  # noqa: PLC0415
+    from coachbot.wordnet_setup import truthy  # noqa: PLC0415
+
+    if cache is not None and task in cache:
+        return cache[task]
+    scenario, path = resolve(task if task.endswith(".toml") else f"tabletop:{task}")
+    if scenario.id != "tabletop":
+        raise CoachbotError(f"{task!r} is a {scenario.id} domain, not a tabletop task")
+    repair = prepare(load_domain(scenario, path.read_text(encoding="utf-8"), str(path)))
+    if not repair.wordnet and truthy(os.environ.get("CI")):
+        raise CoachbotError(f"WordNet is required in CI and is missing: {repair.wordnet_message}")
+    if cache is not None:
+        cache[task] = repair
+    return repair
+
+
+def _wordnet_note(repair) -> list[str]:
+    """Say once, on stderr, that PARSEC runs on exact matches only (the line from dialogues/)."""
+    if repair.wordnet:
+        return []
+    import numpy as np  # noqa: PLC0415
+
+    from coachbot.dialogue.templates import load_templates  # noqa: PLC0415
+
+    note = load_templates("tabletop").render("no_wordnet", np.random.default_rng(0)).text
+    print(f"{note} ({repair.wordnet_message})", file=sys.stderr)
+    return [note]
+
+
+def _trials(repair, explanation: str, method: str, trials: int, rng) -> dict:
+    from coachbot.parsec.evaluate import run_trials, summarize  # noqa: PLC0415
+
+    return summarize(run_trials(repair.setup(), repair.oracle(explanation), method, trials, rng))
+
+
+def parsec_command(args) -> int:
+    """``coachbot parsec TASK --explanation TEXT --method M --trials N --seed S [--json]``."""
+    from coachbot.parsec.evaluate import trial_rng  # noqa: PLC0415
+
+    if args.trials < 1:
+        raise CoachbotError(f"--trials must be at least 1, got {args.trials}")
+    repair = _repair_for(args.task)
+    notes = _wordnet_note(repair)
+    stats = _trials(repair, args.explanation, args.method, args.trials, trial_rng(args.seed, 0))
+    evidence = repair.processor.process(args.explanation)
+    result = {"task": repair.domain.task, "method": args.method, "explanation": args.explanation, "seed": args.seed,
+              "target": repair.domain.target_text, "wordnet": repair.wordnet, "guessing": not evidence.informative,
+              **stats}
+    if args.json:
+        sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+        return 0
+    from coachbot.bench import print_rows  # noqa: PLC0415
+
+    row = {k: result[k] for k in ("task", "method", "trials", "mean_questions", "sd", "min", "max",
+                                  "value_questions", "repaired_trials")}
+    matched = ", ".join(f"{k.split(':')[1]}={m.value:.2f} ({m.word})" for k, m in evidence.values.items() if m.value > 0)
+    notes = notes + [f"explanation: {args.explanation!r}; matched: {matched or 'nothing (guessing)'}",
+                     f"target {result['target']}; the repaired plan succeeds in {result['repaired_trials']} of "
+                     f"{result['trials']} trials"]
+    print_rows("coachbot parsec", {"rows": [row], "settings": {"seed": args.seed}, "notes": notes})
+    return 0
+
+
+def read_explanations(path: str | Path) -> list[tuple[str, str, str | None, int]]:
+    """Rows ``(task, explanation, quality, line)`` of a ``task<TAB>explanation[<TAB>quality]`` file.
+
+    Blank lines and lines starting with ``#`` are skipped.
+
+    Raises:
+        DomainError: A row without a tab, an empty field, or a quality other than high or low.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise DomainError(p, f"cannot read: {exc.strerror}") from exc
+    rows = []
+    for number, raw in enumerate(text.splitlines(), 1):
+        if not raw.strip() or raw.lstrip().startswith("#"):
+            continue
+        cols = raw.split("\t")
+        if len(cols) not in (2, 3) or not cols[0].strip() or not cols[1].strip():
+            raise DomainError(p, f"expected task<TAB>explanation[<TAB>quality], got {raw!r}", line=number)
+        quality = cols[2].strip().lower() if len(cols) == 3 and cols[2].strip() else None
+        if quality is not None and quality not in QUALITIES:
+            raise DomainError(p, f"quality must be high or low, got {cols[2]!r}", line=number)
+        rows.append((cols[0].strip(), cols[1].strip(), quality, number))
+    if not rows:
+        raise DomainError(p, "no explanations in the file")
+    return rows
+
+
+def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int = 0,
+                  methods: tuple[str, ...] = ("tree-nlp", "tree", "nlp")) -> dict:
+    """Every explanation x method over shuffled trials, binned by task x method x quality."""
+    import numpy as np  # noqa: PLC0415
+
+    from coachbot.parsec.evaluate import run_trials, trial_rng  # noqa: PLC0415
+
+    rows = read_explanations(path)
+    cache: dict[str, Any] = {}
+    per: list[dict] = []
+    questions: dict[tuple[str, str, str], list[int]] = {}
+    repaired: dict[tuple[str, str, str], list[bool]] = {}
+    for index, (task, text, quality, line) in enumerate(rows):
+        try:
+            repair = _repair_for(task, cache)
+        except CoachbotError as exc:
+            raise DomainError(path, f"task {task!r}: {exc}", line=line) from exc
+        for method in methods:
+            results = run_trials(repair.setup(), repair.oracle(text), method, trials, trial_rng(seed, index))
+            q = [r.questions for r in results]
+            per.append({"task": repair.domain.task, "explanation": text, "quality": quality, "method": method,
+                        "mean_questions": round(float(np.mean(q)), 4), "line": line})
+            for bin_ in ("all", quality) if quality else ("all",):
+                questions.setdefault((repair.domain.task, method, bin_), []).extend(q)
+                repaired.setdefault((repair.domain.task, method, bin_), []).extend(r.repaired for r in results)
+    table = []
+    for (task, method, bin_), q in questions.items():
+        arr = np.array(q, float)
+        table.append({"task": task, "method": method, "quality": bin_, "explanations": len(q) // trials,
+                      "mean_questions": round(float(arr.mean()), 3), "sd": round(float(arr.std(ddof=1)), 3)
+                      if len(arr) > 1 else 0.0, "min": int(arr.min()), "max": int(arr.max()),
+                      "repaired": all(repaired[(task, method, bin_)])})
+    order = {m: i for i, m in enumerate(methods)}
+    bins = {"high": 0, "low": 1, "all": 2}
+    table.sort(key=lambda r: (r["task"], bins[r["quality"]], order[r["method"]]))
+    wordnet = all(r.wordnet for r in cache.values())
+    return {"file": str(path), "trials": trials, "seed": seed, "wordnet": wordnet, "rows": table,
+            "explanations": per, "goals": _goals(table)}
+
+
+def _goals(table: list[dict]) -> list[dict]:
+    """The issue's goals, checked: Tree-NLP below both baselines per task; <= 4 for high quality."""
+    got = {(r["task"], r["method"], r["quality"]): r["mean_questions"] for r in table}
+    out = []
+    for task in sorted({r["task"] for r in table}):
+        ours = got.get((task, "tree-nlp", "all"))
+        others = [got.get((task, m, "all")) for m in ("tree", "nlp")]
+        if ours is not None and all(o is not None for o in others):
+            out.append({"task": task, "goal": "tree-nlp fewer than tree and nlp", "ok": all(ours < o for o in others)})
+        high = got.get((task, "tree-nlp", "high"))
+        if high is not None:
+            out.append({"task": task, "goal": "tree-nlp <= 4 for high quality", "ok": high <= 4.0})
+    return out
+
+
+def eval_command(args) -> int:
+    """``coachbot eval parsec --explanations FILE [--json]``."""
+    if not getattr(args, "explanations", None):
+        raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
+    trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
+    seed = int(getattr(args, "seed", None) or 0)
+    result = evaluate_file(args.explanations, trials=trials, seed=seed)
+    if args.json:
+        sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+        return 0
+    from coachbot.bench import print_rows  # noqa: PLC0415
+
+    notes = [f"{g['task']}: {g['goal']}: {'yes' if g['ok'] else 'NO'}" for g in result["goals"]]
+    if not result["wordnet"]:
+        notes.insert(0, "WordNet unavailable: exact matches only")
+    print_rows(f"coachbot eval parsec · {args.explanations}",
+               {"rows": result["rows"], "settings": {"trials": trials, "seed": seed}, "notes": notes})
+    return 0

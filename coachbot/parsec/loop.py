@@ -1,0 +1,236 @@
+"""Algorithm 4 (PARSEC) as a pure generator of questions, driven alike by the TUI, transcripts and
+the evaluation.
+
+The generator yields what the robot does or asks, and is sent the user's answers::
+
+    Run       the skill was planned and executed (send None)
+    Explain   "What went wrong?" (send the explanation text)
+    Ranked    the explanation was scored; ``guessing`` when nothing matched (send None)
+    Confirm   a yes/no question about a tree node (send YES, NO or UNSURE)
+    AskValue  the number for a lifted parameter (send the text typed, e.g. "about 30 cm", or UNSURE)
+    Note      something worth saying: added, infeasible, exhausted, gave_up (send None)
+
+and returns a :class:`ParsecResult`. One constraint is added per round, then the skill is planned
+again (``check``); the loop ends when the plan succeeds, when a round confirms nothing (the
+vocabulary cannot express the repair: ``exhausted``), or after ``max_rounds`` rounds. A confirmed
+constraint that makes planning impossible is not kept; for a lifted one the value is asked again.
+
+Example (one function, two objects; the check succeeds once any constraint is added)::
+
+    >>> from coachbot.parsec.vocabulary import Entry, Function, ParamType, Value, Vocabulary
+    >>> from coachbot.parsec.tree import build_tree
+    >>> from coachbot.parsec.language import FeedbackProcessor, LanguageSettings
+    >>> from types import SimpleNamespace as NS
+    >>> v = Vocabulary((Function("upright", ("objects",)),), (ParamType("objects", "an object", Entry()),),
+    ...                (Value("cup", "objects", "the cup", Entry(("cup",))), Value("bowl", "objects", "", Entry())))
+    >>> check = lambda cs: NS(planned=True, success=bool(cs))
+    >>> g = parsec(build_tree(v), v, check, FeedbackProcessor(v, LanguageSettings()), method="tree-nlp")
+    >>> [type(g.send(None)).__name__, type(g.send(None)).__name__]  # the failed run, then "what went wrong?"
+    ['Run', 'Explain']
+    >>> type(g.send("keep the cup straight")).__name__
+    'Ranked'
+    >>> g.send(None).node.id   # the best node, "the cup", has one constraint below it: asked as that
+    'upright(cup)'
+    >>> [type(g.send(YES)).__name__, type(g.send(None)).__name__]
+    ['Note', 'Run']
+    >>> try:
+    ...     g.send(None)
+    ... except StopIteration as stop:
+    ...     print(stop.value.reason, stop.value.questions)
+    repaired 1
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Generator
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from coachbot.parsec.language import Evidence, FeedbackProcessor
+from coachbot.parsec.scoring import score_tree
+from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
+from coachbot.parsec.tree import ParsecTree
+from coachbot.parsec.units import ground
+from coachbot.parsec.vocabulary import Constraint, ParamType, Vocabulary
+
+__all__ = ["METHODS", "YES", "NO", "UNSURE", "Run", "Explain", "Ranked", "Confirm", "AskValue", "Note",
+           "ParsecResult", "parsec"]
+
+
+class CheckResult(Protocol):
+    """What ``check`` returns: whether a plan exists, and whether executing it succeeded."""
+
+    planned: bool
+    success: bool
+
+
+@dataclass(frozen=True)
+class Run:
+    round: int
+    constraints: tuple[Constraint, ...]
+    outcome: Any
+
+
+@dataclass(frozen=True)
+class Explain:
+    round: int
+
+
+@dataclass(frozen=True)
+class Ranked:
+    """The explanation's evidence and the best-scored nodes (``top``: (node id, score), best first)."""
+
+    round: int
+    evidence: Evidence
+    guessing: bool
+    uses_explanation: bool
+    top: tuple[tuple[str, float], ...]
+
+
+@dataclass(frozen=True)
+class AskValue:
+    """Ask for the number of lifted argument ``position`` of ``constraint``.
+
+    Attributes:
+        problem: Why it is asked again: ``unparsed``, ``out_of_range``, ``dont_know`` or
+            ``infeasible`` (None the first time).
+        parsed: The rejected number, for ``out_of_range`` and ``infeasible``.
+        said: The rejected answer as typed.
+    """
+
+    constraint: Constraint
+    position: int
+    type: ParamType
+    problem: str | None = None
+    parsed: float | None = None
+    said: str | None = None
+
+
+@dataclass(frozen=True)
+class Note:
+    kind: str
+    data: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ParsecResult:
+    """How the loop ended.
+
+    Attributes:
+        reason: ``already_fine``, ``repaired``, ``exhausted`` (nothing confirmed in a round) or
+            ``rounds`` (``max_rounds`` rounds without success).
+        questions: Yes/no questions plus value questions asked.
+        value_questions: Of those, the value questions.
+    """
+
+    constraints: tuple[Constraint, ...]
+    repaired: bool
+    reason: str
+    questions: int
+    value_questions: int
+    rounds: int
+
+
+def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constraint, ...]], CheckResult],
+           processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
+           known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
+           ) -> Generator[Any, Any, ParsecResult]:
+    """Algorithm 4. See the module docstring for what is yielded and sent.
+
+    Args:
+        tree: The PARSEC tree (already shuffled, for trials).
+        vocab: The vocabulary the tree was built from.
+        check: Plans and executes the skill under the given constraints.
+        processor: Feedback processing for explanations.
+        method: ``tree-nlp``, ``tree`` or ``nlp``.
+        epsilon: The epsilon of the scoring rule.
+        known: Known constraints K.
+        max_rounds: Rounds (explanations) before giving up.
+        value_tries: How often a lifted value that makes planning impossible is asked again.
+    """
+    if method not in METHODS:
+        raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
+    count = {"questions": 0, "values": 0}
+    constraints = tuple(known)
+    outcome = check(constraints)
+    yield Run(0, constraints, outcome)
+
+    def done(reason: str, rounds: int) -> ParsecResult:
+        return ParsecResult(constraints, reason in ("repaired", "already_fine"), reason, count["questions"],
+                            count["values"], rounds)
+
+    if outcome.planned and outcome.success:
+        return done("already_fine", 0)
+    lifted = {v.name for v in vocab.values if v.lifted}
+    for rnd in range(1, max_rounds + 1):
+        text = yield Explain(rnd)
+        evidence = processor.process(str(text or ""))
+        scores = score_tree(tree, evidence, epsilon)
+        guessing = not evidence.informative
+        top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
+        yield Ranked(rnd, evidence, guessing, method != "tree", top)
+        skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
+        search = Search(tree, vocab, scores, method, guessing, skip)
+        walk = search.run()
+        answer = None
+        try:
+            while True:
+                question = walk.send(answer)
+                count["questions"] += 1
+                answer = yield question
+        except StopIteration as stop:
+            found = stop.value
+        if found is None:
+            yield Note("exhausted", {"round": rnd})
+            return done("exhausted", rnd)
+        tries, reask = 0, {}
+        while True:
+            grounded = yield from _ground(found, vocab, count, reask)
+            trial = tuple(c for c in constraints if c.signature != grounded.signature) + (grounded,)
+            outcome = check(trial)
+            if outcome.planned:
+                break
+            tries += 1
+            yield Note("infeasible", {"constraint": grounded, "outcome": outcome})
+            if not set(found.args) & lifted or tries >= value_tries:
+                grounded = None
+                break
+            reask = dict(grounded.numbers)
+        if grounded is None:
+            continue
+        constraints = trial
+        yield Note("added", {"constraint": grounded})
+        yield Run(rnd, constraints, outcome)
+        if outcome.success:
+            return done("repaired", rnd)
+    yield Note("gave_up", {"rounds": max_rounds})
+    return done("rounds", max_rounds)
+
+
+def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int],
+            reask: dict[int, float]) -> Generator[AskValue, str, Constraint]:
+    """Ask for each lifted argument's number until it parses and is in range.
+
+    ``reask`` holds numbers that made planning impossible: those are asked again, saying why.
+    """
+    out = Constraint(found.function, found.args)
+    for position, name in enumerate(found.args):
+        value = vocab.value(name)
+        if not value.lifted:
+            continue
+        ptype = vocab.type(value.type)
+        problem, parsed = ("infeasible", reask[position]) if position in reask else (None, None)
+        said = None
+        while True:
+            count["questions"] += 1
+            count["values"] += 1
+            text = yield AskValue(out, position, ptype, problem, parsed, said)
+            if text == UNSURE:
+                problem, parsed, said = "dont_know", None, None
+                continue
+            said = str(text or "")
+            number, problem, parsed = ground(said, ptype.unit or "", ptype.minimum, ptype.maximum)
+            if number is not None:
+                out = out.grounded(position, number)
+                break
+    return out

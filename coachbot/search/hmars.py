@@ -1,0 +1,154 @@
+"""H-MARS (5.7): MARS over a two-level spatial hierarchy of METIS regions, in three phases.
+
+Every agent decision (a drone's next move, the human's recommendation) goes through:
+
+1. **Local window search.** The MDP (Eq. 5.1 or Eq. 5.2-5.5) restricted to the states within
+   ``window`` hops of the agent. If it finds enough there (a drone: a cell whose uncertainty
+   ``0.5 - |0.5 - pmf|`` reaches ``robot_threshold``; the human: a plan that digs where the PMF
+   reaches ``human_threshold``), its action is taken. This catches targets just across a region
+   boundary, which phase 2 would charge a whole region's travel for.
+2. **Inter-regional search.** Regions are states: each is scored by what it holds (expected
+   targets for the human, summed uncertainty for a drone) minus ``travel`` per hop to its nearest
+   cell. If another region scores best, the agent is routed to that region's nearest cell (for
+   the human the recommendation then continues with a phase-3 plan inside the new region, so it
+   still ends with the goal action).
+3. **Intra-regional search.** The MDP restricted to the agent's current region.
+
+Each MDP solved is a window or a region, about sqrt(S) states, so a turn costs about
+O(sqrt(S)) value-iteration work plus one breadth-first search of the map, instead of O(S).
+``phase1=False`` gives the thesis's ablation "H-MARS without phase 1".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from coachbot.planning.solve import value_iteration
+from coachbot.search.mars import PlannerConfig, Recommendation, make_recommendation
+from coachbot.search.partition import Regions, default_parts, partition
+from coachbot.search.rewards import human_mdp, robot_mdp, spread_term
+from coachbot.search.world import SearchWorld
+
+
+def sub_succ(succ: np.ndarray, states: np.ndarray, n_states: int) -> np.ndarray:
+    """The successor table restricted to ``states`` (local indices); a move leaving them stays put.
+
+    Example:
+        >>> import numpy as np
+        >>> succ = np.array([[0, 1, 2], [0, 1, 2], [1, 2, 2], [0, 0, 1]])
+        >>> sub_succ(succ, np.array([1, 2]), 3).tolist()
+        [[0, 1], [0, 1], [1, 1], [0, 0]]
+    """
+    local = np.full(n_states, -1, dtype=np.int64)
+    local[states] = np.arange(len(states))
+    nxt = local[succ[:, states]]
+    return np.where(nxt >= 0, nxt, np.arange(len(states))[None, :])
+
+
+class HMARS:
+    """The hierarchical planner; same interface as :class:`coachbot.search.mars.FlatMARS`."""
+
+    def __init__(self, cfg: PlannerConfig | None = None, *, phase1: bool = True):
+        self.cfg = cfg or PlannerConfig()
+        self.phase1 = phase1
+        self.name = "hmars" if phase1 else "hmars-no-phase1"
+        self._regions: Regions | None = None
+        self._map_id: int | None = None
+        self.last_phase: dict[int, str] = {}
+
+    def regions(self, world: SearchWorld) -> Regions:
+        """The map's METIS regions, computed once per map."""
+        if self._regions is None or self._map_id != id(world.map):
+            parts = self.cfg.regions or default_parts(world.map.n_states)
+            self._regions = partition(world.map, parts)
+            self._map_id = id(world.map)
+        return self._regions
+
+    # ------------------------------------------------------------------ drones
+    def drone_move(self, world: SearchWorld, i: int) -> int:
+        cfg, m = self.cfg, world.map
+        pos = world.drones[i]
+        weight = world.segment_weight(i, cfg.outside)
+        unc = 0.5 - np.abs(0.5 - world.pmf)
+        if weight is not None:
+            unc = unc * weight
+        if self.phase1:
+            d = m.hops(pos, limit=cfg.window)
+            window = np.flatnonzero(np.isfinite(d))
+            if unc[window].max(initial=0.0) >= cfg.robot_threshold:
+                self.last_phase[i] = "local"
+                return self._robot_solve(world, i, window, weight)
+        regions = self.regions(world)
+        dist, pred = m.hops_tree(pos)
+        here = int(regions.labels[pos])
+        best = self._best_region(regions, regions.sums(unc), dist, cfg.robot_travel, here)
+        if best != here:
+            self.last_phase[i] = "travel"
+            return _first_move(m, pos, _nearest_in(regions, best, dist), pred)
+        self.last_phase[i] = "region"
+        return self._robot_solve(world, i, regions.states[here], weight)
+
+    def _robot_solve(self, world: SearchWorld, i: int, states: np.ndarray, weight: np.ndarray | None) -> int:
+        m, cfg = world.map, self.cfg
+        succ = sub_succ(m.succ, states, m.n_states)
+        h, w = m.shape
+        spread = spread_term(m.cells[states], world.others_cells(i), float(np.hypot(h, w)))
+        mdp = robot_mdp(succ, world.pmf[states], cfg.robot, spread=spread,
+                        weight=None if weight is None else weight[states])
+        sol = value_iteration(mdp, tol=cfg.tol)
+        local = int(np.searchsorted(states, world.drones[i]))
+        return int(sol.policy[local])
+
+    # ------------------------------------------------------------------ human
+    def recommend(self, world: SearchWorld) -> Recommendation:
+        cfg, m = self.cfg, world.map
+        pos = world.human
+        if self.phase1:
+            d = m.hops(pos, limit=cfg.window)
+            rec = self._human_solve(world, np.flatnonzero(np.isfinite(d)), pos, "local")
+            if rec.goal is not None and rec.goal_prob >= cfg.human_threshold:
+                return rec
+        regions = self.regions(world)
+        dist, pred = m.hops_tree(pos)
+        here = int(regions.labels[pos])
+        best = self._best_region(regions, regions.sums(world.pmf), dist, cfg.human_travel, here)
+        if best == here:
+            return self._human_solve(world, regions.states[here], pos, "region")
+        entry = _nearest_in(regions, best, dist)
+        travel = m.path_to(pos, entry, pred)
+        inner = self._human_solve(world, regions.states[best], entry, "travel")
+        moves = tuple(_move_name(m, a, b) for a, b in zip(travel, travel[1:]))
+        return Recommendation(tuple(travel[:-1]) + inner.path, moves + inner.actions, inner.goal, inner.value,
+                              inner.goal_prob, phase="travel")
+
+    def _human_solve(self, world: SearchWorld, states: np.ndarray, start: int, phase: str) -> Recommendation:
+        m, cfg = world.map, self.cfg
+        succ = sub_succ(m.succ, states, m.n_states)
+        mdp = human_mdp(succ, world.pmf[states], world.goals_left, cfg.human, cfg.goal_action)
+        sol = value_iteration(mdp, tol=cfg.tol)
+        return make_recommendation(world, succ, states, sol.policy, sol.values, int(np.searchsorted(states, start)),
+                                   cfg, phase)
+
+    @staticmethod
+    def _best_region(regions: Regions, value: np.ndarray, dist: np.ndarray, travel: float, here: int) -> int:
+        """Phase 2: the region worth most after the travel cost to its nearest cell (ties: stay)."""
+        reach = regions.min_per_region(dist)
+        score = np.where(np.isfinite(reach), value - travel * np.where(np.isfinite(reach), reach, 0.0), -np.inf)
+        best = int(np.argmax(score))
+        return here if score[here] >= score[best] else best
+
+
+def _nearest_in(regions: Regions, region: int, dist: np.ndarray) -> int:
+    states = regions.states[region]
+    return int(states[int(np.argmin(dist[states]))])
+
+
+def _first_move(m, pos: int, target: int, pred: np.ndarray) -> int:
+    path = m.path_to(pos, target, pred)
+    return m.move_between(path[0], path[1]) if len(path) > 1 else 0
+
+
+def _move_name(m, a: int, b: int) -> str:
+    from coachbot.search.grid import MOVE_NAMES
+
+    return MOVE_NAMES[m.move_between(a, b)]

@@ -1,0 +1,201 @@
+"""The search-game studies (``coachbot study voi-timing | justification | hmars``), on a local process pool.
+
+- ``voi-timing`` (6.4.3): 21-turn treasure-hunt playthroughs by a participant who follows every
+  suggestion, once per timing strategy (always, every 4 turns, VOI) on the same seed, counting the
+  justifications each strategy gives (the thesis had 21, 5 and 5) and the mean V(J) on the turns
+  each one justified.
+- ``justification`` (6.6-6.7.1): simulated participants (:mod:`coachbot.search.participants`) play
+  the 60-turn treasure hunt in each condition; per condition the mean compliance rate,
+  compliance during justification (on the turns right after a justification; in ``none`` the
+  turns VOI would have justified, as in the thesis), targets found, moves, and simulated seconds
+  per move.
+- ``hmars`` (5.7.3, Fig. 5.6): targets found within a fixed step budget on generated maps of
+  increasing size, for H-MARS, H-MARS without phase 1, flat MARS and limited-horizon A*.
+
+Every run is a task with its own seed; tasks run on ``--workers`` processes and the rows are
+aggregated in task order, so the tables do not depend on the number of workers.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any, Callable
+
+import numpy as np
+
+from coachbot.paths import domains_dir
+
+TIMING_TURNS = 21
+STRATEGIES = ("always", "every", "voi")
+JUSTIFICATION_CONDITIONS = ("global_policy", "local_policy", "global_environment", "local_environment", "none", "auto")
+HMARS_SIZES = (1_000, 3_000, 10_000, 30_000, 100_000)
+FLAT_MAX_STATES = 30_000  # flat MARS is left out of the study above this (its turns take seconds; see the bench)
+
+
+def _pool_map(fn: Callable, tasks: list, workers: int | None) -> list:
+    workers = workers or os.cpu_count() or 1
+    if workers <= 1 or len(tasks) <= 1:
+        return [fn(t) for t in tasks]
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+        return list(pool.map(fn, tasks))
+
+
+def _treasure(seed: int, condition: str = "auto", timing: str | None = None):
+    from coachbot.scenarios import SCENARIOS, load_domain
+    from coachbot.session.treasure import TreasureSession
+
+    scenario = SCENARIOS["treasure"]
+    path = scenario.default_path()
+    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    return TreasureSession(domain, seed=seed, condition=condition, timing=timing)
+
+
+# --------------------------------------------------------------------------- voi-timing
+def _timing_task(task: tuple[int, str]) -> dict:
+    from coachbot.session.turns import UserTurn
+
+    seed, strategy = task
+    s = _treasure(seed, "auto", strategy)
+    s.start()
+    justified, values, vj = 0, [], []
+    for _ in range(TIMING_TURNS):
+        for e in s.step(UserTurn.tick()):
+            if e.kind == "decision":
+                values.append(e.data["numbers"]["V"])
+                if e.data["speak"]:
+                    justified += 1
+                    vj.append(e.data["numbers"]["V"])
+        if s.finished:
+            break
+    return {"seed": seed, "strategy": strategy, "justifications": justified, "mean_v": float(np.mean(values)),
+            "mean_v_justified": float(np.mean(vj)) if vj else 0.0}
+
+
+def voi_timing(args) -> dict:
+    n = args.participants or 10
+    tasks = [(args.seed * 1000 + i, st) for i in range(n) for st in STRATEGIES]
+    results = _pool_map(_timing_task, tasks, args.workers)
+    rows = []
+    for st in STRATEGIES:
+        rs = [r for r in results if r["strategy"] == st]
+        counts = [r["justifications"] for r in rs]
+        rows.append({"strategy": st, "playthroughs": len(rs), "turns": TIMING_TURNS,
+                     "justifications": round(float(np.mean(counts)), 2), "min": int(min(counts)), "max": int(max(counts)),
+                     "mean_V_when_justified": round(float(np.mean([r["mean_v_justified"] for r in rs])), 3),
+                     "mean_V_all_turns": round(float(np.mean([r["mean_v"] for r in rs])), 3)})
+    return {"study": "voi-timing", "rows": rows,
+            "notes": ["21-turn treasure-hunt playthroughs following every suggestion; thesis (6.4.3): always 21, "
+                      "every 4 turns 5, VOI 5 justifications.",
+                      "the same seeds for every strategy, so each strategy sees the same playthroughs."]}
+
+
+# --------------------------------------------------------------------------- justification
+def _participant_task(task: tuple[int, str, str]) -> dict:
+    from coachbot.search.grid import MOVE_NAMES
+    from coachbot.search.participants import Participant, load_participants
+    from coachbot.session.turns import UserTurn
+
+    seed, condition, model_path = task
+    s = _treasure(seed, condition)
+    s.start()
+    person = Participant(load_participants(model_path), np.random.default_rng([seed, 7]))
+    w = s.world
+    moves = complied = j_moves = j_complied = 0
+    seconds = 0.0
+    while not s.finished:
+        rec = s.rec
+        d = s.assessment
+        justified = s.justification.kind if (s.justification is not None and s.justification_turn == s.turn
+                                             and s.turn > 0) else None
+        voi_turn = bool(d is not None and d.voi) if condition == "none" else justified is not None
+        changed = bool(d is not None and d.t > 0)
+        here = w.map.cell_of(w.human)
+        legal = [m for i, m in enumerate(MOVE_NAMES) if int(w.map.succ[i, w.human]) != w.human]
+        path = [w.map.cell_of(x) for x in rec.path] if rec is not None else []
+        actions = list(rec.actions) if rec is not None else []
+        action, ok, secs = person.decide(here, path, actions, changed, justified, s.goal, here in s.settled, legal)
+        at_goal = rec is not None and rec.goal is not None and rec.goal == w.human
+        found = w.found
+        s.step(UserTurn.say(action))
+        if action == s.goal:
+            person.after_dig(at_goal, w.found > found)
+        moves += 1
+        complied += ok
+        seconds += secs
+        if voi_turn:
+            j_moves += 1
+            j_complied += ok
+    return {"condition": condition, "seed": seed, "moves": s.played, "found": w.found,
+            "compliance": complied / max(1, moves), "j_moves": j_moves, "j_complied": j_complied,
+            "seconds": seconds / max(1, moves), "trust": person.trust}
+
+
+def justification(args) -> dict:
+    n = args.participants or 20
+    model = str(domains_dir() / "participants_search.toml")
+    tasks = [(args.seed * 1000 + i, c, model) for c in JUSTIFICATION_CONDITIONS for i in range(n)]
+    results = _pool_map(_participant_task, tasks, args.workers)
+    rows = []
+    for c in JUSTIFICATION_CONDITIONS:
+        rs = [r for r in results if r["condition"] == c]
+        jm = sum(r["j_moves"] for r in rs)
+        rows.append({"condition": c, "participants": len(rs),
+                     "compliance": round(float(np.mean([r["compliance"] for r in rs])), 3),
+                     "compliance_during_justification": round(sum(r["j_complied"] for r in rs) / jm, 3) if jm else None,
+                     "targets_found": round(float(np.mean([r["found"] for r in rs])), 2),
+                     "moves": round(float(np.mean([r["moves"] for r in rs])), 1),
+                     "seconds_per_move": round(float(np.mean([r["seconds"] for r in rs])), 2),
+                     "final_trust": round(float(np.mean([r["trust"] for r in rs])), 3)})
+    return {"study": "justification", "rows": rows,
+            "notes": ["simulated participants: model and parameters in domains/participants_search.toml "
+                      "(docs/search.md); seconds per move are the model's, not measured.",
+                      "compliance during justification: moves right after a justification ('none': after the "
+                      "turns VOI would have justified)."]}
+
+
+# --------------------------------------------------------------------------- hmars
+def _hmars_task(task: tuple[int, int, str, int]) -> dict:
+    from coachbot.search.astar import LimitedAStar
+    from coachbot.search.episode import EpisodeSettings, generated_world, run_episode, task_config
+    from coachbot.search.hmars import HMARS
+    from coachbot.search.mars import FlatMARS
+
+    states, seed, method, steps = task
+    settings = EpisodeSettings(steps=steps)
+    world = generated_world(states, np.random.default_rng([seed, states]), settings)
+    cfg = task_config(world)
+    planner = {"hmars": lambda: HMARS(cfg), "hmars-no-phase1": lambda: HMARS(cfg, phase1=False),
+               "mars": lambda: FlatMARS(cfg), "astar": lambda: LimitedAStar(cfg)}[method]()
+    r = run_episode(world, planner, settings, np.random.default_rng([seed, states, 1]))
+    return {"method": method, "states": r.states, "size": states, "seed": seed, "targets": r.targets,
+            "found": r.found, "fraction": r.fraction, "turn_seconds": float(np.median(r.turn_seconds))}
+
+
+def hmars(args) -> dict:
+    runs = args.participants or 3
+    steps = 100
+    sizes = HMARS_SIZES if args.sessions is None else HMARS_SIZES[: max(1, args.sessions)]
+    methods = ("hmars", "hmars-no-phase1", "mars", "astar")
+    tasks = [(n, args.seed * 1000 + i, m, steps) for n in sizes for m in methods for i in range(runs)
+             if not (m == "mars" and n > FLAT_MAX_STATES)]
+    results = _pool_map(_hmars_task, tasks, args.workers)
+    rows = []
+    for n in sizes:
+        for m in methods:
+            rs = [r for r in results if r["size"] == n and r["method"] == m]
+            if not rs:
+                continue
+            rows.append({"method": m, "states": int(np.mean([r["states"] for r in rs])), "runs": len(rs),
+                         "targets": int(np.mean([r["targets"] for r in rs])),
+                         "found": round(float(np.mean([r["found"] for r in rs])), 2),
+                         "percent_found": round(100 * float(np.mean([r["fraction"] for r in rs])), 2),
+                         "seconds_per_turn": round(float(np.mean([r["turn_seconds"] for r in rs])), 4)})
+    return {"study": "hmars", "rows": rows,
+            "notes": [f"{steps} human steps per run, 4 drones at 3 squares per step, targets at 1% density, "
+                      "sensor 5% false positives / 5% false negatives; a fully compliant simulated human.",
+                      f"flat MARS is not run above {FLAT_MAX_STATES} states here (see `coachbot bench mars`); "
+                      "--sessions N limits the study to the first N sizes; --participants sets runs per size."]}
+
+
+__all__: list[Any] = ["voi_timing", "justification", "hmars"]

@@ -1,0 +1,477 @@
+"""The colour-Sudoku session (thesis 3.1.4): play, or watch a simulated player, with a RARE coach.
+
+The human's side is played either by you (typed moves as ``say`` turns: "stage red", "place",
+"return") or by a simulated player who lacks one rule (``tick`` turns); the first typed move
+takes over from the simulated player. The robot fills its three rows concurrently. Every staged
+block is evidence for the coach's belief over what the player knows; when a staged block would
+make the board impossible to finish, the coach interrupts according to the condition:
+
+- ``justification`` (default): names the failure and the constraint that would break;
+- ``control``: names the failure only;
+- ``none``: never interrupts (the robot halts the game when it becomes unsolvable).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from coachbot import __version__
+from coachbot.dialogue.intents import parse
+from coachbot.dialogue.moves import MoveError, SudokuMove, parse_question, parse_sudoku_move
+from coachbot.dialogue.templates import Templates, load_templates
+from coachbot.errors import CoachbotError
+from coachbot.session.events import Event
+from coachbot.session.rare_words import guess_line, percent, phrase
+from coachbot.session.turns import UserTurn
+from coachbot.sim.rare_params import CONDITIONS, Compliance, load_compliance
+from coachbot.sim.sudoku.board import SudokuDomain
+from coachbot.sim.sudoku.coach import StagingDecision, SudokuMind
+from coachbot.sim.sudoku.explain import Breakage, explain_failure
+from coachbot.sim.sudoku.game import Placement, SudokuGame
+from coachbot.sim.sudoku.player import SimulatedPlayer
+from coachbot.sim.sudoku.rules import EMPTY, Board, cell_of
+from coachbot.sim.sudoku.solver import Solver
+
+#: The first is the default.
+SUDOKU_CONDITIONS = ("justification", "control", "none")
+assert set(SUDOKU_CONDITIONS) == set(CONDITIONS)
+_WARN_KEY = {"row_unique": "warn_row", "neighbours_distinct": "warn_adjacency", "completable": "warn_victory"}
+
+
+@dataclass(frozen=True)
+class SudokuView:
+    """A snapshot for the world view: the board, who placed what, the staged block, the belief."""
+
+    name: str
+    board: Board
+    fixed: frozenset[int]
+    robot_cells: frozenset[int]
+    human_cell: int | None
+    robot_cell: int | None
+    staged: int | None
+    warned: bool
+    letters: str
+    colours: tuple[str, ...]
+    mode: str
+    beat: int
+    outcome: str | None
+    belief: dict
+    condition: str
+
+
+class SudokuSession:
+    """One colour-Sudoku game with a RARE coach. See the module docstring."""
+
+    scenario = "sudoku"
+
+    def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
+                 templates: Templates | None = None, backend: str = "pomegranate"):
+        if condition not in SUDOKU_CONDITIONS:
+            raise CoachbotError(f"unknown condition {condition!r} for sudoku; expected one of "
+                                f"{', '.join(SUDOKU_CONDITIONS)}")
+        self.domain, self.seed, self.condition = domain, int(seed), condition
+        self.compliance: Compliance = domain.compliance or load_compliance()
+        self.templates = templates or load_templates("common", "rare", "sudoku")
+        self._rng_player, self._rng_robot, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
+        self.solver = Solver()
+        self.game = SudokuGame(domain, self.solver)
+        self.mind = SudokuMind(domain, self.solver, backend=backend)
+        self.player = SimulatedPlayer(self._simulated_comprehension(), self.compliance, self._rng_player)
+        self.mode = "watch"
+        self.turn = 0
+        self.excluded: set[int] = set()
+        self.pending: StagingDecision | None = None  # a warning about the block now staged
+        self.last_warning: StagingDecision | None = None
+        self.halt: Breakage | None = None
+        self.last_said = "none"  # "warning" or "halt": what "why?" is about
+        self.interruptions = 0
+        self.last_line: str | None = None
+        self._out: list[Event] = []
+        self._started = self._ended = False
+
+    def _simulated_comprehension(self) -> int:
+        space = self.domain.space
+        real = [i for i, f in enumerate(self.domain.factors) if not f.factor.imagined]
+        lacks = self.domain.player.lacks
+        if lacks is None and real:
+            lacks = self.domain.factors[real[int(self._rng_player.integers(len(real)))]].factor.id
+        h = space.truth
+        if lacks is not None:
+            h &= ~(1 << space.position(lacks))
+        for b in self.domain.player.believes:
+            h |= 1 << space.position(b)
+        return h
+
+    # ----------------------------------------------------------------- driver interface
+    def metadata(self) -> dict[str, str]:
+        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
+                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__}
+
+    def attachments(self) -> dict[str, bytes]:
+        source = self.domain.source
+        if self.domain.compliance is None:  # record the model used, so the log replays on its own
+            source += "\n# Appended by coachbot: the compliance model this session used.\n" + self.compliance.to_toml()
+        return {"domain.toml": source.encode("utf-8")}
+
+    @property
+    def finished(self) -> bool:
+        return self.game.finished
+
+    def start(self) -> list[Event]:
+        if self._started:
+            raise CoachbotError("session already started")
+        self._started = True
+        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
+                                       "condition": self.condition, "mode": self.mode})
+        self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.player.comprehension))})
+        self._say("intro_watch", board=self.domain.name)
+        self._emit_belief()
+        return self._flush()
+
+    def step(self, turn: UserTurn) -> list[Event]:
+        if not self._started:
+            raise CoachbotError("call start() before step()")
+        self.turn += 1
+        self._emit("user_turn", turn.to_data())
+        if turn.kind == "tick":
+            if self.finished:
+                self._say("session_over")
+            elif self.mode == "watch":
+                self._beat_watch()
+            else:
+                self._beat_play(SudokuMove("wait"), quiet=True)
+        else:
+            self._answer(turn.text)
+        return self._flush()
+
+    def view(self) -> SudokuView:
+        fixed = frozenset(i for i, v in enumerate(self.domain.board) if v != EMPTY)
+        robot = frozenset(p.index for p in self.game.placements if p.by == "robot")
+        return SudokuView(self.domain.name, self.game.board, fixed, robot, self.game.human_cell, self.game.robot_cell,
+                          self.game.staged, self.pending is not None, self.domain.letters, self.domain.colours,
+                          self.mode, self.game.beat, self.game.outcome, self.mind.summary(), self.condition)
+
+    # ----------------------------------------------------------------- the beats
+    def _beat_watch(self) -> None:
+        game = self.game
+        game.advance()
+        index = game.human_cell
+        if index is not None:
+            if game.staged is None:
+                colour = self.player.choose(self.mind.policies, game.board, index, frozenset(self.excluded))
+                self._stage(colour)
+            elif self.pending is not None:
+                factor = self.pending.intervention.correction.factor
+                heeds, learned = self.player.react(self.condition, factor if self.condition == "justification" else None)
+                self._emit("observation", {"what": "reaction", "heeds": heeds, "learned": learned})
+                colour = game.staged
+                if heeds:
+                    self._return_block()
+                    self._say("sim_returns", colour=self._colour(colour))
+                else:
+                    self._say("sim_ignores", colour=self._colour(colour))
+                    self._place()
+            else:
+                self._place()
+        self._robot_phase()
+
+    def _beat_play(self, move: SudokuMove, *, quiet: bool = False) -> None:
+        game = self.game
+        game.advance()
+        if move.kind == "stage":
+            self._stage(move.colour)
+            if self.pending is None:
+                self._say("staged", colour=self._colour(move.colour), cell=self._cell(game.human_cell))
+        elif move.kind == "stage_place":
+            self._stage(move.colour)
+            if self.pending is None:
+                self._place(reply=True)
+        elif move.kind == "place":
+            self._place(reply=True)
+        elif move.kind == "return":
+            colour = self._return_block()
+            self._say("returned", colour=self._colour(colour))
+        elif not quiet:
+            self._say("waited")
+        self._robot_phase()
+
+    def _stage(self, colour: int) -> None:
+        game = self.game
+        index = game.human_cell
+        assert index is not None
+        game.stage(colour)
+        self._emit("observation", {"what": "staged", "colour": self._colour(colour), "cell": list(cell_of(index)),
+                                   "by": "player" if self.mode == "play" else "simulated_player"})
+        self.mind.observe_stage(game.board, index, colour, frozenset(self.excluded))
+        self._emit_belief()
+        self._coach_decides()
+
+    def _return_block(self) -> int:
+        colour = self.game.return_block()
+        if self.pending is not None:
+            self.excluded.add(colour)  # warned about and put back: not picked again for this cell
+        self.pending = None
+        return colour
+
+    def _place(self, *, reply: bool = False) -> None:
+        game = self.game
+        placed = game.place()
+        self.pending = None
+        self.excluded.clear()
+        self._emit_step(placed)
+        if game.outcome == "unsolvable":
+            self.halt = explain_failure(placed_board(game.board, placed.index), placed.index, placed.colour)
+            self.last_said = "halt"
+        elif reply:
+            nxt = game.human_cell
+            if nxt is None:
+                self._say("placed", colour=self._colour(placed.colour), cell=self._cell(placed.index))
+            else:
+                self._say("placed_next", colour=self._colour(placed.colour), cell=self._cell(placed.index),
+                          next=self._cell(nxt))
+        self._check_end()
+
+    def _robot_phase(self) -> None:
+        game = self.game
+        if not game.finished and game.robot_due():
+            placed = game.robot_move(self._rng_robot)
+            if placed is not None:
+                self._emit_step(placed)
+                if game.staged is not None and self.pending is None and not game.finished:
+                    self._coach_decides()  # the robot's block may have changed what the staged one does
+        if not game.finished and game.beat >= self.domain.max_beats:
+            game.outcome = "timeout"
+        self._check_end()
+
+    def _check_end(self) -> None:
+        game = self.game
+        if not game.finished or self._ended:
+            return
+        self._ended = True
+        self._emit("episode_end", {"outcome": game.outcome, "steps": game.beat, "return": 1.0 if game.outcome == "solved" else 0.0,
+                                   "moves": game.human_placed, "interruptions": self.interruptions,
+                                   "returns": game.returns})
+        if game.outcome == "solved":
+            self._say("solved", beats=game.beat)
+        elif game.outcome == "unsolvable":
+            self._say("halt")
+        else:
+            self._say("timed_out", beats=game.beat, empty=game.board.count(EMPTY))
+
+    # ----------------------------------------------------------------- the coach
+    def _coach_decides(self) -> None:
+        game = self.game
+        index, staged = game.human_cell, game.staged
+        assert index is not None and staged is not None
+        d = self.mind.decide(game.board, index, staged, frozenset(self.excluded))
+        inter = d.intervention
+        speak = inter.speak and self.condition != "none"
+        reason = "condition_none" if inter.speak and not speak else inter.reason
+        factor = inter.correction.factor
+        data: dict[str, Any] = {"speak": speak, "reason": reason,
+                                "numbers": {**inter.numbers(), "doomed": d.doomed, "colour": self._colour(staged),
+                                            "cell": list(cell_of(index))}}
+        if factor is not None:
+            data["factor"] = self.domain.factors[factor].factor.id
+        if d.breakage is not None:
+            data["breakage"] = d.breakage.to_data()
+        self._emit("decision", data)
+        if not speak:
+            return
+        self.interruptions += 1
+        self.pending = self.last_warning = d
+        self.last_said = "warning"
+        colour = self._colour(staged)
+        highlight = [cell_of(index)]
+        if self.condition == "control":
+            self._say("warn_control", colour=colour, highlight=highlight)
+            return
+        f = self.domain.factors[factor]
+        reason_text = self._reason(d.breakage)
+        if self.domain.phrasing == "algorithm1":
+            self._say("algorithm1", highlight=highlight, action=phrase(self.templates, "action_place", colour=colour,
+                                                                        cell=self._cell(index)),
+                      state=self._cell(index), reward=f.factor.name)
+        else:
+            self._say(_WARN_KEY[f.kind], highlight=highlight, colour=colour, reason=reason_text, phrase=f.factor.phrase)
+        self.mind.explained(factor)
+        self._emit_belief()
+
+    def _reason(self, b: Breakage | None) -> str:
+        t = self.templates
+        if b is None:
+            return phrase(t, "reason_deep")
+        if b.kind == "row":
+            return phrase(t, "reason_row", row=self._row(b.other[0]), colour=self._colour(b.colour),
+                          other=self._cell(b.other))
+        if b.kind == "adjacent":
+            return phrase(t, "reason_adjacent", colour=self._colour(b.colour), other=self._cell(b.other))
+        if b.kind == "no_room":
+            return phrase(t, "reason_no_room", row=self._row(b.row), need=self._colour(b.need))
+        if b.kind == "stuck_cell" and b.repeat is not None:
+            return phrase(t, "reason_stuck_repeat", row=self._row(b.row), repeat=self._colour(b.repeat))
+        if b.kind == "stuck_cell":
+            return phrase(t, "reason_stuck", target=self._cell(b.target))
+        return phrase(t, "reason_deep")
+
+    def _emit_belief(self) -> None:
+        self._emit("comprehension", self.mind.summary())
+
+    # ----------------------------------------------------------------- conversation
+    def _answer(self, text: str) -> None:
+        if parse_question(text) == "guess":
+            self._say("guess_reply", intent="guess", guess=self._guess())
+            return
+        move = parse_sudoku_move(text, self.domain.colours, self.domain.letters)
+        if isinstance(move, MoveError):
+            if move.reason == "no_colour":
+                self._say("which_colour", intent="move", colours=self._colours())
+            else:
+                self._say("unknown_colour", intent="move", word=move.word, colours=self._colours())
+            return
+        if move is not None:
+            self._typed_move(move)
+            return
+        name = parse(text).name
+        if name == "why":
+            self._why()
+        elif name == "where_are_you":
+            self._where()
+        elif name == "repeat":
+            if self.last_line is None:
+                self._say("repeat_nothing", intent="repeat")
+            else:
+                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
+        elif name == "help":
+            self._say("help", intent="help", suggestions=phrase(self.templates, "suggestions"),
+                      keys=phrase(self.templates, "keys"))
+        elif name == "quit":
+            if not self.finished:
+                self.game.outcome = "quit"
+                self._ended = True
+                self._emit("episode_end", {"outcome": "quit", "steps": self.game.beat, "return": 0.0,
+                                           "moves": self.game.human_placed, "interruptions": self.interruptions,
+                                           "returns": self.game.returns})
+            self._say("goodbye", intent="quit")
+        elif name in ("yes", "no"):
+            self._say("yes_no_nothing", intent=name)
+        else:
+            self._say("didnt_catch", intent="unknown", suggestions=phrase(self.templates, "suggestions"))
+
+    def _typed_move(self, move: SudokuMove) -> None:
+        game = self.game
+        if self.finished:
+            self._say("game_over", intent="move", outcome=phrase(self.templates, f"outcome_{game.outcome}"))
+            return
+        if self.mode == "watch":
+            self.mode = "play"
+            self._emit("observation", {"what": "mode", "mode": "play"})
+            # A new player: what the coach learned about the simulated one does not carry over.
+            self.mind = SudokuMind(self.domain, self.solver, backend=self.mind.filter.backend)
+            self.excluded.clear()
+            self.last_warning, self.last_said = None, "none"
+            nxt = self._cell(game.human_cell) if game.human_cell is not None else phrase(self.templates, "row_6")
+            if game.staged is not None:  # the simulated player's block goes back; it is not a move of yours
+                colour = game.staged
+                game.staged, self.pending = None, None
+                self._say("took_over_returned", intent="move", colour=self._colour(colour), cell=nxt)
+            else:
+                self._say("took_over", intent="move", cell=nxt)
+            self._emit_belief()
+        index = game.human_cell
+        if move.kind != "wait" and index is None:
+            self._say("rows_full", intent="move")
+            return
+        if move.cell is not None and index is not None and move.cell != cell_of(index):
+            self._say("wrong_cell", intent="move", cell=self._cell(index))
+            return
+        if move.kind in ("stage", "stage_place") and game.staged is not None:
+            self._say("already_staged", intent="move", colour=self._colour(game.staged))
+            return
+        if move.kind in ("place", "return") and game.staged is None:
+            self._say("no_staged", intent="move", colours=self._colours())
+            return
+        self._beat_play(move)
+
+    def _why(self) -> None:
+        t = self.templates
+        watch = self.mode == "watch"
+        if self.last_said == "halt" and self.halt is not None:
+            if self.condition == "control":
+                self._say("why_control", intent="why")
+            elif self.condition == "none":
+                self._say("why_halt_silent", intent="why", reason=self._reason(self.halt))
+            else:
+                self._say("why_halt", intent="why", reason=self._reason(self.halt))
+            return
+        w = self.last_warning
+        if self.last_said == "warning" and w is not None:
+            if self.condition == "control":
+                self._say("why_control", intent="why")
+                return
+            inter = w.intervention
+            f = self.domain.factors[inter.correction.factor]
+            self._say("why_warning_watch" if watch else "why_warning", intent="why", factor=f.factor.name,
+                      p_missing=percent(inter.p_missing), reason=self._reason(w.breakage),
+                      failure=f"{self.domain.costs.failure:g}", cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
+            return
+        self._say("why_quiet", intent="why", guess=self._guess())
+
+    def _guess(self) -> str:
+        return guess_line(self.templates, self.mind.space, self.mind.posterior(), self.mind.filter.moves,
+                          watch=self.mode == "watch")
+
+    def _where(self) -> None:
+        game = self.game
+        robot = self._cell(game.robot_cell) if game.robot_cell is not None else phrase(self.templates, "row_1")
+        placed = sum(1 for v in game.board if v != EMPTY)
+        empty = game.board.count(EMPTY)
+        if game.human_cell is None:
+            self._say("where_done", intent="where_are_you", robot=robot, empty=empty)
+        else:
+            self._say("where", intent="where_are_you", cell=self._cell(game.human_cell), robot=robot, placed=placed,
+                      empty=empty)
+
+    # ----------------------------------------------------------------- helpers
+    def _colour(self, c: int) -> str:
+        return self.domain.colours[c]
+
+    def _colours(self) -> str:
+        return ", ".join(self.domain.colours)
+
+    def _cell(self, index_or_cell) -> str:
+        r, c = cell_of(index_or_cell) if isinstance(index_or_cell, int) else index_or_cell
+        return phrase(self.templates, "cell", row=r + 1, col=c + 1)
+
+    def _row(self, r: int) -> str:
+        return phrase(self.templates, f"row_{r + 1}")
+
+    def _emit_step(self, p: Placement) -> None:
+        self._emit("world_step", {"position": list(p.cell), "action": f"place {self._colour(p.colour)}",
+                                  "reward": 0.0, "step": self.game.beat, "by": p.by})
+
+    def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True, **fields: Any) -> None:
+        u = self.templates.render(key, self._rng_talk, **fields)
+        data: dict[str, Any] = {"text": u.text, "template": u.template}
+        if intent is not None:
+            data["intent"] = intent
+        if highlight:
+            data["highlight"] = [list(c) for c in highlight]
+        self._emit("coach_utterance", data)
+        if remember:
+            self.last_line = u.text
+
+    def _emit(self, kind: str, data: dict[str, Any]) -> None:
+        self._out.append(Event(kind, self.turn, data))
+
+    def _flush(self) -> list[Event]:
+        out, self._out = self._out, []
+        return out
+
+
+def placed_board(board: Board, index: int) -> Board:
+    """The board just before the block at ``index`` was placed."""
+    return board[:index] + (EMPTY,) + board[index + 1:]

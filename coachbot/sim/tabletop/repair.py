@@ -1,0 +1,65 @@
+"""PARSEC wired to a tabletop task: its tree, feedback processing, planner check and oracle.
+
+The session, the ``coachbot parsec`` command and the evaluation all build their PARSEC pieces
+here, so they run the same code on the same domain.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from coachbot.parsec.evaluate import Setup
+from coachbot.parsec.language import FeedbackProcessor, open_similarity
+from coachbot.parsec.oracle import Oracle
+from coachbot.parsec.similarity import WordSimilarity
+from coachbot.parsec.tree import ParsecTree, build_tree
+from coachbot.parsec.vocabulary import Constraint, parse_call
+from coachbot.sim.tabletop.domain import TabletopDomain
+from coachbot.sim.tabletop.skills import TabletopTask
+
+
+@dataclass
+class TabletopRepair:
+    """A domain's task (planner and failure detection) and PARSEC's tree and feedback processing.
+
+    Attributes:
+        wordnet: WordNet similarity is in use (else exact matches only).
+        wordnet_message: Where WordNet was found, or why it is unavailable.
+    """
+
+    domain: TabletopDomain
+    task: TabletopTask
+    tree: ParsecTree
+    processor: FeedbackProcessor
+    wordnet: bool
+    wordnet_message: str
+
+    def setup(self) -> Setup:
+        d = self.domain
+        return Setup(self.tree, d.vocabulary, self.task.check, self.processor, d.epsilon, d.max_rounds)
+
+    def oracle(self, explanation: str | None = None) -> Oracle:
+        """The simulated person for this task. When the vocabulary cannot express the target, they
+        still answer for it: yes to what it mentions, no to every constraint offered."""
+        d = self.domain
+        target = d.target
+        if target is None:
+            name, args = parse_call(d.target_text)
+            target = Constraint(name, args)
+        type_of = {v.name: v.type for v in d.vocabulary.values}
+        return Oracle(target, type_of, d.explanation if explanation is None else explanation, dict(d.values))
+
+
+@lru_cache(maxsize=1)
+def shared_similarity() -> tuple[WordSimilarity | None, str]:
+    """One WordNet similarity (and its caches) per process."""
+    return open_similarity()
+
+
+def prepare(domain: TabletopDomain, *, use_wordnet: bool = True) -> TabletopRepair:
+    """Build the PARSEC pieces for ``domain``; WordNet if available and wanted."""
+    similarity, message = shared_similarity() if use_wordnet else (None, "WordNet not used")
+    processor = FeedbackProcessor(domain.vocabulary, domain.language, similarity)
+    return TabletopRepair(domain, TabletopTask(domain), build_tree(domain.vocabulary), processor,
+                          similarity is not None, message)

@@ -1,0 +1,229 @@
+"""World views of the RARE scenarios: the colour-Sudoku board and the two-rewards grid, each with
+a belief panel showing the posterior over comprehension hypotheses, updated after every move.
+
+The render functions are pure (a session's ``view()`` snapshot in, a Rich ``Text`` no larger than
+the space out), so tests can check them without an app. The widgets warm up pomegranate in a
+background worker on mount: the first screen appears at once, and by the time the first move
+needs the RARE-HMM the few seconds of importing it have passed.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from rich.console import RenderableType
+from rich.text import Text
+from textual.binding import Binding
+
+from coachbot.dialogue.templates import Templates, load_templates
+from coachbot.session.rare_words import phrase
+from coachbot.session.turns import UserTurn
+from coachbot.tui.world import WorldView
+
+#: Background styles for colour names; colours not listed get the palette by index.
+COLOUR_STYLES = {"red": "on red3", "orange": "on dark_orange", "yellow": "on yellow3", "green": "on green4",
+                 "blue": "on blue3", "purple": "on purple4"}
+PALETTE = ("on red3", "on dark_orange", "on yellow3", "on green4", "on blue3", "on purple4")
+BAR = "█"
+
+
+@lru_cache(maxsize=1)
+def _words() -> Templates:
+    return load_templates("rare", "sudoku")
+
+
+def _w(key: str, **fields) -> str:
+    return phrase(_words(), key, **fields)
+
+
+def _style(colours: tuple[str, ...], c: int) -> str:
+    return COLOUR_STYLES.get(colours[c].lower(), PALETTE[c % len(PALETTE)])
+
+
+def compact_label(hyp: dict) -> str:
+    """``lacks row, victory +column``; ``knows all`` for the expert's comprehension."""
+    parts = []
+    if hyp.get("lacks"):
+        parts.append(_w("tui_lacks", factors=", ".join(hyp["lacks"])))
+    if hyp.get("imagines"):
+        parts.append(" ".join("+" + f for f in hyp["imagines"]))
+    return " ".join(parts) or _w("tui_knows_all")
+
+
+def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
+    """The belief panel: a title, the top hypotheses with bars, then P(knows) per factor."""
+    if rows <= 0 or width <= 0:
+        return []
+    out = [Text(_w("tui_belief", moves=belief["moves"], observation=belief["observation"])[:width], style="bold")]
+    bar_w = max(4, min(12, width // 4))
+    label_w = max(1, width - bar_w - 6)
+    for hyp in belief["hypotheses"][:max(0, rows - 2)]:
+        filled = int(round(hyp["p"] * bar_w))
+        line = Text(compact_label(hyp)[:label_w].ljust(label_w) + " ")
+        line.append(BAR * filled, "cyan")
+        line.append(" " * (bar_w - filled))
+        line.append(f" {hyp['p']:.2f}"[: max(0, width - line.cell_len)])
+        line.truncate(width)
+        out.append(line)
+    if len(out) < rows and belief["marginals"]:
+        m = Text(_w("tui_knows") + " " + "  ".join(f"{k} {v:.2f}" for k, v in belief["marginals"].items()), style="dim")
+        m.truncate(width)
+        out.append(m)
+    return out[:rows]
+
+
+def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
+    """Draw a :class:`~coachbot.session.sudoku.SudokuView`: board, staged block, robot's blocks, belief."""
+    if max_width < 1 or max_height < 1:
+        return Text("")
+    lines: list[Text] = []
+    mode = _w("tui_mode_watch" if view.mode == "watch" else "tui_mode_play")
+    head = f"{view.name} · {_w('tui_beat', beat=view.beat, condition=view.condition)} · {mode}"
+    if view.outcome:
+        head += " · " + _w("tui_over", outcome=view.outcome)
+    lines.append(Text(head[:max_width], style="bold"))
+    lines.append(Text("   " + "".join(f" {c + 1} " for c in range(6))))
+    for r in range(6):
+        row = Text(f"{r + 1}  ")
+        for c in range(6):
+            i = r * 6 + c
+            v = view.board[i]
+            if v >= 0:
+                style = _style(view.colours, v)
+                if i in view.fixed:
+                    style += " bold"
+                elif i in view.robot_cells:
+                    style += " dim"
+                row.append(f" {view.letters[v]} ", style)
+            elif i == view.human_cell:
+                if view.staged is not None:
+                    row.append(f"▸{view.letters[view.staged]}◂", _style(view.colours, view.staged)
+                               + (" blink" if view.warned else ""))
+                else:
+                    row.append(" ▸ ", "bold")
+            elif i == view.robot_cell:
+                row.append(" · ", "dim")
+            else:
+                row.append(" . ", "grey50")
+        if r == 0:
+            row.append(" " + _w("tui_robot"), "dim")
+        if r == 5:
+            row.append(" " + _w("tui_you"), "dim")
+        lines.append(row)
+    if view.human_cell is None:
+        lines.append(Text(_w("tui_rows_done")))
+    elif view.staged is None:
+        lines.append(Text(_w("tui_nothing_staged")))
+    else:
+        cell = _w("cell", row=view.human_cell // 6 + 1, col=view.human_cell % 6 + 1)
+        key = "tui_staged_warned" if view.warned else "tui_staged"
+        lines.append(Text(_w(key, colour=view.colours[view.staged], cell=cell),
+                          style="bold red" if view.warned else ""))
+    for key, fields in (("tui_board_legend", {}), ("tui_keys", {"colours": "/".join(view.colours)})):
+        lines.append(Text(_w(key, **fields), style="dim"))
+    room = max_height - len(lines) - 1
+    if room > 1:
+        lines.append(Text(""))
+        lines.extend(belief_lines(view.belief, max_width, room))
+    return _assemble(lines, max_width, max_height)
+
+
+def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
+    """Draw the two-rewards grid: the agent, its trail, the rewards, the warned route, and the belief."""
+    if max_width < 1 or max_height < 1:
+        return Text("")
+    passable = view["passable"]
+    h, w = passable.shape
+    factors = {f.cell: f for f in view["factors"]}
+    trail, route = set(view["trail"]), set(view["route"])
+    steps = _w("tui_steps", steps=view["steps"], score=format(view["score"], "g"))
+    lines = [Text(f"{view['name']} · {steps}"[:max_width], style="bold")]
+    labels = [f"{f.reward:+g}" if not f.factor.imagined else "?" for f in view["factors"]]
+    cw = max(3, max((len(x) for x in labels), default=1) + 1)
+    cw = cw if w * cw <= max_width else 1
+    for r in range(h):
+        row = Text()
+        for c in range(w):
+            cell = (r, c)
+            if not passable[r, c]:
+                row.append("█" * cw, "grey50")
+                continue
+            f = factors.get(cell)
+            if cell == view["position"]:
+                glyph, style = "@", "bold bright_yellow"
+            elif f is not None:
+                label = f"{f.reward:+g}" if cw > 1 else "$"
+                glyph, style = (label if not f.factor.imagined else "?"), ("dim magenta" if f.factor.imagined else "bold green")
+            elif cell in route:
+                glyph, style = "·", "bold red"
+            elif cell in trail:
+                glyph, style = ".", "yellow"
+            else:
+                glyph, style = " ", ""
+            row.append(glyph[:cw].center(cw), style)
+        lines.append(row)
+    lines.append(Text(_w("tui_grid_legend"), style="dim"))
+    room = max_height - len(lines) - 1
+    if room > 1:
+        lines.append(Text(""))
+        lines.extend(belief_lines(view["belief"], max_width, room))
+    return _assemble(lines, max_width, max_height)
+
+
+def _assemble(lines: list[Text], width: int, height: int) -> Text:
+    out = Text(no_wrap=True, overflow="crop", end="")
+    for i, line in enumerate(lines[:height]):
+        line.truncate(width)
+        if i:
+            out.append("\n")
+        out.append_text(line)
+    return out
+
+
+class _RareView(WorldView):
+    def on_mount(self) -> None:
+        from coachbot.mind.hmm import warm_up
+
+        def warm() -> None:  # after the first screen is drawn, so it never delays it
+            self.run_worker(warm_up, thread=True, exclusive=True, group="rare-warm-up")
+
+        if getattr(getattr(self.session, "mind", None), "filter", None) is not None \
+                and self.session.mind.filter.backend == "pomegranate":
+            self.call_after_refresh(warm)
+
+    def get_content_width(self, container, viewport) -> int:
+        return max(30, min(60, viewport.width // 2))
+
+
+class SudokuWorldView(_RareView):
+    """The colour-Sudoku board with the belief panel; 1-6 stage a colour, p places, r returns."""
+
+    BINDINGS = [
+        *(Binding(str(k + 1), f"stage({k})", show=False) for k in range(6)),
+        Binding("p", "move('place')", "Place"),
+        Binding("r", "move('return')", "Return"),
+    ]
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return render_sudoku(self.session.view(), max_width=width, max_height=height)
+
+    def action_stage(self, colour: int) -> None:
+        self.app.play_turn(UserTurn.say(f"stage {self.session.domain.colours[colour]}"))
+
+    def action_move(self, what: str) -> None:
+        self.app.play_turn(UserTurn.say(what))
+
+
+class TwoRewardsWorldView(_RareView):
+    """The two-rewards grid with the belief panel; arrow keys move the agent."""
+
+    BINDINGS = [
+        Binding("up", "go('up')", show=False), Binding("down", "go('down')", show=False),
+        Binding("left", "go('left')", show=False), Binding("right", "go('right')", show=False),
+    ]
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return render_grid(self.session.view(), max_width=width, max_height=height)
+
+    def action_go(self, direction: str) -> None:
+        self.app.play_turn(UserTurn.say(direction))
