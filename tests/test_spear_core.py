@@ -241,7 +241,8 @@ def test_building_predicates_on_tutorial():
     assert all(g.cell_of(s)[0] < 5 for s in north)
     assert ps.predicates[ps.index("quadrant:north-west")].phrase == "the north-west quarter of the building"
     near_back = ps.states_of(ps.index("near_exit:back"))
-    assert ps.predicates[ps.index("near_exit:back")].phrase == "near the back door"
+    assert ps.predicates[ps.index("near_exit:back")].phrase == "the area near the back door"
+    assert ps.predicates[ps.index("near_exit:back")].locative == "near the back door"
     assert (9, 8) in g.cells_of(near_back) and (8, 8) in g.cells_of(near_back)
     assert all(abs(r - 9) + abs(c - 8) <= 3 for r, c in g.cells_of(near_back))
 

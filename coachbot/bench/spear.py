@@ -270,7 +270,10 @@ def _qm_order(inst: Instance, full: PredicateSet) -> list[int]:
 
 
 def run(*, quick: bool = False) -> dict[str, Any]:
-    """Run (a) and (b); ``quick`` is a smoke test (one 25x25 map, 100 and 1,000 predicates, QM at 6 and 8)."""
+    """Run (a), (b) and (c); ``quick`` is a smoke test (one 25x25 map, 100 and 1,000 predicates, QM at 6
+    and 8, 5 reward episodes per variant)."""
+    from coachbot.bench.spear_reward import rows as reward_rows
+
     if quick:
         sizes, counts, repeats, dense, bases, bound, qm_size = (25,), (100, 1_000), 1, {25: 100}, (6, 8), 20.0, 25
     else:
@@ -285,6 +288,7 @@ def run(*, quick: bool = False) -> dict[str, Any]:
         found.append(stress[0].pop("_note"))
         rows += stress
     rows += qm_rows(bases, repeats, bound, found, qm_size)
+    rows += reward_rows(quick=quick)
     notes = found + [
         "(a) seconds = median wall time of the whole call; spear-ip build_seconds/solve_seconds are its parts.",
         "(a) S-bar: fire cells + the cells of their regions, minus the optimal path (fire-regions); plus the "
@@ -296,6 +300,8 @@ def run(*, quick: bool = False) -> dict[str, Any]:
         f"(b) spear-ip seconds include building the composites (power set of the base predicates); "
         f"quine-mccluskey = sympy SOPform with don't-cares, in a worker process, bound {bound:g} s; "
         "ratio = QM seconds / SPEAR-IP seconds, same run.",
+        "(c) reward_before/after: mean episodic reward of the evacuee on fresh generated 25x25 buildings, "
+        "played through the evacuation session with the coach silent (before) and giving SPEAR updates (after).",
     ]
     return {"benchmark": "spear", "settings": {"L": L, "repeats": repeats, "seed": SEED, "quick": quick},
             "rows": _ordered(rows), "notes": notes}
@@ -312,9 +318,15 @@ def _summary(rows: list[dict[str, Any]]) -> list[str]:
     top = max(r["predicates"] for r in rows if r["method"] == "spear-ip-highs")
     evaluate = {r["map"]: r["seconds"] for r in rows if r["method"] == "evaluate-predicates" and r["predicates"] == top}
     worst = max(evaluate[k[0]] + v for k, v in highs.items() if k[2] == top)
-    return [f"(a) CBC / HiGHS seconds on the {len(ratios)} building instances: geometric mean "
-            f"{float(np.exp(np.log(ratios).mean())):.2f}, range {ratios.min():.2f}-{ratios.max():.2f}.",
-            f"(a) {top} predicates end to end (evaluate the predicates + SPEAR-IP with HiGHS): at most {worst:.3f} s."]
+    by_case: dict[int, list[str]] = {}
+    for r in rows:
+        if r["method"] == "spear-ip-highs":
+            by_case.setdefault(r["case"], []).append(f"{r['map']} {r['instance']} {r['predicates']}: {r['seconds']:.3f} s")
+    cases = [f"(a) case {c} instances (HiGHS): " + "; ".join(v) + "." for c, v in sorted(by_case.items())]
+    return cases + [
+        f"(a) CBC / HiGHS seconds on the {len(ratios)} building instances: geometric mean "
+        f"{float(np.exp(np.log(ratios).mean())):.2f}, range {ratios.min():.2f}-{ratios.max():.2f}.",
+        f"(a) {top} predicates end to end (evaluate the predicates + SPEAR-IP with HiGHS): at most {worst:.3f} s."]
 
 
 COLUMNS = ("method", "map", "instance", "predicates", "base_predicates", "states", "targets", "case", "seconds",

@@ -81,7 +81,7 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
                                "threshold": b.threshold, "fire_step": fire_step}
     stochastic = b.slip > 0 and rng is not None
     start = world.grid.state_of(position)
-    result = spear(world, belief, start, predicates.matrix, predicates.costs, threshold=b.threshold,
+    result = spear(world, belief, start, predicates, predicates.costs, threshold=b.threshold,
                    k=STOCHASTIC_ROLLOUTS if stochastic else 1, rng=rng if stochastic else None,
                    max_steps=b.max_steps)
     numbers.update(result.numbers())

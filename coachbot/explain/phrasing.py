@@ -110,7 +110,7 @@ def compose_phrase(parts: Sequence["Predicate"], templates: "Templates | None" =
             vertical = vertical or side[0]
             horizontal = horizontal or side[1]
         elif p.kind in NEAR_KINDS:
-            nears.append(p.phrase)
+            nears.append(p.locative or p.phrase)
         elif p.kind in PLACE_KINDS or p.kind in SIDE_KINDS:
             places.append(p.phrase)
         else:

@@ -41,11 +41,13 @@ class Predicate:
     Attributes:
         id: Unique id, ``"kind:name"`` for base predicates (``"room:kitchen"``, ``"half:north"``,
             ``"near_exit:back"``, ``"sphere:17"``), ``"and(a,b)"`` for composites.
-        phrase: How the coach says it ("the kitchen", "near the back door").
+        phrase: How the coach says it ("the kitchen", "the area near the back door").
         cost: c_j of Eq. 3.1, > 0; defaults to the phrase length (the thesis's suggestion).
         parts: For a composite, the ids of the base predicates it intersects; ``()`` otherwise.
         kind: ``room``, ``hallway``, ``area``, ``half``, ``quadrant``, ``near_exit``, ``sphere``,
             ``composite`` or any other word for other domains.
+        locative: How it reads after a place, for predicates whose phrase is not a place of its own
+            ("near the back door" for "the area near the back door"); ``""`` when not needed.
     """
 
     id: str
@@ -53,6 +55,7 @@ class Predicate:
     cost: float | None = None
     parts: tuple[str, ...] = ()
     kind: str = "base"
+    locative: str = ""
 
     def __post_init__(self) -> None:
         cost = float(len(self.phrase)) if self.cost is None else float(self.cost)
@@ -308,7 +311,7 @@ def building_predicates(building, grid, *, near_radius: int | None = None,
     file; ids ``"room:kitchen"``, ``"hallway:hallway"``, ``"area:entryway"``), the north, south,
     east and west halves of the building (``"half:north"``: rows ``r`` with ``2r < height``), its
     four quadrants (``"quadrant:north-west"``) and, for each exit, the cells within
-    ``near_radius`` steps of it through passable cells (``"near_exit:back"``, "near the back
+    ``near_radius`` steps of it through passable cells (``"near_exit:back"``, "the area near the back
     door"). Empty predicates are left out. Costs are phrase lengths.
 
     Args:
@@ -360,7 +363,8 @@ def building_predicates(building, grid, *, near_radius: int | None = None,
         sources = [int(index[e.cell]) for e in building.exits]
         dist = dijkstra(_adjacency(index), unweighted=True, indices=sources, limit=radius + 0.5)
         for e, row in zip(building.exits, np.atleast_2d(dist)):
-            add(Predicate(f"near_exit:{e.id}", phrase("spear_near", templates, exit=e.phrase), kind="near_exit"),
+            add(Predicate(f"near_exit:{e.id}", phrase("spear_near", templates, exit=e.phrase), kind="near_exit",
+                          locative=phrase("spear_near_locative", templates, exit=e.phrase)),
                 np.flatnonzero(row <= radius))
     return from_columns(preds, cols, len(cells))
 

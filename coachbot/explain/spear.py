@@ -46,6 +46,22 @@ class SpearWorld(Protocol):
     def is_goal(self, state: int) -> bool: ...
 
 
+class PositiveSpearWorld(SpearWorld, Protocol):
+    """What ``spear(..., sign=+1)`` needs on top of :class:`SpearWorld` (positive updates).
+
+    ``true_belief`` is the belief that matches the true rewards (its policy is pi*), ``undervalues``
+    says the novice misses a good reward at a state, and ``is_good`` says a state truly rewards well.
+    """
+
+    true_belief: Any
+
+    def with_good_states(self, belief: Any, states) -> Any: ...
+
+    def undervalues(self, belief: Any, state: int) -> bool: ...
+
+    def is_good(self, state: int) -> bool: ...
+
+
 @dataclass(frozen=True)
 class SpearResult:
     """The outcome of one SPEAR call.
@@ -84,12 +100,17 @@ class SpearResult:
 
 
 def divergent_states(world: SpearWorld, belief: Any, start: int, threshold: float, *, k: int = 1,
-                     rng: np.random.Generator | None = None, max_steps: int = 1_000) -> tuple[list[int], list[float]]:
+                     rng: np.random.Generator | None = None, max_steps: int = 1_000,
+                     retrain: bool = False) -> tuple[list[int], list[float]]:
     """Algorithm 2, lines 3-16: roll the novice's policy out k times and collect S-bar.
 
     With ``rng`` None the rollout takes the most likely outcome (deterministic worlds, k = 1);
     otherwise outcomes are sampled. A crossing state joins S-bar only if the novice's belief about
     it is wrong (``world.diverges``): a long but correctly understood route needs no correction.
+
+    With ``retrain`` each rollout's policy is trained on R_h* so far (line 5 read as retraining on
+    the reward that line 15 corrects), so up to k deterministic rollouts find successive crossings:
+    told about the first, the novice would run into the next. A rollout that adds nothing ends it.
 
     Returns:
         S-bar (in order of discovery) and each rollout's cumulative true reward when it stopped.
@@ -98,7 +119,10 @@ def divergent_states(world: SpearWorld, belief: Any, start: int, threshold: floa
     policy = world.policy(belief)
     targets: list[int] = []
     returns: list[float] = []
-    for _ in range(k if rng is not None else 1):
+    for _ in range(k if rng is not None or retrain else 1):
+        if retrain and targets:
+            policy = world.policy(world.with_bad_states(belief, targets))
+        found = len(targets)
         s, total = start, 0.0
         for _ in range(max_steps):
             if mdp.terminal[s]:
@@ -114,6 +138,8 @@ def divergent_states(world: SpearWorld, belief: Any, start: int, threshold: floa
                     targets.append(s)
                 break
         returns.append(total)
+        if retrain and rng is None and len(targets) == found:
+            break  # deterministic: every further rollout would repeat this one
     return targets, returns
 
 
@@ -131,7 +157,8 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
         world: The domain (see :class:`SpearWorld`).
         belief: The coach's estimate of the novice's reward belief (R_h).
         start: The current state s_c.
-        matrix: The state-by-predicate boolean matrix (``PredicateSet.matrix``).
+        matrix: The predicates: a ``PredicateSet`` (its cached row form is reused across retries) or
+            a state-by-predicate boolean matrix.
         costs: Predicate costs.
         threshold: R_L.
         k: Rollouts (used when ``rng`` is given, for stochastic worlds).
@@ -181,7 +208,7 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
 
 def _solve_off_path(matrix, targets: np.ndarray, path: np.ndarray, costs: np.ndarray, **kw) -> CoverResult:
     """SPEAR-IP over only the predicates that hold on no state of ``path`` (case 2 if they can't cover)."""
-    csc = matrix.tocsc()
+    csc = getattr(matrix, "matrix", matrix).tocsc()
     on_path = np.asarray(csc[path, :].sum(axis=0)).ravel() > 0 if len(path) else np.zeros(csc.shape[1], bool)
     cols = np.flatnonzero(~on_path)
     cover = solve_spear_ip(csc[:, cols], targets, path, np.asarray(costs)[cols], **kw)
@@ -191,5 +218,5 @@ def _solve_off_path(matrix, targets: np.ndarray, path: np.ndarray, costs: np.nda
 def _claimed(matrix, selected) -> set[int]:
     if not len(selected):
         return set()
-    sub = matrix[:, list(selected)]
+    sub = getattr(matrix, "matrix", matrix)[:, list(selected)]
     return set(np.flatnonzero(np.asarray(sub.sum(axis=1)).ravel() > 0).tolist())
