@@ -60,7 +60,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
             events = runner.step(UserTurn.tick())
             print_events(console, events, steps=True)
         print_events(console, runner.step(UserTurn.say("where are you?")))
-        end = next((e.data for e in reversed(runner.events) if e.kind == "episode_end"), {})
+        end = next((e.data for e in reversed(runner.events) if e.kind in ("episode_end", "repair_end")), {})
     console.print(f"[dim]session log: {log}[/dim]")
     if json_output:
         _print_json({"scenario": session.scenario, "seed": session.seed, "log": str(log),

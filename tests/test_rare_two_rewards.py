@@ -58,7 +58,7 @@ def coach(events):
 
 def test_watching_the_agent_the_coach_tells_it_about_the_plus_100():
     s, events = run("two-rewards", "justification", [UserTurn.tick()] * 3)
-    warnings = [d for d in coach(events) if d["template"].startswith("grid_warn")]
+    warnings = [d for d in coach(events) if d["template"].startswith("warn_grid")]
     decisions = [e.data for e in events if e.kind == "decision" and e.data["speak"]]
     assert warnings and decisions[0]["factor"] == "r2"
     assert "+100" in warnings[0]["text"] or "100 points" in warnings[0]["text"]
@@ -68,9 +68,9 @@ def test_watching_the_agent_the_coach_tells_it_about_the_plus_100():
 
 def test_control_names_no_reason_and_none_never_interrupts():
     _, events = run("two-rewards", "control", [UserTurn.tick()] * 3)
-    assert any(d["template"].startswith("grid_warn_control") for d in coach(events))
+    assert any(d["template"].startswith("warn_grid_control") for d in coach(events))
     s, events = run("two-rewards", "none", [UserTurn.tick()] * 40)
-    assert not any(d["template"].startswith("grid_warn") for d in coach(events))
+    assert not any(d["template"].startswith("warn_grid") for d in coach(events))
     assert s.finished
     assert any(e.kind == "decision" and e.data["reason"] == "condition_none" for e in events)
 
@@ -83,7 +83,7 @@ def test_playing_with_typed_moves_and_bad_input():
     assert any("You move left" in t for t in texts)
     assert any(d["template"].startswith("grid_unknown_move") for d in coach(events))
     assert any(d["template"].startswith("didnt_catch") for d in coach(events))
-    assert any(d["template"].startswith("grid_warn") for d in coach(events))
+    assert any(d["template"].startswith("warn_grid") for d in coach(events))
 
 
 def test_log_replays_identically(tmp_path):

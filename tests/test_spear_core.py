@@ -401,3 +401,7 @@ def test_bench_quick_rows():
     assert {"spear-ip-highs", "spear-ip-cbc", "greedy", "pulp-dense-build", "quine-mccluskey", "spear-ip"} <= methods
     assert {r["case"] for r in result["rows"] if r["method"] == "spear-ip-highs"} >= {3}
     assert all(isinstance(r["seconds"], float) for r in result["rows"])
+    reward = [r for r in result["rows"] if r["method"] == "spear-update"]
+    assert {r["variant"] for r in reward} == {"deterministic", "stochastic (85%)"}
+    for r in reward:  # seeded, so this is a fixed outcome, not a flaky statistic
+        assert r["reward_after"] > r["reward_before"]

@@ -9,8 +9,8 @@ each move, side by side on the same moves:
   each move updates all 2^n (numpy forward step);
 - ``exact-pomegranate``: the thesis's RARE-HMM family scored by pomegranate's ``DenseHMM``
   forward over the whole trajectory so far, after every move (policies as ``exact``);
-- ``pruned-top8``: the beam of :mod:`coachbot.mind.pruned`, which builds policies only for the
-  hypotheses it looks at, lazily (no precompute).
+- ``pruned-top8``: the beam of :mod:`coachbot.mind.pruned` (started around both ends of the
+  lattice), which builds policies only for the hypotheses it looks at, lazily (no precompute).
 
 ``seconds`` is the median per-move update; ``amortised_seconds`` adds the precompute spread over
 the moves; ``agreement`` is the share of moves where the method's top hypothesis is one of the
@@ -48,7 +48,7 @@ def run(quick: bool = False) -> dict:
     warm_up()  # pomegranate's import (seconds) is not part of any per-move time
     family_log_likelihoods(np.zeros((2, 8)))
     ns = (3, 6, 10) if quick else tuple(range(3, 11))
-    players = 2 if quick else 6
+    players = 2 if quick else 12
     side = 8 if quick else 10
     rng = np.random.default_rng(0)
     rows: list[dict] = []
@@ -190,7 +190,7 @@ def _compare(domain: str, n: int, trajectories, exact_emissions, pruned_emission
             return _raw(hs, steps)
 
         flt = ComprehensionFilter(n)
-        beam = BeamBelief(n, BEAM, pr_fn, start=size - 1)
+        beam = BeamBelief(n, BEAM, pr_fn, start=(size - 1, 0))  # search from both ends of the lattice
         history = []
         for t in range(len(moves)):
             t0 = time.perf_counter()

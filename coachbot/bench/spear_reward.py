@@ -9,6 +9,7 @@ stochastic (slip 0.15) buildings are run apart.
 from __future__ import annotations
 
 import statistics
+import time
 from typing import Any
 
 import numpy as np
@@ -34,15 +35,18 @@ def episode_return(building, seed: int, condition: str) -> float:
 def run_episodes(episodes: int, slip: float, seed: int = 0) -> dict[str, Any]:
     """Return the before/after row for ``episodes`` buildings with the given slip."""
     rng = np.random.default_rng(seed)
-    before, after = [], []
+    before, after, seconds = [], [], []
     for i in range(episodes):
         text = generate_building(rng, slip=slip, name=f"bench building {i}", **MAP)
         building = parse_building(text, f"<bench {i}>")
         before.append(episode_return(building, i, "silent"))
+        t0 = time.perf_counter()
         after.append(episode_return(building, i, "coach"))
+        seconds.append(time.perf_counter() - t0)
     return {
         "method": "spear-update", "variant": "stochastic (85%)" if slip else "deterministic",
         "episodes": episodes, "states": MAP["height"] * MAP["width"],
+        "seconds": statistics.median(seconds),  # one coached episode, SPEAR run every step
         "reward_before": statistics.fmean(before), "reward_after": statistics.fmean(after),
         "sd_before": statistics.pstdev(before), "sd_after": statistics.pstdev(after),
         "improved": sum(a > b for a, b in zip(after, before)), "worse": sum(a < b for a, b in zip(after, before)),

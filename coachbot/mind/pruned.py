@@ -20,6 +20,10 @@ from collections.abc import Callable
 
 import numpy as np
 
+#: Scores this close count as tied; at most ``TIE_FACTOR * k`` tied hypotheses stay in the beam.
+TIE_TOL = 1e-9
+TIE_FACTOR = 8
+
 #: ``scores(hypotheses, steps)`` -> float ``[len(steps), len(hypotheses)]`` of log P(o_t | h).
 EmissionFn = Callable[[np.ndarray, range], np.ndarray]
 
@@ -31,7 +35,8 @@ class BeamBelief:
         n: Number of factors.
         k: Beam width (hypotheses kept after each move).
         emissions: ``emissions(hs, steps)``: log-emissions of hypotheses ``hs`` at past ``steps``.
-        start: The hypothesis the search starts around (e.g. the expert's comprehension).
+        start: The hypothesis (or hypotheses) the search starts around, e.g. the expert's
+            comprehension and the empty one: both ends of the lattice.
         max_rounds: Local-search rounds per move (default ``n``).
 
     Example:
@@ -42,14 +47,16 @@ class BeamBelief:
         3
     """
 
-    def __init__(self, n: int, k: int, emissions: EmissionFn, *, start: int = 0, max_rounds: int | None = None):
+    def __init__(self, n: int, k: int, emissions: EmissionFn, *, start: int | tuple[int, ...] = 0,
+                 max_rounds: int | None = None):
         if k < 1:
             raise ValueError(f"beam width must be >= 1, got {k!r}")
         self.n, self.k, self.emissions = n, k, emissions
         self.max_rounds = n if max_rounds is None else max_rounds
         self.moves = 0
         self.scored = 0  # hypothesis-steps scored (the work done)
-        seeds = [start] + [start ^ (1 << i) for i in range(n)]
+        starts = (start,) if isinstance(start, int) else tuple(start)
+        seeds = [h for s in starts for h in [s] + [s ^ (1 << i) for i in range(n)]]
         self.support: dict[int, float] = {h: 0.0 for h in seeds}
 
     def observe(self) -> None:
@@ -84,11 +91,23 @@ class BeamBelief:
         self.support = {h: v for h, v in self.support.items() if h in near}
 
     def _best(self, k: int) -> list[int]:
-        # Highest score first; ties to the lower hypothesis index, so the beam is deterministic.
-        return sorted(self.support, key=lambda h: (-self.support[h], h))[:k]
+        """The ``k`` best, plus any tied with the k-th (up to ``TIE_FACTOR * k``).
+
+        Early in a trajectory many hypotheses explain the moves equally well (the factors they
+        differ in have not mattered yet); cutting such a tie by index would leave the search stuck
+        on one arbitrary side of it. Order: highest score, then lower index (deterministic).
+        """
+        order = sorted(self.support, key=lambda h: (-self.support[h], h))
+        if len(order) <= k:
+            return order
+        edge = self.support[order[k - 1]] - TIE_TOL
+        end = k
+        while end < len(order) and end < TIE_FACTOR * k and self.support[order[end]] >= edge:
+            end += 1
+        return order[:end]
 
     def top(self, k: int = 1) -> list[int]:
-        return self._best(k)
+        return sorted(self.support, key=lambda h: (-self.support[h], h))[:k]
 
     def posterior(self) -> dict[int, float]:
         """Normalised posterior over the support (hypotheses outside it get 0)."""

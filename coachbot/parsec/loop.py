@@ -78,13 +78,14 @@ class Explain:
 
 @dataclass(frozen=True)
 class Ranked:
-    """The explanation's evidence and the best-scored nodes (``top``: (node id, score), best first)."""
+    """The explanation's evidence, every node's score, and the best (``top``: (node id, score), best first)."""
 
     round: int
     evidence: Evidence
     guessing: bool
     uses_explanation: bool
     top: tuple[tuple[str, float], ...]
+    scores: dict[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -168,7 +169,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         scores = score_tree(tree, evidence, epsilon)
         guessing = not evidence.informative
         top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
-        yield Ranked(rnd, evidence, guessing, method != "tree", top)
+        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores)
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
         search = Search(tree, vocab, scores, method, guessing, skip)
         walk = search.run()

@@ -32,7 +32,8 @@ def guess_line(templates: Templates, space: HypothesisSpace, posterior: np.ndarr
                watch: bool, prefix: str = "") -> str:
     """The coach's best guess about the player's comprehension, in words."""
     if space.n == 0 or moves == 0:
-        return phrase(templates, prefix + "guess_nothing")
+        key = prefix + "guess_nothing"
+        return phrase(templates, key + "_watch" if watch and templates.has(key + "_watch") else key)
     h = int(np.argmax(posterior))
     p = f"{100 * float(posterior[h]):.0f}"
     names = {f.id: f.name for f in space.factors}

@@ -296,7 +296,10 @@ class SudokuSession:
                                                                         cell=self._cell(index)),
                       state=self._cell(index), reward=f.factor.name)
         else:
-            self._say(_WARN_KEY[f.kind], highlight=highlight, colour=colour, reason=reason_text, phrase=f.factor.phrase)
+            key = _WARN_KEY[f.kind]
+            if key == "warn_victory" and d.breakage is not None and d.breakage.kind in ("row", "adjacent"):
+                key = "warn_victory_direct"  # not "fits for now": it breaks a rule at once
+            self._say(key, highlight=highlight, colour=colour, reason=reason_text, phrase=f.factor.phrase)
         self.mind.explained(factor)
         self._emit_belief()
 

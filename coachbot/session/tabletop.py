@@ -275,13 +275,13 @@ class TabletopSession:
             return
         if self.phase == "asking":
             item = self.pending
-            control = intent in ("help", "repeat") or normalise(text) in ("why", "why ?", "?")
+            control = intent in ("help", "repeat", "where_are_you") or normalise(text) in ("why", "why ?", "?")
             if isinstance(item, Confirm):
                 control = control and yes_no(text) is None
             if isinstance(item, AskValue):
                 control = control and not any(ch.isdigit() for ch in text)
             if control:
-                self._control(intent if intent in ("help", "repeat") else "why")
+                self._control(intent if intent in ("help", "repeat", "where_are_you") else "why")
             else:
                 self._answer(text, by="user")
             return
@@ -351,7 +351,7 @@ class TabletopSession:
             node = self.repair.tree.nodes[node_id]
             ev = self.ranking.evidence
             hits = [(k, ev.values[k]) for k in node.keys() if ev.values[k].value > 0]
-            score = item.score if isinstance(item, Confirm) and item.score is not None else 0.0
+            score = self.ranking.scores.get(node_id, 0.0)
             if not hits:
                 self._say("why_low_score", intent="why", score=f"{score:.2f}")
                 return

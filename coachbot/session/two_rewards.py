@@ -214,7 +214,7 @@ class TwoRewardsSession:
         place = place or self._cell(end)
         highlight = [self.grid.cell_of(s) for s in d.route.states[1:]]
         if self.condition == "control":
-            self._say("grid_warn_control", highlight=highlight)
+            self._say("warn_grid_control", highlight=highlight)
             return
         if self.domain.phrasing == "algorithm1":
             first = ACTION_NAMES[d.route.actions[0]] if d.route.actions else "stay"
@@ -222,7 +222,7 @@ class TwoRewardsSession:
                       action=phrase(self.templates, "action_route", direction=self._dir(first)), state=place,
                       reward=f.factor.name)
         else:
-            self._say("grid_warn", highlight=highlight, place=place, value=f"{d.route.total:g}",
+            self._say("warn_grid", highlight=highlight, place=place, value=f"{d.route.total:g}",
                       factor=f.factor.name, phrase=f.factor.phrase)
         self.mind.explained(factor)
         self._emit("comprehension", self.mind.summary())

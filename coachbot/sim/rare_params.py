@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -68,7 +68,7 @@ class Compliance:
     heed_justification: float
     learn_control: float
     learn_justification: float
-    source: str = ""
+    source: str = field(default="", compare=False)
 
     def heed(self, condition: str) -> float:
         return self.heed_justification if condition == "justification" else self.heed_control

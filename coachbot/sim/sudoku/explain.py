@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from coachbot.sim.sudoku.rules import (
-    ADJ, BITS, EMPTY, FULL, PEERS, ROW, ROWS, TRUE_RULES, Board, allowed, cell_of, conflicts, place,
+    ADJ, BITS, EMPTY, FULL, ROW, ROWS, TRUE_RULES, Board, allowed, cell_of, conflicts, place,
 )
 
 
@@ -140,5 +140,3 @@ def _forced_step(cells: list[int]):
                 return spots[0], x
     return None
 
-
-__all__ = ["Breakage", "explain_failure", "PEERS"]

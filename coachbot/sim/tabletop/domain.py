@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -210,8 +211,9 @@ def parse_tabletop(text: str, path: str = "<string>") -> TabletopDomain:
     ck = _Check(text, path)
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+    except tomllib.TOMLDecodeError as exc:  # Python 3.11's error has no lineno, only "(at line N, ...)"
+        m = re.search(r"at line (\d+)", str(exc))
+        raise DomainError(path, f"not valid TOML: {exc}", line=int(m.group(1)) if m else None) from exc
     for k in data:
         if k not in ("scenario", "world", "skill", "vocabulary", "language", "task"):
             ck.fail(k, f"unknown section [{k}]; expected scenario, world, skill, vocabulary, language, task")

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
+from coachbot.errors import DomainError
 from coachbot.parsec.evaluate import Setup
 from coachbot.parsec.language import FeedbackProcessor, open_similarity
 from coachbot.parsec.oracle import Oracle
@@ -51,6 +52,15 @@ class TabletopRepair:
         return Oracle(target, type_of, d.explanation if explanation is None else explanation, dict(d.values))
 
 
+def _check_senses(domain: TabletopDomain, similarity: WordSimilarity, key: str, words: tuple[str, ...]) -> None:
+    bad = similarity.unknown_senses(words)
+    if bad:
+        from coachbot.sim.evacuation.building import find_key_line  # noqa: PLC0415
+
+        raise DomainError(domain.path, f"WordNet has no sense {bad[0]!r}; write a word, or a sense such as "
+                          f"'cup.n.01'", line=find_key_line(domain.source, key), key=key)
+
+
 @lru_cache(maxsize=1)
 def shared_similarity() -> tuple[WordSimilarity | None, str]:
     """One WordNet similarity (and its caches) per process."""
@@ -58,8 +68,19 @@ def shared_similarity() -> tuple[WordSimilarity | None, str]:
 
 
 def prepare(domain: TabletopDomain, *, use_wordnet: bool = True) -> TabletopRepair:
-    """Build the PARSEC pieces for ``domain``; WordNet if available and wanted."""
+    """Build the PARSEC pieces for ``domain``; WordNet if available and wanted.
+
+    Raises:
+        DomainError: A similarity word names a WordNet sense that does not exist (checked only
+            when WordNet is there, since the loader does not need it).
+    """
     similarity, message = shared_similarity() if use_wordnet else (None, "WordNet not used")
+    if similarity is not None:
+        for t in domain.vocabulary.types:
+            _check_senses(domain, similarity, f"vocabulary.types.{t.name}.similar", t.entry.similar)
+        for v in domain.vocabulary.values:
+            if not v.lifted:
+                _check_senses(domain, similarity, f"vocabulary.values.{v.name}.similar", v.entry.similar)
     processor = FeedbackProcessor(domain.vocabulary, domain.language, similarity)
     return TabletopRepair(domain, TabletopTask(domain), build_tree(domain.vocabulary), processor,
                           similarity is not None, message)

@@ -1,0 +1,108 @@
+"""``coachbot parsec`` and ``coachbot eval parsec``: JSON shapes, the issue's example, bad input."""
+
+import json
+
+import pytest
+
+from coachbot.cli import main
+from coachbot.parsec.commands import read_explanations
+from coachbot.errors import DomainError
+
+
+def run_json(capsys, *argv):
+    code = main(list(argv))
+    out = capsys.readouterr().out
+    assert code == 0, out
+    return json.loads(out)
+
+
+def test_the_issue_example_finds_upright_cup_in_few_questions(capsys):
+    r = run_json(capsys, "parsec", "handoff", "--explanation", "you spilled it, keep the mug level",
+                 "--method", "tree-nlp", "--json")
+    assert {"task", "method", "mean_questions", "trials", "repaired", "sd", "min", "max"} <= set(r)
+    assert r["task"] == "handoff" and r["method"] == "tree-nlp" and r["trials"] == 100
+    assert r["target"] == "upright(cup)" and r["repaired"] is True and r["repaired_trials"] == 100
+    assert r["mean_questions"] <= 3 and r["max"] <= 4 and r["min"] >= 1
+    assert r["value_questions"] == 0 and not r["guessing"]
+
+
+@pytest.mark.parametrize("method", ["tree", "nlp"])
+def test_baselines_and_seeds(capsys, method):
+    a = run_json(capsys, "parsec", "cleaning", "--explanation", "too close", "--method", method, "--trials", "20",
+                 "--seed", "3", "--json")
+    b = run_json(capsys, "parsec", "cleaning", "--explanation", "too close", "--method", method, "--trials", "20",
+                 "--seed", "3", "--json")
+    assert a == b and a["trials"] == 20 and a["value_questions"] == 1.0 and a["repaired"]
+    assert a["min"] <= a["mean_questions"] <= a["max"]
+
+
+def test_human_readable_output(capsys):
+    assert main(["parsec", "pouring", "--explanation", "", "--trials", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "coachbot parsec" in out and "guessing" in out and "above(cup, receptacle)" in out
+
+
+def test_eval_parsec_json_rows(tmp_path, capsys):
+    f = tmp_path / "e.tsv"
+    f.write_text("# a comment\nhandoff\tkeep the cup upright\thigh\nhandoff\toops\tlow\n\n"
+                 "cleaning\tstay 40 cm away from me\n")
+    r = run_json(capsys, "eval", "parsec", "--explanations", str(f), "--json")
+    rows = r["rows"]
+    assert {"task", "method", "mean_questions", "quality"} <= set(rows[0])
+    got = {(x["task"], x["method"], x["quality"]) for x in rows}
+    assert ("handoff", "tree-nlp", "high") in got and ("handoff", "nlp", "low") in got
+    assert ("cleaning", "tree", "all") in got and ("cleaning", "tree", "high") not in got  # no quality column
+    assert all(x["repaired"] for x in rows) and r["trials"] == 100
+    assert len(r["explanations"]) == 3 * 3
+    assert {g["goal"] for g in r["goals"]} >= {"tree-nlp fewer than tree and nlp"}
+    by = {(x["task"], x["method"], x["quality"]): x["mean_questions"] for x in rows}
+    assert by[("handoff", "tree-nlp", "high")] < by[("handoff", "tree", "high")]
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("handoff only one column\n", "expected task<TAB>explanation"),
+    ("handoff\tfine\tgreat\n", "quality must be high or low"),
+    ("# nothing\n", "no explanations"),
+])
+def test_bad_explanation_files_name_the_line(tmp_path, text, needle):
+    f = tmp_path / "bad.tsv"
+    f.write_text(text)
+    with pytest.raises(DomainError, match=needle) as err:
+        read_explanations(f)
+    assert str(f) in str(err.value)
+
+
+def test_bad_input_exits_2(tmp_path, capsys):
+    f = tmp_path / "bad.tsv"
+    f.write_text("handoff\tok\n\nvolcano\twhat\n")
+    assert main(["eval", "parsec", "--explanations", str(f)]) == 2
+    assert f"{f}:3" in capsys.readouterr().err
+    assert main(["eval", "parsec"]) == 2
+    assert main(["parsec", "volcano", "--explanation", "x"]) == 2
+    assert main(["parsec", "handoff", "--explanation", "x", "--trials", "0"]) == 2
+    assert main(["parsec", "evacuation:tutorial", "--explanation", "x"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown scenario" in err and "--trials" in err
+
+
+def test_parsec_and_tabletop_layers_import_no_ui_log_or_nltk():
+    import subprocess
+    import sys
+
+    code = ("import sys; import coachbot.parsec.loop, coachbot.parsec.evaluate, coachbot.parsec.oracle, "
+            "coachbot.parsec.answers, coachbot.parsec.commands, coachbot.sim.tabletop.repair, "
+            "coachbot.sim.tabletop.skills; "
+            "print([m for m in ('textual', 'rich', 'mcap', 'nltk', 'torch', 'pulp') if m in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"
+
+
+def test_bench_parsec_quick_json(capsys):
+    r = run_json(capsys, "bench", "parsec", "--quick", "--json")
+    assert r["benchmark"] == "parsec" and r["settings"]["pairs"] == 1000
+    if r["rows"]:  # WordNet present: both methods, and the cache reproduces NLTK
+        assert [x["method"] for x in r["rows"]] == ["nltk wup_similarity", "per-synset ancestor cache"]
+        assert all(x["seconds"] > 0 for x in r["rows"])
+        diff = float(r["notes"][0].split("NLTK: ")[1].split(";")[0])
+        assert diff < 1e-9 and "mismatches: 0" in r["notes"][0]

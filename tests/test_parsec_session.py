@@ -1,0 +1,248 @@
+"""The tabletop session: the failed run, "What went wrong?", the questions, the repaired run; replay of
+its log; bad input; the TUI world view."""
+
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from coachbot.scenarios import SCENARIOS, open_scenario, resolve
+from coachbot.session import tabletop as tabletop_module
+from coachbot.session.driver import SessionRunner
+from coachbot.session.events import EVENT_SCHEMAS
+from coachbot.session.reader import read_log
+from coachbot.session.replay import replay_log
+from coachbot.session.turns import UserTurn
+from coachbot.sim.tabletop.repair import prepare
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def lines(events, template=None):
+    return [e.data["text"] for e in events if e.kind == "coach_utterance"
+            and (template is None or e.data["template"].split(".")[0] == template)]
+
+
+def templates(events):
+    return [e.data["template"].split(".")[0] for e in events if e.kind == "coach_utterance"]
+
+
+def watch(session):
+    events = []
+    while session.phase == "watching":
+        events += session.step(UserTurn.tick())
+    return events
+
+
+def answer_truthfully(session, explanation):
+    """Say the explanation, then answer every question as the task's oracle would, by typing."""
+    events = watch(session) + session.step(UserTurn.say(explanation))
+    while session.phase == "asking":
+        events += session.step(UserTurn.say(str(session.oracle.answer(session.pending))))
+    while not session.finished:
+        events += session.step(UserTurn.tick())
+    return events
+
+
+def test_registered_with_handoff_as_default():
+    s = SCENARIOS["tabletop"]
+    assert s.default_domain == "handoff" and s.conditions[0] == "tree-nlp"
+    assert {"handoff", "pouring", "cleaning"} <= set(s.domain_files())
+    assert resolve("tabletop:pouring")[1].name == "pouring.toml"
+
+
+@pytest.mark.parametrize("task,explanation,target", [
+    ("handoff", "you spilled it, keep the mug level", "upright(cup)"),
+    ("pouring", "pour it into the bowl, it moved", "above(cup, receptacle)"),
+    ("cleaning", "keep the cup 40 cm away from me", "min_distance(cup, user, 40 cm)"),
+])
+def test_each_skill_is_repaired_through_the_session_and_its_log_replays(tmp_path, task, explanation, target):
+    log = tmp_path / f"{task}.mcap"
+    session = open_scenario(f"tabletop:{task}", seed=3)
+    with SessionRunner(session, log) as runner:
+        events = runner.start()
+        assert lines(events, f"intro_{task}")
+        s = runner.session
+        while s.phase == "watching":
+            events += runner.step(UserTurn.tick())
+        assert templates(events)[-1] == "what_went_wrong"
+        assert any(e.kind == "parsec_run" and not e.data["success"] for e in events)
+        events += runner.step(UserTurn.say(explanation))
+        while s.phase == "asking":
+            events += runner.step(UserTurn.say(str(s.oracle.answer(s.pending))))
+        while not runner.finished:
+            events += runner.step(UserTurn.tick())
+    end = [e for e in events if e.kind == "repair_end"]
+    assert end and end[0].data["outcome"] == "repaired" and end[0].data["constraints"] == [target]
+    assert templates(events)[-1] == "repaired"
+    runs = [e for e in events if e.kind == "parsec_run"]
+    assert not runs[0].data["success"] and runs[-1].data["success"]
+    steps = [e for e in events if e.kind == "world_step"]
+    assert len(steps) == sum(r.data["steps"] for r in runs)
+    report = replay_log(log)
+    assert report.identical and report.compared == len(read_log(log).events)
+    for e in events:  # every event carries what its schema requires
+        schema = EVENT_SCHEMAS.get(e.kind)
+        if schema is not None:
+            data = schema["properties"]["data"]
+            assert set(data["required"]) <= set(e.data), (e.kind, e.data)
+            for key, spec in data["properties"].items():
+                if "enum" in spec and key in e.data:
+                    assert e.data[key] in spec["enum"], (e.kind, key, e.data[key])
+
+
+def test_same_seed_same_events_and_ticks_alone_play_the_whole_repair():
+    def play(seed, condition):
+        s = open_scenario("tabletop:pouring", seed=seed, condition=condition)
+        events = s.start()
+        while not s.finished:
+            events += s.step(UserTurn.tick())
+        return s, events
+
+    a, ea = play(5, "tree-nlp")
+    b, eb = play(5, "tree-nlp")
+    assert [e.to_json() for e in ea] == [e.to_json() for e in eb]
+    assert a.result.repaired
+    assert any(e.kind == "parsec_answer" and e.data["by"] == "simulated" for e in ea)
+    tree, et = play(5, "tree")
+    assert lines(et, "tree_order") and tree.result.repaired
+    assert tree.result.questions > a.result.questions
+
+
+def test_nonsense_explanation_says_it_is_guessing():
+    for text in ("blorp zzz", ""):
+        s = open_scenario("tabletop:handoff", seed=0)
+        s.start()
+        watch(s)
+        events = s.step(UserTurn.say(text))
+        assert templates(events)[:1] == ["guessing"] and s.phase == "asking"
+        ranking = next(e for e in events if e.kind == "parsec_ranking")
+        assert ranking.data["guessing"] and ranking.data["matches"] == {}
+
+
+def test_dont_know_and_non_answers_and_why():
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    watch(s)
+    s.step(UserTurn.say("You came too close to me"))
+    q = s.pending
+    why = s.step(UserTurn.say("why?"))
+    assert "“close”" in lines(why, "why_question")[0] and s.pending is q
+    assert templates(s.step(UserTurn.say("banana"))) == ["answer_yes_no"] and s.pending is q
+    events = s.step(UserTurn.say("I don't know"))
+    assert templates(events)[0] == "unsure_node"
+    answer = next(e for e in events if e.kind == "parsec_answer")
+    assert answer.data["answer"] == "unsure"
+    assert s.phase == "asking" and s.pending is not q
+    rest = []
+    while s.phase == "asking":
+        rest += s.step(UserTurn.say(str(s.oracle.answer(s.pending))))
+    while not s.finished:
+        rest += s.step(UserTurn.tick())
+    assert s.result.repaired
+
+
+def test_bad_distances_are_asked_again():
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    watch(s)
+    s.step(UserTurn.say("keep the cup 40 cm away from me"))
+    while s.phase == "asking" and s.pending.__class__.__name__ == "Confirm":
+        s.step(UserTurn.say(str(s.oracle.answer(s.pending))))
+    said = {}
+    for text in ("-5 cm", "3 km", "I don't know", "banana", "half a metre"):
+        said[text] = templates(s.step(UserTurn.say(text)))
+    assert said["-5 cm"][:2] == ["value_out_of_range", "value_min_distance"]
+    assert said["3 km"][0] == "value_out_of_range"
+    assert said["I don't know"][0] == "value_dont_know"
+    assert said["banana"][0] == "value_unparsed"
+    assert "added" in said["half a metre"]
+    while not s.finished:
+        s.step(UserTurn.tick())
+    assert s.result.repaired and s.result.constraints[0].number(2) == 50.0
+
+
+def test_limited_vocabulary_ends_with_a_clear_message():
+    s = open_scenario("tabletop:handoff_limited", seed=0)
+    events = s.start()
+    while not s.finished:
+        events += s.step(UserTurn.tick())
+    assert templates(events)[-1] == "exhausted"
+    assert next(e for e in events if e.kind == "repair_end").data["outcome"] == "exhausted"
+    assert templates(s.step(UserTurn.tick())) == ["session_over"]
+
+
+def test_quit_and_typing_during_the_run():
+    s = open_scenario("tabletop:handoff", seed=0)
+    s.start()
+    events = s.step(UserTurn.say("you spilled it"))  # typed while the run plays: the run is shown to its end
+    assert templates(events)[0] == "watching" and s.phase == "asking"
+    events = s.step(UserTurn.say("quit"))
+    assert s.finished and events[-1].data.get("intent") == "quit"
+    assert next(e for e in events if e.kind == "repair_end").data["outcome"] == "quit"
+
+
+def test_without_wordnet_it_says_so_once(monkeypatch):
+    monkeypatch.setattr(tabletop_module, "prepare", lambda d: prepare(d, use_wordnet=False))
+    s = open_scenario("tabletop:handoff", seed=0)
+    events = s.start()
+    events += answer_truthfully(s, "keep the cup upright")
+    assert templates(events).count("no_wordnet") == 1
+    assert s.metadata()["wordnet"] == "no" and s.result.repaired
+    assert not any(e.data.get("wordnet") for e in events if e.kind == "parsec_ranking")
+
+
+def test_headless_play_runs_the_demo_and_replays(tmp_path):
+    log = tmp_path / "demo.mcap"
+    out = subprocess.run([sys.executable, "-m", "coachbot", "play", "tabletop:pouring", "--log", str(log), "--json"],
+                         capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert out.returncode == 0, out.stderr
+    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    assert summary["scenario"] == "tabletop" and summary["log"] == str(log)
+    assert "Fixed" in out.stderr or "fixed" in out.stderr
+    assert replay_log(log).identical
+
+
+# --------------------------------------------------------------------------- the TUI
+async def test_tui_shows_the_run_and_pauses_for_questions(tmp_path):
+    from coachbot.tui.app import ChatInput, CoachApp
+    from coachbot.tui.tabletop_view import TabletopWorldView, render_tabletop
+
+    log = tmp_path / "tui.mcap"
+    app = CoachApp(open_scenario("tabletop:handoff", seed=0), log)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.pause()
+        assert isinstance(app.world, TabletopWorldView)
+        first = app.world.render().plain
+        assert "c" in first and "U" in first and "tilt" in first
+        for _ in range(4):
+            await pilot.press("plus")
+        await pilot.press("space")
+        deadline = time.monotonic() + 60
+        while app.runner.session.phase == "watching" and time.monotonic() < deadline:
+            await pilot.pause(0.05)
+        await pilot.pause()
+        assert app.runner.session.phase == "asking"
+        assert app.playing is False and isinstance(app.focused, ChatInput)  # paused for the question
+        assert "failed" in app.world.render().plain
+        await pilot.press(*"you spilled it, keep the mug level", "enter")
+        s = app.runner.session
+        while s.phase == "asking":
+            await pilot.press(*str(s.oracle.answer(s.pending)), "enter")
+        deadline = time.monotonic() + 60
+        while not app.runner.finished and time.monotonic() < deadline:
+            await pilot.pause(0.05)
+        await pilot.pause()
+        assert app.runner.finished and "upright(cup)" in app.world.render().plain
+        await pilot.press("q")
+    assert read_log(log).complete and replay_log(log).identical
+    # The view fits any size it is given.
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    for w, h in ((80, 40), (30, 12), (12, 5), (1, 1)):
+        text = render_tabletop(s.view(), max_width=w, max_height=h)
+        rows = text.plain.split("\n")
+        assert len(rows) <= h and all(len(r) <= w for r in rows)

@@ -1,0 +1,180 @@
+"""The colour-Sudoku session: conditions, the coach's interruptions and why, typed moves and bad
+input, the simulated player, logs that replay identically, and the no-factor case."""
+
+import dataclasses
+
+import pytest
+
+from coachbot.paths import domains_dir
+from coachbot.scenarios import SCENARIOS, open_scenario
+from coachbot.session.driver import SessionRunner
+from coachbot.session.replay import replay_log
+from coachbot.session.sudoku import SudokuSession
+from coachbot.session.turns import UserTurn
+from coachbot.sim.sudoku.board import load_sudoku, parse_sudoku
+
+THESIS = domains_dir() / "sudoku" / "thesis.toml"
+
+
+def coach(events):
+    return [e.data for e in events if e.kind == "coach_utterance"]
+
+
+def play(turns, *, condition="justification", seed=0, target="sudoku"):
+    s = open_scenario(target, seed=seed, condition=condition)
+    events = s.start()
+    for t in turns:
+        events += s.step(UserTurn.say(t) if isinstance(t, str) else t)
+    return s, events
+
+
+def test_registered_with_its_conditions():
+    assert SCENARIOS["sudoku"].conditions == ("justification", "control", "none")
+    assert SCENARIOS["two-rewards"].conditions == ("justification", "control", "none")
+    with pytest.raises(Exception, match="unknown condition"):
+        open_scenario("sudoku", seed=0, condition="silent")
+
+
+def test_staging_a_row_breaking_block_gets_a_justified_warning_and_why():
+    # Thesis board: your first cell is row 6, column 5, next to the pre-placed red at column 6.
+    s, events = play(["stage red", "why?"])
+    said = coach(events)
+    warn = next(d for d in said if d["template"].startswith("warn_"))
+    assert warn["template"].startswith("warn_row") and "red" in warn["text"] and "row 6, column 6" in warn["text"]
+    assert warn["highlight"] == [[5, 4]]
+    decision = next(e.data for e in events if e.kind == "decision" and e.data["speak"])
+    assert decision["factor"] == "row" and decision["breakage"]["kind"] == "row"
+    assert decision["numbers"]["benefit"] > decision["numbers"]["cost"]
+    assert said[-1]["intent"] == "why" and "the row rule" in said[-1]["text"]
+    assert s.game.staged == 0 and not s.finished  # still staged: the player decides
+
+
+def test_control_names_the_failure_only_and_none_stays_silent():
+    _, events = play(["stage red", "why?"], condition="control")
+    said = coach(events)
+    assert any(d["template"].startswith("warn_control") for d in said)
+    assert not any(d["template"].startswith(("warn_row", "warn_adjacency", "warn_victory")) for d in said)
+    assert said[-1]["template"].startswith("why_control")
+    s, events = play(["stage red", "place", "why?"], condition="none")
+    said = coach(events)
+    assert not any(d["template"].startswith("warn") for d in said)
+    assert s.game.outcome == "unsolvable" and any(d["template"].startswith("halt") for d in said)
+    assert said[-1]["template"].startswith("why_halt_silent")
+
+
+def test_heeding_the_warning_return_and_go_on():
+    s, events = play(["stage red", "return", "stage yellow", "place", "where am I?"])
+    said = coach(events)
+    assert any(d["template"].startswith("returned") for d in said)
+    assert s.game.board[5 * 6 + 4] == 2 and not s.finished  # yellow at row 6, column 5
+    assert "row 6, column 3" in said[-1]["text"]
+
+
+@pytest.mark.parametrize("text,template", [
+    ("place", "no_staged"),
+    ("return", "no_staged"),
+    ("stage magenta", "unknown_colour"),
+    ("stage", "which_colour"),
+    ("stage blue at 1 1", "wrong_cell"),
+    ("blorp zzz", "didnt_catch"),
+])
+def test_illegal_typed_moves_get_a_clear_reply_and_the_game_goes_on(text, template):
+    s, events = play([text])
+    assert coach(events)[-1]["template"].startswith(template)
+    assert not s.finished and s.game.human_placed == 0
+    _, events = play(["stage yellow", "stage green"])
+    assert coach(events)[-1]["template"].startswith("already_staged")
+
+
+def test_watching_the_simulated_player_the_coach_names_the_broken_rule():
+    """When a staged block directly breaks the rule the player lacks, that is the rule named."""
+    base = load_sudoku(THESIS)
+    checked = 0
+    for lacks in ("row", "adjacency"):
+        dom = dataclasses.replace(base, player=dataclasses.replace(base.player, lacks=lacks))
+        for seed in range(6):
+            s = SudokuSession(dom, seed=seed, backend="numpy")
+            events = s.start()
+            while not s.finished:
+                events += s.step(UserTurn.tick())
+            for e in events:
+                if e.kind == "decision" and e.data["speak"] and e.data["breakage"]["kind"] in ("row", "adjacent"):
+                    assert e.data["factor"] == {"row": "row", "adjacent": "adjacency"}[e.data["breakage"]["kind"]]
+                    checked += 1
+    assert checked >= 6
+
+
+def test_the_coach_mostly_finds_a_missing_row_rule_at_its_first_warning():
+    base = load_sudoku(THESIS)
+    dom = dataclasses.replace(base, player=dataclasses.replace(base.player, lacks="row"))
+    named = []
+    for seed in range(10):
+        s = SudokuSession(dom, seed=seed, backend="numpy")
+        events = s.start()
+        while not s.finished:
+            events += s.step(UserTurn.tick())
+        first = next((e.data["factor"] for e in events if e.kind == "decision" and e.data["speak"]), None)
+        named.append(first)
+    assert named.count("row") >= 8
+
+
+def test_watch_then_take_over_resets_the_belief():
+    s, events = play([UserTurn.tick(), "stage yellow"])
+    assert s.mode == "play"
+    beliefs = [e.data for e in events if e.kind == "comprehension"]
+    assert beliefs[-1]["moves"] == 1  # only the new player's staging counts
+
+
+def test_robot_plays_concurrently_and_only_completable_moves():
+    s, events = play([UserTurn.tick()] * 10)
+    robot = [e.data for e in events if e.kind == "world_step" and e.data["by"] == "robot"]
+    assert len(robot) >= 4
+    assert all(p[0] <= 2 for p in (r["position"] for r in robot))
+
+
+@pytest.mark.parametrize("condition", ["justification", "control", "none"])
+def test_logs_replay_identically(tmp_path, condition):
+    s = open_scenario("sudoku:crowded", seed=4, condition=condition)
+    log = tmp_path / "s.mcap"
+    with SessionRunner(s, log) as runner:
+        runner.start()
+        for _ in range(12):
+            runner.step(UserTurn.tick())
+        runner.step(UserTurn.say("why?"))
+        runner.step(UserTurn.say("stage red"))
+        runner.step(UserTurn.say("place"))
+    report = replay_log(log)
+    assert report.identical, report.first_difference
+    assert report.user_turns == 15
+
+
+def test_pomegranate_and_numpy_backends_give_the_same_coach():
+    dom = load_sudoku(THESIS)
+    out = []
+    for backend in ("numpy", "pomegranate"):
+        s = SudokuSession(dom, seed=2, backend=backend)
+        events = s.start()
+        for _ in range(16):
+            events += s.step(UserTurn.tick())
+        out.append([(e.kind, e.data.get("text"), e.data.get("speak")) for e in events if e.kind != "comprehension"])
+    assert out[0] == out[1]
+
+
+def test_the_compliance_model_is_attached_to_the_log():
+    s = open_scenario("sudoku", seed=0)
+    text = s.attachments()["domain.toml"].decode()
+    assert "[compliance]" in text
+    assert parse_sudoku(text, "x.toml").compliance == s.compliance
+
+
+def test_no_factors_means_a_uniform_belief_and_a_silent_coach():
+    text = THESIS.read_text()
+    text = text[:text.index("\n[[factor]]\n")]
+    dom = parse_sudoku(text, "nofactors.toml")
+    s = SudokuSession(dom, seed=0, backend="numpy")
+    events = s.start()
+    events += s.step(UserTurn.say("stage red"))
+    assert not any(d["template"].startswith("warn") for d in coach(events))
+    belief = [e.data for e in events if e.kind == "comprehension"][-1]
+    assert [h["p"] for h in belief["hypotheses"]] == [1.0]
+    assert coach(s.step(UserTurn.say("what do you think I know?")))[-1]["text"].startswith("I have nothing to go on")

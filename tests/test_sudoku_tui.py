@@ -1,0 +1,67 @@
+"""The RARE world views: board, staged block, robot's blocks and the belief panel, in the TUI."""
+
+from coachbot.scenarios import open_scenario
+from coachbot.session.turns import UserTurn
+from coachbot.tui.app import CoachApp
+from coachbot.tui.rare_view import SudokuWorldView, TwoRewardsWorldView, render_grid, render_sudoku
+from coachbot.tui.world import world_view_class
+
+
+def test_world_views_are_registered():
+    assert world_view_class("sudoku") is SudokuWorldView
+    assert world_view_class("two-rewards") is TwoRewardsWorldView
+
+
+def test_render_fits_any_size_and_shows_the_belief():
+    s = open_scenario("sudoku", seed=0)
+    s.start()
+    for _ in range(5):
+        s.step(UserTurn.tick())
+    for w, h in [(60, 30), (40, 20), (20, 8), (1, 1)]:
+        text = render_sudoku(s.view(), max_width=w, max_height=h)
+        rows = text.plain.split("\n")
+        assert len(rows) <= h and all(len(r) <= w for r in rows)
+    plain = render_sudoku(s.view(), max_width=60, max_height=30).plain
+    assert "Belief after" in plain and "P(knows)" in plain and "robot" in plain
+    g = open_scenario("two-rewards:pit", seed=0)
+    g.start()
+    g.step(UserTurn.tick())
+    for w, h in [(60, 30), (30, 12), (5, 3)]:
+        rows = render_grid(g.view(), max_width=w, max_height=h).plain.split("\n")
+        assert len(rows) <= h and all(len(r) <= w for r in rows)
+    assert "?" in render_grid(g.view(), max_width=60, max_height=30).plain  # the imagined pit
+
+
+async def test_play_sudoku_with_keys(tmp_path):
+    app = CoachApp(open_scenario("sudoku", seed=0), tmp_path / "t.mcap")
+    async with app.run_test(size=(110, 36)) as pilot:
+        await pilot.pause()
+        assert isinstance(app.focused, SudokuWorldView)
+        await pilot.press("1")  # stage red: next to the pre-placed red, so the coach warns
+        await pilot.pause()
+        board = app.world.render().plain
+        assert "Staged: red" in board and "the coach warned" in board
+        said = [e.data for e in app.runner.events if e.kind == "coach_utterance"]
+        assert said[-1]["template"].startswith("warn_row")
+        chat = " ".join(" ".join(s.text for s in app.chat.lines).split())
+        assert " ".join(said[-1]["text"].split()) in chat
+        await pilot.press("r")  # return it
+        await pilot.press("3")  # stage yellow
+        await pilot.press("p")  # place it
+        await pilot.pause()
+        assert app.session.game.human_placed == 1
+        assert "Belief after 2 moves" in app.world.render().plain
+
+
+async def test_watch_two_rewards(tmp_path):
+    app = CoachApp(open_scenario("two-rewards", seed=1), tmp_path / "t.mcap")
+    async with app.run_test(size=(110, 36)) as pilot:
+        await pilot.pause()
+        for _ in range(3):
+            await pilot.press("n")
+        await pilot.pause()
+        plain = app.world.render().plain
+        assert "@" in plain and "+100" in plain and "Belief after 3 moves" in plain
+        await pilot.press("left")
+        await pilot.pause()
+        assert app.session.mode == "play"
