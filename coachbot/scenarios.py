@@ -53,7 +53,7 @@ SCENARIOS: dict[str, Scenario] = {
         default_domain="tutorial",
         loader="coachbot.sim.evacuation.building:parse_building",
         session="coachbot.session.evacuation:EvacuationSession",
-        conditions=("coach", "silent"),
+        conditions=("coach", "baseline", "exact", "raw", "silent"),
     ),
     "tabletop": Scenario(
         id="tabletop",

@@ -30,10 +30,20 @@ def test_help_imports_no_heavy_package():
     assert help_out.returncode == 0 and "replay" in help_out.stdout and "doctor" in help_out.stdout
 
 
-def test_pure_layers_import_no_ui_or_log_libraries():
-    code = ("import sys; import coachbot.planning, coachbot.sim.evacuation.world, coachbot.sim.evacuation.evacuee, "
-            "coachbot.dialogue.coach, coachbot.dialogue.intents, coachbot.dialogue.templates; "
-            "print([m for m in ('textual', 'rich', 'mcap') if m in sys.modules])")
+PURE_PACKAGES = ("coachbot.planning", "coachbot.mind", "coachbot.explain", "coachbot.parsec", "coachbot.search",
+                 "coachbot.sim", "coachbot.dialogue")
+
+
+def test_pure_layers_import_no_ui_log_or_heavy_libraries():
+    # Every module of the pure layers, imported in a fresh process: no UI or log library may load,
+    # and the heavy ones (torch via pomegranate, pulp, nltk, sympy, pymetis) only load when used.
+    code = ("import sys, importlib, pkgutil\n"
+            f"for pkg in {PURE_PACKAGES!r}:\n"
+            "    p = importlib.import_module(pkg)\n"
+            "    for m in pkgutil.walk_packages(p.__path__, pkg + '.'):\n"
+            "        importlib.import_module(m.name)\n"
+            "print([m for m in ('textual', 'rich', 'mcap', 'torch', 'pomegranate', 'pulp', 'nltk', 'sympy', 'pymetis')"
+            " if m in sys.modules])")
     out = run("-c", code)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]"

@@ -213,3 +213,9 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
     assert report.truncated
     assert report.identical
     assert 0 < report.compared < len(runner.events)
+
+
+def test_registry_lists_the_session_conditions():
+    from coachbot.session.evacuation import CONDITIONS
+
+    assert SCENARIOS["evacuation"].conditions == CONDITIONS
