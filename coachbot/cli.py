@@ -163,7 +163,7 @@ def _study(args: argparse.Namespace) -> int:
         _print_json(result)
     else:
         print_rows(f"coachbot study {args.name}", result)
-    return 0
+    return 1 if result.get("ok") is False else 0
 
 
 def _parsec(args: argparse.Namespace) -> int:
@@ -243,6 +243,29 @@ def _inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _parse(args: argparse.Namespace) -> int:
+    from coachbot.dialogue.intents import Parser
+    from coachbot.dialogue.vocabulary import load_vocabulary
+
+    parser = Parser(load_vocabulary(args.scenario))
+    if args.file:
+        try:
+            lines = Path(args.file).read_text(encoding="utf-8").splitlines()
+        except OSError as exc:
+            raise CoachbotError(f"cannot read {args.file}: {exc.strerror or exc}") from exc
+        _print_json([parser.parse(line).to_data() for line in lines])
+        return 0
+    if args.text is None:
+        raise CoachbotError("give the TEXT to parse, or --file FILE with one phrase per line")
+    result = parser.parse(args.text).to_data()
+    if args.json:
+        _print_json(result)
+    else:
+        slots = " ".join(f"{k}={v}" for k, v in result["slots"].items())
+        print(f"{result['intent']} {slots}".rstrip())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="coachbot", description="A robot coach that explains itself, in your terminal.")
     p.add_argument("--version", action="version", version=f"coachbot {__version__}")
@@ -285,6 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--sessions", type=int, default=None, help="sessions, for the soak run")
     st.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
     st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play sessions)")
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=_study)
 
@@ -321,6 +345,13 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("-o", "--output")
     gen.add_argument("--json", action="store_true")
     gen.set_defaults(func=_generate)
+
+    pa = sub.add_parser("parse", help="show the intent and slots of a chat line (or of each line of --file)")
+    pa.add_argument("text", nargs="?", help="what the user types")
+    pa.add_argument("--scenario", default="evacuation", help="scenario id, id:name or a domain .toml file")
+    pa.add_argument("--file", help="one phrase per line; prints a JSON list in the same order")
+    pa.add_argument("--json", action="store_true")
+    pa.set_defaults(func=_parse)
 
     ins = sub.add_parser("inspect", help="summarise a session log, even a truncated one")
     ins.add_argument("log")

@@ -95,6 +95,30 @@ SCENARIOS: dict[str, Scenario] = {
         session="coachbot.session.two_rewards:TwoRewardsSession",
         conditions=("justification", "control", "none"),
     ),
+    "navigation": Scenario(
+        id="navigation",
+        title="Navigation (SPEAR tasks 1-2): coloured cells whose rewards the agent doesn't know; bad and good updates",
+        default_domain="red_cells",
+        loader="coachbot.sim.navigation:parse_navigation",
+        session="coachbot.session.navigation:NavigationSession",
+        conditions=("coach", "baseline", "exact", "raw", "silent"),
+    ),
+    "fire-rescue": Scenario(
+        id="fire-rescue",
+        title="Fire rescue (SPEAR tasks 3-4): a rescuer searching floors, told where the victims and the fires are",
+        default_domain="three_floors",
+        loader="coachbot.sim.fire_rescue:parse_fire_rescue",
+        session="coachbot.session.fire_rescue:FireRescueSession",
+        conditions=("coach", "baseline", "exact", "raw", "silent"),
+    ),
+    "cleaning": Scenario(
+        id="cleaning",
+        title="Tabletop cleaning (SPEAR task 5, 3.2.9): a robot that thinks everything is trash; \"don't throw away the energy drinks\"",
+        default_domain="energy_drink",
+        loader="coachbot.sim.cleaning:parse_cleaning",
+        session="coachbot.session.cleaning:CleaningSession",
+        conditions=("coach", "baseline", "exact", "raw", "silent"),
+    ),
 }
 
 DEFAULT_SCENARIO = "evacuation"

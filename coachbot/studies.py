@@ -14,6 +14,10 @@ STUDIES: dict[str, tuple[str, str]] = {
                       "treasure hunt per justification condition: compliance, targets found, moves"),
     "rare": ("coachbot.session.rare_study:study",
              "colour Sudoku per condition (none / control / justification): terminations, interruptions, moves"),
+    "soak": ("coachbot.evaluate.soak:soak",
+             "headless sessions across all scenarios with random turns: errors (must be none) and peak memory"),
     "hmars": ("coachbot.session.search_studies:hmars",
               "targets found in a fixed step budget vs map size: H-MARS, no phase 1, flat MARS, A*"),
+    "spear-scenarios": ("coachbot.session.spear_studies:study",
+                        "episodic reward before/after SPEAR updates in navigation, fire rescue and cleaning (C3/C2/C1)"),
 }

@@ -165,6 +165,27 @@ def test_bad_distances_are_asked_again():
     assert s.result.repaired and s.result.constraints[0].number(2) == 50.0
 
 
+def test_a_mistaken_yes_to_a_distance_can_be_taken_back():
+    # Handoff: the user wrongly confirms "keep the cup away from me", which no distance can satisfy
+    # (the cup has to reach them). Saying "no" to the distance question drops it and asks again.
+    s = open_scenario("tabletop:handoff", seed=0)
+    s.start()
+    watch(s)
+    s.step(UserTurn.say("the cup came too close to me"))
+    for _ in range(20):
+        if type(s.pending).__name__ != "Confirm":
+            break
+        node = s.pending.node
+        s.step(UserTurn.say("yes" if "min_distance" in node.id or "user" in node.id or "human" in node.id
+                            else "no"))
+    assert type(s.pending).__name__ == "AskValue"
+    events = s.step(UserTurn.say("no, never mind"))
+    assert "withdrawn" in templates(events)
+    assert type(s.pending).__name__ == "Explain" and not s.finished
+    answers = [e.data["answer"] for e in events if e.kind == "parsec_answer"]
+    assert answers == ["no"]
+
+
 def test_limited_vocabulary_ends_with_a_clear_message():
     s = open_scenario("tabletop:handoff_limited", seed=0)
     events = s.start()
@@ -184,6 +205,19 @@ def test_quit_and_typing_during_the_run():
     assert s.finished and events[-1].data.get("intent") == "quit"
     assert next(e for e in events if e.kind == "repair_end").data["outcome"] == "quit"
 
+
+
+def test_an_explanation_typed_during_the_run_is_used_once_the_run_ends():
+    s = open_scenario("tabletop:handoff", seed=0)
+    s.start()
+    events = s.step(UserTurn.say("you spilled it, keep the mug level"))
+    said = templates(events)
+    assert said[0] == "watching" and "taking_early_explanation" in said
+    assert any(e.kind == "parsec_question" and e.data["kind"] == "confirm" for e in events)
+    s2 = open_scenario("tabletop:handoff", seed=0)
+    s2.start()
+    s2.step(UserTurn.say("ok"))  # not an explanation: the coach still asks what went wrong
+    assert s2.phase == "asking" and type(s2.pending).__name__ == "Explain"
 
 def test_without_wordnet_it_says_so_once(monkeypatch):
     monkeypatch.setattr(tabletop_module, "prepare", lambda d: prepare(d, use_wordnet=False))

@@ -148,3 +148,18 @@ def test_hypothesis_space_labels_and_marginals():
     assert space.marginals(p).tolist() == [1.0, 1.0, 0.0]
     with pytest.raises(ValueError):
         HypothesisSpace((Factor("a", "", ""), Factor("a", "", "")))
+
+
+def test_an_impossible_move_is_skipped_not_nan():
+    import numpy as np
+
+    from coachbot.mind.comprehension import ComprehensionFilter
+
+    for backend in ("numpy", "pomegranate"):
+        f = ComprehensionFilter(2, backend=backend)
+        f.observe(np.log(np.array([0.5, 0.2, 0.2, 0.1])))
+        before = f.posterior().copy()
+        f.observe(np.full(4, -np.inf))  # no hypothesis could make this move
+        assert f.skipped == 1 and f.moves == 1
+        assert np.all(np.isfinite(f.posterior()))
+        np.testing.assert_allclose(f.posterior(), before)

@@ -86,6 +86,13 @@ def test_playing_with_typed_moves_and_bad_input():
     assert any(d["template"].startswith("warn_grid") for d in coach(events))
 
 
+def test_staying_put_is_said_as_staying_not_as_moving_nowhere():
+    s, events = run("two-rewards", "none", [UserTurn.say("stay")])
+    replies = [d for d in coach(events) if d.get("intent") == "move"]
+    assert replies[-1]["template"].startswith("grid_stayed")
+    assert "nowhere" not in replies[-1]["text"] and "row 4, column 4" in replies[-1]["text"]
+
+
 def test_log_replays_identically(tmp_path):
     s = open_scenario("two-rewards:pit", seed=3, condition="justification")
     log = tmp_path / "g.mcap"

@@ -228,8 +228,13 @@ def test_unreachable_targets_are_a_domain_error():
 
 
 def test_more_mines_than_cells_is_a_domain_error():
-    with pytest.raises(DomainError, match="only 4 open squares"):
+    with pytest.raises(DomainError, match="only 3 open squares"):
         parse_minefield(_ms(["H.", ".."], "[targets]\ncount = 5\n"), "tiny.toml")
+    # The start and squares walled off from it cannot hold a mine either: 4 mines do not fit here.
+    with pytest.raises(DomainError, match="only 3 open squares the human can reach") as e:
+        parse_minefield(_ms(["H.", "..", "##", ".."], "[targets]\ncount = 4\n"), "tiny.toml")
+    assert e.value.key == "targets.count"
+    assert parse_minefield(_ms(["H.", ".."], "[targets]\ncount = 3\n"), "tiny.toml").n_targets == 3
 
 
 def test_map_errors_name_the_problem():

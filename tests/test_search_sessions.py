@@ -275,3 +275,10 @@ def test_study_json_shapes(argv, first, capsys):
                    for r in out["rows"])
     if argv[1] == "hmars":
         assert {r["method"] for r in out["rows"]} == {"hmars", "hmars-no-phase1", "mars", "astar"}
+
+
+def test_arrow_guidance_still_draws_the_open_field():
+    s = open_scenario("minesweeper", seed=0, condition="arrow")
+    s.start()
+    rows = render_search(s.view(), max_width=30, max_height=20).plain.split("\n")[1:6]
+    assert all(len(row[:18].replace(" ", "")) == 9 for row in rows), rows  # every square has a mark

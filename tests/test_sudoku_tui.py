@@ -1,9 +1,11 @@
 """The RARE world views: board, staged block, robot's blocks and the belief panel, in the TUI."""
 
+import re
+
 from coachbot.scenarios import open_scenario
 from coachbot.session.turns import UserTurn
 from coachbot.tui.app import CoachApp
-from coachbot.tui.rare_view import SudokuWorldView, TwoRewardsWorldView, render_grid, render_sudoku
+from coachbot.tui.rare_view import SudokuWorldView, TwoRewardsWorldView, compact_label, render_grid, render_sudoku
 from coachbot.tui.world import world_view_class
 
 
@@ -65,3 +67,21 @@ async def test_watch_two_rewards(tmp_path):
         await pilot.press("left")
         await pilot.pause()
         assert app.session.mode == "play"
+
+
+def test_at_80_columns_labels_wrap_or_end_in_an_ellipsis_instead_of_being_cut():
+    # An 80x24 terminal gives the world view about 37 columns and 19 rows.
+    s = open_scenario("sudoku", seed=0)
+    s.start()
+    s.step(UserTurn.say("stage red"))  # warned: the staged line is at its longest
+    plain = render_sudoku(s.view(), max_width=37, max_height=19).plain
+    flat = " ".join(plain.split())
+    assert "1-6 stage ROYGBP · p place · r return" in flat and "(the coach warned)" in flat
+    full = {compact_label(h) for h in s.view().belief["hypotheses"]}
+    shown = [re.sub(r"\s+\d\.\d\d$", "", r.split("█")[0].rstrip())
+             for r in plain.split("\n") if r.startswith(("lacks", "knows"))]
+    assert shown and all(x in full or (x.endswith("…") and any(f.startswith(x[:-1]) for f in full)) for x in shown)
+    g = open_scenario("two-rewards", seed=0)
+    g.start()
+    grid = render_grid(g.view(), max_width=37, max_height=19).plain.split("\n")
+    assert grid[2].count(".") == 7  # empty floor is drawn, so the grid's edge shows

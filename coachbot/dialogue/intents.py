@@ -1,14 +1,31 @@
 """Intents of user turns: what the person at the terminal is asking for.
 
-The intent names are fixed so that evaluations can name them (see ``docs/dialogue.md``). This
-parser covers the control and question intents every scenario shares; scenario vocabularies
-ground named things (regions, exits) into slots.
+The intent names are fixed so that evaluations can name them (:data:`ALL_INTENTS`; see
+``docs/dialogue.md``). Two entry points:
+
+* ``parse(text)`` without a vocabulary covers only the control and question intents every
+  session shares (:data:`INTENTS`), exactly as sessions that know no more have always used it;
+* ``parse(text, vocabulary)`` (or :class:`Parser`) knows every intent: the contrastive and policy
+  questions (``why_not``, ``what_if``, ``what_do_you_do_when``, ``when_do_you``,
+  ``why_didnt_you``), the scenario's ``move`` commands and PARSEC's free-text ``explain``, with
+  named things grounded into slots through the scenario's
+  :class:`~coachbot.dialogue.vocabulary.Vocabulary`.
+
+Typed text is forgiving: apostrophes may be missing ("didnt"), chat spellings are expanded
+("u", "wat", "r") and small typos in the question words are corrected ("whta happens").
 """
 
 from __future__ import annotations
 
+import difflib
 import re
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from coachbot.dialogue.intent_rules import CELL_PATTERNS, KEYWORDS, RULES, SLANG, alternative_span, condition_span
+
+if TYPE_CHECKING:
+    from coachbot.dialogue.vocabulary import Vocabulary
 
 _WORD = re.compile(r"[a-z0-9']+")
 
@@ -18,8 +35,8 @@ class Intent:
     """A parsed user turn.
 
     Attributes:
-        name: One of :data:`INTENTS`, or ``"unknown"``.
-        slots: Grounded entities, e.g. ``{"region": "kitchen"}``.
+        name: One of :data:`ALL_INTENTS` (``"unknown"`` included).
+        slots: Grounded entities, e.g. ``{"region": "kitchen"}`` or ``{"alternative": "front"}``.
         text: The text as typed.
     """
 
@@ -27,8 +44,15 @@ class Intent:
     slots: dict[str, str] = field(default_factory=dict)
     text: str = ""
 
+    def to_data(self) -> dict:
+        return {"intent": self.name, "slots": dict(self.slots)}
 
+
+#: The intents every session shares (what ``parse(text)`` without a vocabulary returns, or unknown).
 INTENTS = ("why", "where_are_you", "help", "repeat", "quit", "yes", "no")
+#: Every intent name (issue 7's list); evaluations name these.
+ALL_INTENTS = ("why", "why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you", "where_are_you",
+               "yes", "no", "help", "repeat", "quit", "explain", "move", "unknown")
 
 _PATTERNS: tuple[tuple[str, re.Pattern[str]], ...] = (
     ("quit", re.compile(r"^(quit|exit|bye|goodbye|q|stop the session|end( the)? session)$")),
@@ -48,15 +72,161 @@ def normalise(text: str) -> str:
     return "?" if not joined and "?" in text else joined
 
 
-def parse(text: str) -> Intent:
+def canonical(text: str) -> str:
+    """The form the rules match: lower case, no apostrophes or punctuation, chat words expanded,
+    question-word typos corrected.
+
+    Example:
+        >>> canonical("Wat happends if u go thru the kitchen??")
+        'what happens if you go through the kitchen'
+    """
+    raw = text.lower().replace("\u2019", "'").replace("'", "")
+    out: list[str] = []
+    for w in re.findall(r"[a-z0-9]+", raw):
+        w = SLANG.get(w, w)
+        if " " not in w and w not in KEYWORDS and len(w) >= 4 and not w.isdigit():
+            w = _correct(w)
+        out.extend(w.split())
+    return " ".join(out)
+
+
+def _correct(word: str) -> str:
+    # A swapped pair keeps the letters and the first letter ("waht", "wehre"); otherwise difflib.
+    for k in KEYWORDS:
+        if len(k) == len(word) and k[0] == word[0] and sorted(k) == sorted(word) and k != word:
+            return k
+    close = difflib.get_close_matches(word, KEYWORDS, n=1, cutoff=0.84)
+    return close[0] if close else word
+
+
+def parse(text: str, vocabulary: "Vocabulary | None" = None) -> Intent:
     """Return the intent of a user turn; anything unrecognised is ``unknown``, never an error.
+
+    Without ``vocabulary`` only the shared :data:`INTENTS` are recognised (the long-standing
+    contract of sessions that handle no more); with one, every intent of :data:`ALL_INTENTS`.
 
     Example:
         >>> parse("Why did you say that?").name
         'why'
+        >>> from coachbot.dialogue.vocabulary import Entity, Vocabulary
+        >>> v = Vocabulary("evacuation", (Entity("exit", "front", ("front door",)),), wordnet=False)
+        >>> parse("why not the front door?", v).to_data()
+        {'intent': 'why_not', 'slots': {'alternative': 'front', 'kind': 'exit'}}
     """
-    norm = normalise(text)
-    for name, pattern in _PATTERNS:
-        if pattern.search(norm):
-            return Intent(name, {}, text)
-    return Intent("unknown", {}, text)
+    if vocabulary is None:
+        norm = normalise(text)
+        for name, pattern in _PATTERNS:
+            if pattern.search(norm):
+                return Intent(name, {}, text)
+        return Intent("unknown", {}, text)
+    return Parser(vocabulary).parse(text)
+
+
+class Parser:
+    """The full intent parser for one scenario's vocabulary. See the module docstring.
+
+    Example:
+        >>> from coachbot.dialogue.vocabulary import vocabulary_for
+        >>> p = Parser(vocabulary_for("treasure"))
+        >>> p.parse("go east").to_data(), p.parse("when do you go north?").to_data()
+        ({'intent': 'move', 'slots': {'move': 'east'}}, {'intent': 'when_do_you', 'slots': {'action': 'north'}})
+    """
+
+    def __init__(self, vocabulary: "Vocabulary"):
+        self.vocabulary = vocabulary
+
+    def parse(self, text: str) -> Intent:
+        if not isinstance(text, str):
+            return Intent("unknown", {}, str(text))
+        canon = canonical(text)
+        if not canon:
+            return Intent("help" if "?" in text else "unknown", {}, text)
+        move = self._move(text)
+        if move is not None:
+            return Intent("move", move, text)
+        for name, pattern in RULES:
+            if pattern.search(canon):
+                return Intent(name, self._slots(name, text, canon), text)
+        if self.vocabulary.free_text == "explain" and re.search(r"[a-z]{2}", canon):
+            slots = {"text": text.strip()}
+            obj = self.vocabulary.ground(canon, ("object",))
+            if obj is not None:
+                slots["object"] = obj.id
+            return Intent("explain", slots, text)
+        return Intent("unknown", {}, text)
+
+    # ------------------------------------------------------------------ moves
+    def _move(self, text: str) -> dict[str, str] | None:
+        kind = self.vocabulary.moves
+        if kind == "grid":
+            from coachbot.dialogue.moves import parse_grid_move  # noqa: PLC0415  (moves imports this module)
+
+            action = parse_grid_move(text)
+            return {"move": action} if action else None
+        if kind == "search":
+            from coachbot.dialogue.search_moves import parse_move  # noqa: PLC0415
+
+            m = parse_move(text)
+            if m is None:
+                return None
+            return {"move": m.direction} if m.kind == "move" else {"move": m.kind}
+        if kind == "sudoku":
+            from coachbot.dialogue.moves import MoveError, parse_sudoku_move  # noqa: PLC0415
+
+            m = parse_sudoku_move(text, self.vocabulary.colours, self.vocabulary.letters)
+            if m is None:
+                return None
+            if isinstance(m, MoveError):
+                return {"move": "invalid", "reason": m.reason, "word": m.word}
+            slots = {"move": m.kind}
+            if m.colour is not None:
+                slots["colour"] = self.vocabulary.colours[m.colour].lower()
+            if m.cell is not None:
+                slots["cell"] = f"{m.cell[0] + 1},{m.cell[1] + 1}"
+            return slots
+        return None
+
+    # ------------------------------------------------------------------ slots
+    def _slots(self, name: str, text: str, canon: str) -> dict[str, str]:
+        v = self.vocabulary
+        if name == "why_not":
+            span = alternative_span(canon)
+            ent = v.ground(span, wordnet=False) or v.ground(canon, wordnet=False) or v.ground(span)
+            slots = {"alternative": ent.id, "kind": ent.kind} if ent else {}
+            return slots | self._cell(text, "alternative" not in slots)
+        if name in ("what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you"):
+            span = condition_span(canon) if name == "what_do_you_do_when" else canon
+            slots: dict[str, str] = {}
+            places = ("region", "exit", "colour", "object")
+            if name in ("when_do_you", "why_didnt_you"):
+                d = v.ground(span, ("direction",), wordnet=False)
+                place = v.ground(span, places, wordnet=False)
+                padded = f" {span} "
+                named_place = place is not None and any(
+                    len(p.split()) > 1 and f" {p} " in padded for p in place.phrases)  # "the west exit"
+                if d is not None and not named_place:
+                    slots["action"] = d.id
+            # Exact and fuzzy matches of any kind first; WordNet (slow to load, loose) only when
+            # nothing at all was named, and not for "why didn't you warn them" (about the coach).
+            ent = v.ground(span, places, wordnet=False)
+            if ent is not None and ent.id == slots.get("action"):
+                ent = None  # "go west" named the action, not also the west exit
+            direction = None if ent or "action" in slots else v.ground(span, ("direction",), wordnet=False)
+            if ent is None and direction is None and "action" not in slots and name != "why_didnt_you":
+                ent = v.ground(span, places)
+            if ent is not None:
+                slots[ent.kind] = ent.id
+            elif direction is not None:
+                slots["direction"] = direction.id
+            return slots | self._cell(text, True)
+        return {}
+
+    @staticmethod
+    def _cell(text: str, wanted: bool) -> dict[str, str]:
+        if not wanted:
+            return {}
+        for pattern in CELL_PATTERNS:
+            m = pattern.search(text.lower())
+            if m:
+                return {"cell": f"{int(m.group(1))},{int(m.group(2))}"}
+        return {}

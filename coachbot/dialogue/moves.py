@@ -13,6 +13,7 @@ import re
 from dataclasses import dataclass
 
 from coachbot.dialogue.intents import normalise
+from coachbot.dialogue.search_moves import parse_direction
 
 
 @dataclass(frozen=True)
@@ -117,13 +118,7 @@ def _colour(word: str, colours: tuple[str, ...], letters: str) -> int | None:
     return None
 
 
-_DIRECTIONS = {
-    "north": ("up", "north", "go up", "move up", "go north", "move north", "upwards"),
-    "south": ("down", "south", "go down", "move down", "go south", "move south", "downwards"),
-    "east": ("right", "east", "go right", "move right", "go east", "move east"),
-    "west": ("left", "west", "go left", "move left", "go west", "move west"),
-    "stay": ("stay", "wait", "stay put", "stop"),
-}
+_STAY = ("stay", "wait", "stay put", "stop")
 
 
 def parse_grid_move(text: str) -> str | None:
@@ -134,7 +129,6 @@ def parse_grid_move(text: str) -> str | None:
         ('west', 'north', None)
     """
     norm = normalise(text).replace("?", "").strip()
-    for action, phrases in _DIRECTIONS.items():
-        if norm in phrases:
-            return action
-    return None
+    if norm in _STAY:
+        return "stay"
+    return parse_direction(norm, letters=False)

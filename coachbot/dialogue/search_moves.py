@@ -11,11 +11,12 @@ import re
 from dataclasses import dataclass
 
 _DIRECTIONS = {
-    "north": "north", "n": "north", "up": "north",
-    "south": "south", "s": "south", "down": "south",
-    "east": "east", "e": "east", "right": "east",
-    "west": "west", "w": "west", "left": "west",
+    "north": "north", "up": "north", "upwards": "north",
+    "south": "south", "down": "south", "downwards": "south",
+    "east": "east", "right": "east",
+    "west": "west", "left": "west",
 }
+_LETTERS = {"n": "north", "s": "south", "e": "east", "w": "west"}
 _GOAL_WORDS = {"dig", "defuse", "disarm", "open", "d", "dig here", "defuse here", "defuse it", "dig it"}
 _FOLLOW_WORDS = {"follow", "next", "go", "ok go", "follow the plan", "do it", "as you say", "f"}
 _PREFIX = re.compile(r"^(please |then |and )*(go|move|walk|head|step|going)( to( the)?| towards?( the)?)? ")
@@ -44,13 +45,26 @@ def parse_move(text: str) -> Move | None:
         return Move("goal")
     if norm in _FOLLOW_WORDS:
         return Move("follow")
+    direction = parse_direction(norm)
+    return Move("move", direction) if direction else None
+
+
+def parse_direction(text: str, *, letters: bool = True) -> str | None:
+    """The compass direction a line names ("go up", "move to the east", "left please"), or None.
+
+    Shared by the search games and the RARE gridworld (:func:`coachbot.dialogue.moves.parse_grid_move`),
+    which passes ``letters=False``: there "n" stays "no".
+
+    Example:
+        >>> parse_direction("Move towards the East!"), parse_direction("n"), parse_direction("n", letters=False)
+        ('east', 'north', None)
+    """
+    norm = " ".join(re.findall(r"[a-z]+", text.lower()))
     if _PREFIX.match(norm + " "):
         norm = _PREFIX.sub("", norm + " ").strip()
     norm = re.sub(r"^(one|a) (square|step) ", "", norm)
     norm = re.sub(r" (please|now|one|square|step)$", "", norm)
-    if norm in _DIRECTIONS:
-        return Move("move", _DIRECTIONS[norm])
-    return None
+    return _DIRECTIONS.get(norm) or (_LETTERS.get(norm) if letters else None)
 
 
 def looks_like_move(text: str) -> bool:

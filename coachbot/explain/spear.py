@@ -150,7 +150,7 @@ def desired_path(world: SpearWorld, belief: Any, start: int, max_steps: int = 1_
 
 def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray, *, threshold: float, k: int = 1,
           rng: np.random.Generator | None = None, L: float = 1e4, max_rounds: int = 8, time_limit: float = 2.0,
-          solver: str = "auto", max_steps: int = 1_000) -> SpearResult:
+          solver: str = "auto", max_steps: int = 1_000, sign: int = -1, retrain: bool = False) -> SpearResult:
     """Run SPEAR (Algorithms 2 and 3) from state ``start`` for a novice holding ``belief``.
 
     Args:
@@ -165,12 +165,22 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
         rng: Generator for sampled rollouts; None for most-likely (deterministic) rollouts.
         L: The overlap penalty of SPEAR-IP.
         max_rounds: Cap on case-3 retries.
+        sign: -1 (default) for a negative update ("there's a bad reward in ..."); +1 for a positive
+            one, SPEAR-IP inverted as thesis 3.2.4.3 allows (see :func:`spear_positive`).
+        retrain: Retrain the novice's policy on R_h* between the k rollouts (see
+            :func:`divergent_states`); False keeps Algorithm 2 as the evacuation coach runs it.
 
     Example:
         A novice heading for a fire: ``spear(world, belief, s, preds.matrix, costs, threshold=-50)``
         returns case 1 with a cover such as ``{room:kitchen}`` whose states are all off the safe path.
     """
-    targets, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps)
+    if sign not in (-1, 1):
+        raise ValueError(f"sign must be -1 (negative update) or +1 (positive update), got {sign!r}")
+    if sign == 1:
+        return spear_positive(world, belief, start, matrix, costs, threshold=threshold, k=k, rng=rng, L=L,
+                              time_limit=time_limit, solver=solver, max_steps=max_steps)
+    targets, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps,
+                                        retrain=retrain)
     if not targets:
         return SpearResult(0, (), (), None, rollouts=tuple(returns))
     corrected = world.with_bad_states(belief, targets)  # R_h*: the novice told only about S-bar
@@ -204,6 +214,42 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
     claimed_states = tuple(sorted(_claimed(matrix, cover.selected))) if cover.case != 2 else ()
     return SpearResult(cover.case, tuple(targets), desired, cover, claimed_states, rounds, tuple(penalised),
                        tuple(returns))
+
+
+def spear_positive(world: PositiveSpearWorld, belief: Any, start: int, matrix, costs: np.ndarray, *,
+                   threshold: float, k: int = 1, rng: np.random.Generator | None = None, L: float = 1e4,
+                   time_limit: float = 2.0, solver: str = "auto", max_steps: int = 1_000) -> SpearResult:
+    """SPEAR for a positive update: tell the novice where a good reward is that it doesn't know of.
+
+    SPEAR-IP inverted (thesis 3.2.4.3, "this can be inverted for positive reinforcement"):
+
+    1. Algorithm 2's rollouts decide *whether* to speak: only if some rollout of the novice's policy
+       falls to R_L.
+    2. O-bar is the most likely path of pi* (the policy of ``world.true_belief``), and S-bar its good
+       states the novice undervalues: the rewards it would collect on the desired path.
+    3. The overlap term of Eq. 3.1 covers the states that are *not* good: calling one of them good
+       would lure the novice to it, as calling a desired-path state bad would repel it.
+
+    There is no case-3 retry: penalising not-good states never changes pi*, so there is no
+    alternative desired path; a case-3 cover (the least-overlapping one) is returned as it is.
+
+    Example:
+        A navigator who doesn't know the blue cells pay: ``spear_positive(world, belief, s, preds,
+        preds.costs, threshold=-25)`` gives case 1 with the cover ``{colour:blue}``.
+    """
+    _, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps)
+    if not any(r <= threshold for r in returns):
+        return SpearResult(0, (), (), None, rollouts=tuple(returns))
+    desired = desired_path(world, world.true_belief, start, max_steps)
+    targets = tuple(dict.fromkeys(s for s in desired[1:] if world.undervalues(belief, s)))
+    if not targets:
+        return SpearResult(0, (), desired, None, rollouts=tuple(returns))
+    n = world.mdp.n_states
+    good = np.fromiter((world.is_good(s) for s in range(n)), dtype=bool, count=n)
+    cover = solve_spear_ip(matrix, np.asarray(targets, dtype=np.int64), np.flatnonzero(~good), costs, L=L,
+                           time_limit=time_limit, solver=solver)
+    claimed = tuple(sorted(_claimed(matrix, cover.selected))) if cover.case != 2 else ()
+    return SpearResult(cover.case, targets, desired, cover, claimed, 1, (), tuple(returns))
 
 
 def _solve_off_path(matrix, targets: np.ndarray, path: np.ndarray, costs: np.ndarray, **kw) -> CoverResult:

@@ -94,6 +94,7 @@ class ComprehensionFilter:
     backend: str = "numpy"
     prior: np.ndarray | None = None
     moves: int = 0
+    skipped: int = 0  # moves with probability 0 under every hypothesis in play, left out
     log_likelihood: float = 0.0
     _log_post: np.ndarray = field(init=False, repr=False)
     _segment_prior: np.ndarray = field(init=False, repr=False)
@@ -126,18 +127,26 @@ class ComprehensionFilter:
         e = np.asarray(log_emission, dtype=float)
         if e.shape != (self.size,):
             raise ValueError(f"expected {self.size} log-emissions, got shape {e.shape}")
-        self._static_ll += e
+        # A move no hypothesis still in play could make (e.g. a staging that breaks every rule) says
+        # nothing about comprehension, and conditioning on it would give 0/0: it is skipped.
         if self.backend == "pomegranate":
             self._segment.append(e)
-            self._refresh_segment()
+            if not self._refresh_segment():
+                self._segment.pop()
+                self.skipped += 1
+                return
         else:
             log_prior = self._log_post
             if self.moves > 0 and self.sticky > 0:
                 log_prior = self._push(log_prior, sticky_matrices(self.n, self.sticky))
             z = log_prior + e
             step = float(log_sum_exp(z))
+            if not np.isfinite(step):
+                self.skipped += 1
+                return
             self.log_likelihood += step
             self._log_post = z - step
+        self._static_ll += e
         self.moves += 1
 
     def explain(self, factor: int, learn: float) -> None:
@@ -174,7 +183,8 @@ class ComprehensionFilter:
         with np.errstate(divide="ignore"):
             return np.log(p) + m
 
-    def _refresh_segment(self) -> None:
+    def _refresh_segment(self) -> bool:
+        """Re-run the forward pass over the open segment; False (and no change) if it has probability 0."""
         from coachbot.mind.hmm import forward
 
         transition = None
@@ -185,9 +195,12 @@ class ComprehensionFilter:
             starts = apply_factored(starts, self.n, sticky_matrices(self.n, self.sticky))
         f = forward(np.stack(self._segment), starts, transition)[-1]
         ll = float(log_sum_exp(f))
+        if not np.isfinite(ll):
+            return False
         self.log_likelihood += ll - self._segment_ll
         self._segment_ll = ll
         self._log_post = f - ll
+        return True
 
     def _close_segment(self) -> None:
         self._segment = []

@@ -7,8 +7,9 @@ The generator yields what the robot does or asks, and is sent the user's answers
     Explain   "What went wrong?" (send the explanation text)
     Ranked    the explanation was scored; ``guessing`` when nothing matched (send None)
     Confirm   a yes/no question about a tree node (send YES, NO or UNSURE)
-    AskValue  the number for a lifted parameter (send the text typed, e.g. "about 30 cm", or UNSURE)
-    Note      something worth saying: added, infeasible, exhausted, gave_up (send None)
+    AskValue  the number for a lifted parameter (send the text typed, e.g. "about 30 cm", UNSURE, or
+              NO to withdraw the confirmation: the constraint is dropped and the next round begins)
+    Note      something worth saying: added, infeasible, withdrawn, exhausted, gave_up (send None)
 
 and returns a :class:`ParsecResult`. One constraint is added per round, then the skill is planned
 again (``check``); the loop ends when the plan succeeds, when a round confirms nothing (the
@@ -187,6 +188,9 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         tries, reask = 0, {}
         while True:
             grounded = yield from _ground(found, vocab, count, reask)
+            if grounded is None:  # the user took back the "yes": nothing to add this round
+                yield Note("withdrawn", {"constraint": found})
+                break
             trial = tuple(c for c in constraints if c.signature != grounded.signature) + (grounded,)
             outcome = check(trial)
             if outcome.planned:
@@ -209,10 +213,12 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
 
 
 def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int],
-            reask: dict[int, float]) -> Generator[AskValue, str, Constraint]:
+            reask: dict[int, float]) -> Generator[AskValue, str, Constraint | None]:
     """Ask for each lifted argument's number until it parses and is in range.
 
     ``reask`` holds numbers that made planning impossible: those are asked again, saying why.
+    Sent ``NO``, it returns None: the user withdraws the constraint (a "yes" given by mistake
+    must not trap them in a question only a number can end).
     """
     out = Constraint(found.function, found.args)
     for position, name in enumerate(found.args):
@@ -229,6 +235,8 @@ def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int],
             if text == UNSURE:
                 problem, parsed, said = "dont_know", None, None
                 continue
+            if text == NO:
+                return None
             said = str(text or "")
             number, problem, parsed = ground(said, ptype.unit or "", ptype.minimum, ptype.maximum)
             if number is not None:

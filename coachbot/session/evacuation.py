@@ -15,7 +15,6 @@ import numpy as np
 
 from coachbot import __version__
 from coachbot.dialogue.coach import STYLES, Decision, decide
-from coachbot.dialogue.intents import parse
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
@@ -213,10 +212,14 @@ class EvacuationSession:
                               "plan_return": round(plan.total, 3)})
 
     def _answer(self, text: str) -> None:
-        intent = parse(text)
+        from coachbot.session import evacuation_questions as questions  # noqa: PLC0415  (its own module)
+
+        intent = questions.parser_for(self.building).parse(text)
         name = intent.name
         if name == "why":
             self._why()
+        elif name in questions.HANDLED:
+            questions.answer(self, intent)
         elif name == "where_are_you":
             ev = self.evacuee
             assert ev is not None
@@ -232,7 +235,7 @@ class EvacuationSession:
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=self._line("suggestions"), keys=self._line("keys"))
+            self._say("help", intent="help", suggestions=questions.suggestions(self), keys=self._line("keys"))
         elif name == "quit":
             ev = self.evacuee
             assert ev is not None
@@ -243,9 +246,9 @@ class EvacuationSession:
         elif name in ("yes", "no"):
             self._say("yes_no_nothing", intent=name)
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=self._line("suggestions"))
+            self._say("didnt_catch", intent="unknown", suggestions=questions.suggestions(self))
 
-    def _why(self) -> None:
+    def _why(self, intent: str = "why") -> None:
         warning = self.last_warning
         if warning is not None and warning.update is not None:
             n = warning.numbers
@@ -254,7 +257,7 @@ class EvacuationSession:
                 key = "why_update_risk"
             else:
                 key = "why_update_raw" if warning.update.style == "C1" else "why_update"
-            self._say(key, intent="why", risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
+            self._say(key, intent=intent, risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
                       worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf, fire_step=n["fire_step"],
                       plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
                       safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=n["safe_steps"],
@@ -262,14 +265,14 @@ class EvacuationSession:
             return
         decision = self.decision
         if decision is not None and decision.reason == "condition_silent":
-            self._say("why_silent", intent="why", place=self._place(decision.plan[-1]),
+            self._say("why_silent", intent=intent, place=self._place(decision.plan[-1]),
                       steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
             return
         if decision is None or decision.reason != "plan_safe":
-            self._say("why_quiet_lost", intent="why")
+            self._say("why_quiet_lost", intent=intent)
             return
         exit_ = self.world.exit_at(decision.plan[-1])
-        self._say("why_quiet", intent="why", exit=exit_.phrase if exit_ else "an exit",
+        self._say("why_quiet", intent=intent, exit=exit_.phrase if exit_ else "an exit",
                   steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
 
     # ----------------------------------------------------------------- helpers

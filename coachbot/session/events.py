@@ -94,6 +94,9 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
         ["text", "template"],
     ),
     "system_message": _obj({"text": {"type": "string"}}, ["text"]),
+    # evacuation questions (issue 7): the figures behind a why-not / what-if / policy-query answer
+    "question": _obj({"intent": {"type": "string"}, "slots": {"type": "object"}, "numbers": {"type": "object"}},
+                     ["intent", "numbers"]),
     # search games (minesweeper, treasure): the shared PMF, MARS recommendations, justifications
     "pmf": _obj({"values": {"type": "array", "items": {"type": "number"}}, "entropy": {"type": "number"}},
                 ["values"]),
@@ -150,7 +153,8 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
         ["outcome", "questions", "rounds"],
     ),
     "episode_end": _obj(
-        {"outcome": {"enum": ["exit", "fire", "timeout", "quit", "cleared", "solved", "unsolvable", "terminal"]},
+        {"outcome": {"enum": ["exit", "fire", "timeout", "quit", "cleared", "solved", "unsolvable", "terminal",
+                                 "goal", "trap", "rescued"]},
          "steps": {"type": "integer"},
          "return": {"type": "number"}},
         ["outcome", "steps"],

@@ -33,8 +33,7 @@ class MinesweeperSession(SearchGameSession):
         moves = self._moves_phrase(rec)
         if self.condition == "heatmap":
             best = int(w.pmf.argmax())
-            r, c = w.map.cell_of(best)
-            self._say("guide_heatmap", row=r, col=c, p=_pct(w.pmf[best]), hot=int((w.pmf >= HOT_LEVEL).sum()),
+            self._say("guide_heatmap", **self._spoken(best), p=_pct(w.pmf[best]), hot=int((w.pmf >= HOT_LEVEL).sum()),
                       level=_pct(HOT_LEVEL))
         elif rec.goal is None:
             self._say("guide_none")
@@ -50,8 +49,7 @@ class MinesweeperSession(SearchGameSession):
         if info["action"] == self.goal:
             self._say("defused_mine" if info["hit"] else "defused_empty", left=w.goals_left)
         elif info.get("detonated"):
-            r, c = w.map.cell_of(before)
-            self._say("detonated", row=r, col=c, points=f"{self.domain.lost_points:g}", left=w.goals_left)
+            self._say("detonated", **self._spoken(before), points=f"{self.domain.lost_points:g}", left=w.goals_left)
 
     def _over(self) -> None:
         w = self.world

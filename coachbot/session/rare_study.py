@@ -31,13 +31,17 @@ def play_one(task: tuple[int, str, str, int]) -> dict:
     from coachbot.session.sudoku import SudokuSession
     from coachbot.session.turns import UserTurn
 
-    index, condition, board, seed = task
+    from coachbot.session.driver import SessionRunner
+
+    index, condition, board, seed, *log_dir = task  # optional 5th item: folder for the game's MCAP log
     domain = load_sudoku(domains_dir() / "sudoku" / f"{board}.toml")
     domain = domain.with_compliance(_compliance())
     session = SudokuSession(domain, seed=seed, condition=condition, backend="numpy")
-    events = session.start()
-    while not session.finished:
-        events += session.step(UserTurn.tick())
+    log = f"{log_dir[0]}/rare-{index:05d}-{condition}.mcap" if log_dir and log_dir[0] else None
+    with SessionRunner(session, log) as runner:
+        events = runner.start()
+        while not session.finished:
+            events += runner.step(UserTurn.tick())
     end = next(e.data for e in reversed(events) if e.kind == "episode_end")
     reactions = [e.data for e in events if e.kind == "observation" and e.data.get("what") == "reaction"]
     doomed_staged = sum(1 for e in events if e.kind == "decision" and e.data["numbers"].get("doomed"))
@@ -66,9 +70,12 @@ def _compliance():
     return _COMPLIANCE
 
 
-def run_games(participants: int, seed: int = 0, workers: int | None = None) -> list[dict]:
-    """Every participant in every condition, in a process pool; sorted by (participant, condition)."""
-    tasks = [(i, c, BOARDS[i % len(BOARDS)], seed * 1_000_003 + i) for i in range(participants) for c in CONDITIONS]
+def run_games(participants: int, seed: int = 0, workers: int | None = None, logs: str | None = None) -> list[dict]:
+    """Every participant in every condition, in a process pool; sorted by (participant, condition).
+
+    With ``logs`` (a folder), every game's session is also written there as an MCAP log.
+    """
+    tasks = [(i, c, BOARDS[i % len(BOARDS)], seed * 1_000_003 + i, logs) for i in range(participants) for c in CONDITIONS]
     workers = workers or os.cpu_count() or 1
     if workers <= 1 or len(tasks) < 8:
         results = [play_one(t) for t in tasks]
@@ -102,7 +109,7 @@ def study(args) -> dict:
     """``coachbot study rare [--participants N] [--workers W] [--seed S] [--json]``."""
     participants = getattr(args, "participants", None) or DEFAULT_PARTICIPANTS
     seed = getattr(args, "seed", 0) or 0
-    results = run_games(participants, seed, getattr(args, "workers", None))
+    results = run_games(participants, seed, getattr(args, "workers", None), getattr(args, "logs", None))
     model = _compliance()
     by_lack: dict[str, dict[str, int]] = {}
     for r in results:

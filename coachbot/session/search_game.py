@@ -228,7 +228,7 @@ class SearchGameSession:
             dr, dc = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}[direction]
             h, wd = w.map.shape
             edge = not (0 <= r + dr < h and 0 <= c + dc < wd)
-            self._say("bump_edge" if edge else "bump_wall", direction=direction, row=r, col=c)
+            self._say("bump_edge" if edge else "bump_wall", direction=direction, **self._spoken(w.human))
             return
         self._act(direction)
 
@@ -394,8 +394,7 @@ class SearchGameSession:
     def _why(self) -> None:
         rec, w = self.rec, self.world
         if rec is not None and rec.goal is not None and not self.finished:
-            r, c = w.map.cell_of(rec.goal)
-            self._say("why_recommend", intent="why", goal=self.goal, row=r, col=c, p=_pct(rec.goal_prob),
+            self._say("why_recommend", intent="why", goal=self.goal, **self._spoken(rec.goal), p=_pct(rec.goal_prob),
                       target=self.target_word)
         elif not self.finished:
             self._say("why_recommend_none", intent="why")
@@ -426,9 +425,8 @@ class SearchGameSession:
 
     def _where(self) -> None:
         w = self.world
-        r, c = w.map.cell_of(w.human)
         lost_part = f", {w.lost} detonated" if self.scenario == "minesweeper" else ""
-        self._say("where_search", intent="where_are_you", row=r, col=c, turn=self.played, turns=self.domain.max_turns,
+        self._say("where_search", intent="where_are_you", **self._spoken(w.human), turn=self.played, turns=self.domain.max_turns,
                   found=w.found, lost_part=lost_part)
 
     def _intro(self) -> None:
@@ -459,6 +457,12 @@ class SearchGameSession:
     def _emit_pmf(self) -> None:
         self._emit("pmf", {"values": [round(float(p), 4) for p in self.world.pmf],
                            "entropy": round(mean_entropy(self.world.pmf), 4)})
+
+    def _spoken(self, state: int) -> dict[str, int]:
+        """``row``/``col`` fields for a sentence: counted from 1, as every other scenario says cells
+        (events and the view keep the 0-based cell)."""
+        r, c = self.world.map.cell_of(state)
+        return {"row": r + 1, "col": c + 1}
 
     def _line(self, key: str, **fields: Any) -> str:
         return self.templates.variants[key][0].format(**fields)

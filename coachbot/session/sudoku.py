@@ -26,7 +26,7 @@ from coachbot.errors import CoachbotError
 from coachbot.session.events import Event
 from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.turns import UserTurn
-from coachbot.sim.rare_params import CONDITIONS, Compliance, load_compliance
+from coachbot.sim.rare_params import CONDITIONS, Compliance, load_compliance, simulated_comprehension
 from coachbot.sim.sudoku.board import SudokuDomain
 from coachbot.sim.sudoku.coach import StagingDecision, SudokuMind
 from coachbot.sim.sudoku.explain import Breakage, explain_failure
@@ -93,17 +93,8 @@ class SudokuSession:
         self._started = self._ended = False
 
     def _simulated_comprehension(self) -> int:
-        space = self.domain.space
-        real = [i for i, f in enumerate(self.domain.factors) if not f.factor.imagined]
-        lacks = self.domain.player.lacks
-        if lacks is None and real:
-            lacks = self.domain.factors[real[int(self._rng_player.integers(len(real)))]].factor.id
-        h = space.truth
-        if lacks is not None:
-            h &= ~(1 << space.position(lacks))
-        for b in self.domain.player.believes:
-            h |= 1 << space.position(b)
-        return h
+        d = self.domain
+        return simulated_comprehension(d.space, d.factors, d.player, self._rng_player)
 
     # ----------------------------------------------------------------- driver interface
     def metadata(self) -> dict[str, str]:

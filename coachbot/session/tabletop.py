@@ -25,7 +25,7 @@ from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.parsec.answers import is_unsure, yes_no
 from coachbot.parsec.loop import METHODS, AskValue, Confirm, Explain, Note, ParsecResult, Ranked, Run, parsec
-from coachbot.parsec.search import UNSURE
+from coachbot.parsec.search import NO, UNSURE
 from coachbot.session.events import Event
 from coachbot.session.tabletop_words import action, joined, outcome_line, question, thing, value_question
 from coachbot.session.turns import UserTurn
@@ -210,6 +210,8 @@ class TabletopSession:
             self._say("added", action=action(self.templates, self.domain, c))
         elif note.kind == "infeasible" and not c.numbers:
             self._say("infeasible")  # a lifted value is asked again instead, saying why
+        elif note.kind == "withdrawn":
+            self._say("withdrawn", action=action(self.templates, self.domain, c))
         elif note.kind == "exhausted":
             self._say("exhausted")
         elif note.kind == "gave_up":
@@ -289,6 +291,11 @@ class TabletopSession:
             self._say("watching")
             while self.phase == "watching":
                 self._tick()
+            # Someone who describes the failure before the run ends ("you spilled it!") has answered
+            # the question the run ends with: take it, rather than ask them to type it again.
+            if isinstance(self.pending, Explain) and self.repair.processor.process(text).informative:
+                self._say("taking_early_explanation", text=text)
+                self._answer(text, by="user")
             return
         self._control(intent)
 
@@ -303,8 +310,12 @@ class TabletopSession:
             if answer is None:
                 self._say("answer_yes_no")
                 return
+        elif is_unsure(text):
+            answer = UNSURE
+        elif yes_no(text) == NO and not any(ch.isdigit() for ch in text):
+            answer = NO  # "no", "never mind": the user takes back the constraint
         else:
-            answer = UNSURE if is_unsure(text) else text
+            answer = text
         self._emit("parsec_answer", {"number": self.asked, "answer": answer, "by": by})
         if isinstance(item, Confirm) and answer == UNSURE:
             self._say("unsure_leaf" if item.node.is_leaf else "unsure_node")

@@ -26,7 +26,7 @@ from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.turns import UserTurn
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain
-from coachbot.sim.rare_params import Compliance, load_compliance
+from coachbot.sim.rare_params import Compliance, load_compliance, simulated_comprehension
 
 GRID_CONDITIONS = ("justification", "control", "none")
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
@@ -66,17 +66,8 @@ class TwoRewardsSession:
         self._started = False
 
     def _simulated_comprehension(self) -> int:
-        space = self.domain.space
-        real = [i for i, f in enumerate(self.domain.factors) if not f.factor.imagined]
-        lacks = self.domain.player.lacks
-        if lacks is None and real:
-            lacks = self.domain.factors[real[int(self._rng_agent.integers(len(real)))]].factor.id
-        h = space.truth
-        if lacks is not None:
-            h &= ~(1 << space.position(lacks))
-        for b in self.domain.player.believes:
-            h |= 1 << space.position(b)
-        return h
+        d = self.domain
+        return simulated_comprehension(d.space, d.factors, d.player, self._rng_agent)
 
     # ----------------------------------------------------------------- driver interface
     def metadata(self) -> dict[str, str]:
@@ -168,6 +159,8 @@ class TwoRewardsSession:
         if reply:
             if cell == before and action != "stay":
                 self._say("grid_bumped", intent="move", direction=self._dir(action), cell=self._cell(before))
+            elif action == "stay":
+                self._say("grid_stayed", intent="move", cell=self._cell(cell))
             else:
                 self._say("grid_moved", intent="move", direction=self._dir(action), cell=self._cell(cell))
         self.mind.observe_move(before, cell)

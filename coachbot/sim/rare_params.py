@@ -35,6 +35,35 @@ class PlayerParams:
     believes: tuple[str, ...]
 
 
+def simulated_comprehension(space, factors, player: PlayerParams, rng) -> int:
+    """The simulated player's comprehension bit mask: the truth, minus the factor it lacks (a random
+    real factor when ``player.lacks`` is absent), plus the imagined factors it believes.
+
+    ``factors`` are the domain's factor wrappers (each with a ``.factor``: a
+    :class:`~coachbot.mind.factors.Factor`), in the order of ``space``. ``rng`` is drawn from only
+    when a random factor is needed, so sessions stay reproducible seed for seed.
+
+    Example:
+        >>> import numpy as np
+        >>> from types import SimpleNamespace as NS
+        >>> from coachbot.mind.factors import Factor, HypothesisSpace
+        >>> fs = [NS(factor=Factor("row", "the row rule", "")), NS(factor=Factor("adj", "adjacency", ""))]
+        >>> space = HypothesisSpace(tuple(f.factor for f in fs))
+        >>> space.ids(simulated_comprehension(space, fs, PlayerParams(1.0, "row", ()), np.random.default_rng(0)))
+        ('adj',)
+    """
+    real = [i for i, f in enumerate(factors) if not f.factor.imagined]
+    lacks = player.lacks
+    if lacks is None and real:
+        lacks = factors[real[int(rng.integers(len(real)))]].factor.id
+    h = space.truth
+    if lacks is not None:
+        h &= ~(1 << space.position(lacks))
+    for b in player.believes:
+        h |= 1 << space.position(b)
+    return h
+
+
 @dataclass(frozen=True)
 class BeliefParams:
     """The coach's model of the player: observation function, stickiness, learning after an explanation."""

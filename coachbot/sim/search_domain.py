@@ -31,7 +31,7 @@ A file is TOML::
 
 Every section but ``[scenario]`` and ``[map]`` is optional. Unknown keys are errors, and every
 error is a :class:`~coachbot.errors.DomainError` naming the file, line and key: a sensor rate
-outside [0, 1], a map with no target the human can reach, more targets than open squares.
+outside [0, 1], a map with no target the human can reach, more targets than the reachable open squares.
 """
 
 from __future__ import annotations
@@ -167,7 +167,9 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         raise err(f"the map needs exactly one 'H' (the human's start), found {len(humans)}", "map.rows")
     human = humans[0]
     marked = cells(target_char)
-    open_cells = int(passable.sum())
+    m = SearchMap(passable)
+    reach = np.isfinite(m.hops(m.state_of(human)))
+    reachable_cells = {m.cell_of(s) for s in np.flatnonzero(reach)}
     if marked:
         if "count" in data.get("targets", {}) and data["targets"]["count"] != len(marked):
             raise err(f"count {data['targets']['count']} disagrees with the {len(marked)} '{target_char}' in the map",
@@ -175,11 +177,12 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         n_targets = len(marked)
     else:
         n_targets = get("targets", "count", int, positive)
-        if n_targets > open_cells:
-            raise err(f"{n_targets} targets but only {open_cells} open squares", "targets.count")
-    m = SearchMap(passable)
-    reach = np.isfinite(m.hops(m.state_of(human)))
-    reachable_cells = {m.cell_of(s) for s in np.flatnonzero(reach)}
+        # Random targets go on squares the human can reach, never on the start (the session's
+        # _new_world): more than that cannot be placed, so say so here instead of placing fewer.
+        room = len(reachable_cells) - 1
+        if n_targets > room:
+            raise err(f"{n_targets} targets but only {room} open squares the human can reach (the start "
+                      f"'H' excluded)", "targets.count")
     if marked and not any(c in reachable_cells for c in marked):
         raise err("no target can be reached from the human's start 'H'", "map.rows")
     if not marked and len(reachable_cells) < 1:

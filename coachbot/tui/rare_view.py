@@ -9,6 +9,7 @@ needs the RARE-HMM the few seconds of importing it have passed.
 
 from __future__ import annotations
 
+import textwrap
 from functools import lru_cache
 
 from rich.console import RenderableType
@@ -40,6 +41,17 @@ def _style(colours: tuple[str, ...], c: int) -> str:
     return COLOUR_STYLES.get(colours[c].lower(), PALETTE[c % len(PALETTE)])
 
 
+def _wrapped(text: str, width: int, style: str = "") -> list[Text]:
+    """``text`` wrapped to ``width`` columns (an 80-column terminal gives the view about 37): labels
+    and legends are read in full rather than cut mid-word."""
+    return [Text(part, style=style) for part in textwrap.wrap(text, max(1, width))] or [Text("")]
+
+
+def _fit(text: str, width: int) -> str:
+    """``text`` in at most ``width`` columns, with an ellipsis when it had to be cut."""
+    return text if len(text) <= width else text[:max(0, width - 1)] + "…"
+
+
 def compact_label(hyp: dict) -> str:
     """``lacks row, victory +column``; ``knows all`` for the expert's comprehension."""
     parts = []
@@ -54,21 +66,20 @@ def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
     """The belief panel: a title, the top hypotheses with bars, then P(knows) per factor."""
     if rows <= 0 or width <= 0:
         return []
-    out = [Text(_w("tui_belief", moves=belief["moves"], observation=belief["observation"])[:width], style="bold")]
+    out = [Text(_fit(_w("tui_belief", moves=belief["moves"], observation=belief["observation"]), width), style="bold")]
     bar_w = max(4, min(12, width // 4))
     label_w = max(1, width - bar_w - 6)
     for hyp in belief["hypotheses"][:max(0, rows - 2)]:
         filled = int(round(hyp["p"] * bar_w))
-        line = Text(compact_label(hyp)[:label_w].ljust(label_w) + " ")
+        line = Text(_fit(compact_label(hyp), label_w).ljust(label_w) + " ")
         line.append(BAR * filled, "cyan")
         line.append(" " * (bar_w - filled))
         line.append(f" {hyp['p']:.2f}"[: max(0, width - line.cell_len)])
         line.truncate(width)
         out.append(line)
     if len(out) < rows and belief["marginals"]:
-        m = Text(_w("tui_knows") + " " + "  ".join(f"{k} {v:.2f}" for k, v in belief["marginals"].items()), style="dim")
-        m.truncate(width)
-        out.append(m)
+        knows = _w("tui_knows") + " " + "  ".join(f"{k}\u00a0{v:.2f}" for k, v in belief["marginals"].items())
+        out.extend(Text(t.plain.replace("\u00a0", " "), style="dim") for t in _wrapped(knows, width))
     return out[:rows]
 
 
@@ -81,7 +92,7 @@ def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
     head = f"{view.name} · {_w('tui_beat', beat=view.beat, condition=view.condition)} · {mode}"
     if view.outcome:
         head += " · " + _w("tui_over", outcome=view.outcome)
-    lines.append(Text(head[:max_width], style="bold"))
+    lines.extend(_wrapped(head, max_width, "bold"))
     lines.append(Text("   " + "".join(f" {c + 1} " for c in range(6))))
     for r in range(6):
         row = Text(f"{r + 1}  ")
@@ -117,10 +128,10 @@ def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
     else:
         cell = _w("cell", row=view.human_cell // 6 + 1, col=view.human_cell % 6 + 1)
         key = "tui_staged_warned" if view.warned else "tui_staged"
-        lines.append(Text(_w(key, colour=view.colours[view.staged], cell=cell),
-                          style="bold red" if view.warned else ""))
-    for key, fields in (("tui_board_legend", {}), ("tui_keys", {"colours": "/".join(view.colours)})):
-        lines.append(Text(_w(key, **fields), style="dim"))
+        lines.extend(_wrapped(_w(key, colour=view.colours[view.staged], cell=cell), max_width,
+                              "bold red" if view.warned else ""))
+    for key, fields in (("tui_board_legend", {}), ("tui_keys", {"colours": "".join(view.letters)})):
+        lines.extend(_wrapped(_w(key, **fields), max_width, "dim"))
     room = max_height - len(lines) - 1
     if room > 1:
         lines.append(Text(""))
@@ -157,12 +168,12 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
             elif cell in route:
                 glyph, style = "·", "bold red"
             elif cell in trail:
-                glyph, style = ".", "yellow"
+                glyph, style = "o", "yellow"
             else:
-                glyph, style = " ", ""
+                glyph, style = ".", "grey37"  # open floor: without a mark the grid has no visible edge
             row.append(glyph[:cw].center(cw), style)
         lines.append(row)
-    lines.append(Text(_w("tui_grid_legend"), style="dim"))
+    lines.extend(_wrapped(_w("tui_grid_legend"), max_width, "dim"))
     room = max_height - len(lines) - 1
     if room > 1:
         lines.append(Text(""))

@@ -43,6 +43,8 @@ OLD_PATH = ("·", "grey58")
 NEW_PATH_STYLE = "bold bright_green"
 SETTLED = {"hit": ("✓", "bold green"), "miss": ("○", "grey70"), "boom": ("*", "bold red")}
 REVEALED = ("!", "bold magenta")
+#: An open square with no heatmap behind it (arrow guidance): without a mark the field has no visible edge.
+FLOOR = (".", "grey37")
 
 
 @lru_cache(maxsize=1)
@@ -136,7 +138,7 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
                 row.append(WALL[0] * cw, WALL[1])
                 continue
             cell = (r, c)
-            glyph, style = " ", ""
+            glyph, style = (" ", "") if show_heat else FLOOR
             if cell in view.settled:
                 glyph, style = SETTLED[view.settled[cell]]
             if cell in revealed:

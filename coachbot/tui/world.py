@@ -27,6 +27,9 @@ WORLD_VIEWS: dict[str, str | type["WorldView"]] = {
     "treasure": "coachbot.tui.search_view:SearchWorldView",
     "sudoku": "coachbot.tui.rare_view:SudokuWorldView",
     "two-rewards": "coachbot.tui.rare_view:TwoRewardsWorldView",
+    "navigation": "coachbot.tui.grid_task_view:NavigationWorldView",
+    "fire-rescue": "coachbot.tui.grid_task_view:FireRescueWorldView",
+    "cleaning": "coachbot.tui.cleaning_view:CleaningWorldView",
 }
 
 

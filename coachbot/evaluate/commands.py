@@ -1,0 +1,96 @@
+"""``coachbot eval LOG... [--json] [--svg FILE] [--html FILE]``: the thesis's measures from session logs.
+
+Prints a rich table per session and one pooled per scenario x condition, or with ``--json``
+one object ``{"sessions": [...], "pooled": [...], "truncated": N, "errors": [...]}``. Truncated
+logs are evaluated as far as they go and counted; unreadable files are listed in ``errors``
+(exit status 1 only if no log at all could be read).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+SESSION_COLUMNS = ["path", "scenario", "condition", "seed", "outcome", "moves", "compliance", "compliance_justified",
+                   "seconds_per_move", "seconds_per_move_justified", "targets_found", "interruptions", "terminations",
+                   "justifications", "questions_per_repair", "return", "coach_utterances", "truncated"]
+POOLED_COLUMNS = ["scenario", "condition", "sessions", "truncated", "moves", "compliance", "compliance_justified",
+                  "seconds_per_move", "seconds_per_move_justified", "targets_found", "interruptions",
+                  "interruptions_per_session", "heeded", "terminations", "justifications", "updates_spoken",
+                  "questions_per_repair", "return", "outcomes"]
+
+
+def _expand(targets: list[str]) -> list[Path]:
+    """Log files; a directory stands for the ``*.mcap`` files in it (sorted)."""
+    out: list[Path] = []
+    for t in targets:
+        p = Path(t)
+        out.extend(sorted(p.glob("*.mcap")) if p.is_dir() else [p])
+    return out
+
+
+#: Short column headers, so the tables fit a terminal.
+HEADERS = {"path": "log", "condition": "cond", "compliance": "compl", "compliance_justified": "compl J",
+           "seconds_per_move": "s/move", "seconds_per_move_justified": "s/move J", "targets_found": "found",
+           "interruptions": "interr", "interruptions_per_session": "interr/sess", "terminations": "term",
+           "justifications": "justif", "questions_per_repair": "q/repair", "coach_utterances": "said",
+           "truncated": "trunc", "sessions": "n", "updates_spoken": "updates", "heeded": "heeded"}
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:.3g}"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {v}" for k, v in value.items())
+    return str(value)
+
+
+def _print_tables(result: dict[str, Any]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(width=None if sys.stdout.isatty() else 200)
+
+    def show(title: str, rows: list[dict], columns: list[str]) -> None:
+        used = [c for c in columns if any(r.get(c) not in (None, {}) for r in rows)]
+        table = Table(title=title)
+        for c in used:
+            table.add_column(HEADERS.get(c, c), justify="left" if c in ("path", "scenario", "condition", "outcome",
+                                                                          "outcomes") else "right")
+        for r in rows:
+            table.add_row(*[_cell(Path(r[c]).name if c == "path" else r.get(c)) for c in used])
+        console.print(table)
+
+    show("sessions", result["sessions"], SESSION_COLUMNS)
+    show("pooled per scenario x condition", result["pooled"], POOLED_COLUMNS)
+    console.print(f"truncated logs: {result['truncated']} (evaluated up to the break)")
+    for s in result["sessions"]:
+        if s["truncated"]:
+            console.print(f"[yellow]{s['path']}: {s['error']}[/yellow]")
+    for e in result["errors"]:
+        console.print(f"[red]{e['error']}[/red]")
+
+
+def eval_command(args) -> int:
+    """Entry point for ``coachbot eval LOG...`` (see the module docstring)."""
+    from coachbot.evaluate.logs import evaluate_logs
+    from coachbot.evaluate.report import html_report, svg_report
+
+    paths = _expand(list(args.targets))
+    want_report = bool(getattr(args, "svg", None) or getattr(args, "html", None))
+    result = evaluate_logs(paths, workers=getattr(args, "workers", None), with_domain=want_report)
+    if getattr(args, "svg", None):
+        Path(args.svg).write_text(svg_report(result["sessions"]), encoding="utf-8")
+    if getattr(args, "html", None):
+        Path(args.html).write_text(html_report(result), encoding="utf-8")
+    for s in result["sessions"]:
+        s.pop("domain_toml", None)
+    if getattr(args, "json", False):
+        sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+    else:
+        _print_tables(result)
+    return 0 if result["sessions"] or not paths else 1

@@ -1,0 +1,270 @@
+"""The evacuation coach's answers to contrastive and policy questions (issue 7).
+
+``why_not`` / ``what_if`` roll the named alternative out against the recommendation in the true
+building (:mod:`coachbot.sim.evacuation.alternatives`) and say expected score, steps and the
+chance of a fire. ``what_do_you_do_when`` / ``when_do_you`` answer Hayes and Shah's queries about
+the evacuee's policy (as the coach estimates it) with SPEAR-IP descriptions
+(:mod:`coachbot.sim.evacuation.policy_questions`). ``why_didnt_you`` contrasts a named
+alternative, or explains a silence. Every sentence comes from ``dialogues/evacuation.toml``.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.vocabulary import evacuation_vocabulary
+from coachbot.sim.evacuation import alternatives as alt
+from coachbot.sim.evacuation import policy_questions as pq
+
+if TYPE_CHECKING:
+    from coachbot.session.evacuation import EvacuationSession
+
+#: Intents answered here (the rest stay in EvacuationSession._answer).
+HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+
+
+@lru_cache(maxsize=16)
+def parser_for(building) -> Parser:
+    """The full intent parser for one building (its regions, exits and directions)."""
+    return Parser(evacuation_vocabulary(building))
+
+
+def answer(s: "EvacuationSession", intent: Intent) -> None:
+    """Answer one of :data:`HANDLED` for session ``s``."""
+    name, slots = intent.name, intent.slots
+    if name == "why_didnt_you" and not _has_target(slots):
+        _why_didnt(s)
+        return
+    if s.evacuee is None or s.finished:
+        s._say("session_over", intent=name)
+        return
+    if name in ("why_not", "what_if", "why_didnt_you"):
+        _contrast(s, name, slots)
+    elif name == "what_do_you_do_when":
+        _what_do_you_do(s, slots)
+    else:
+        _when_do_you(s, slots)
+
+
+# ---------------------------------------------------------------------- contrasts
+def _has_target(slots: dict[str, str]) -> bool:
+    return any(k in slots for k in ("alternative", "region", "exit", "direction", "action", "cell"))
+
+
+def _target(s, slots: dict[str, str]) -> tuple[str, Any] | None:
+    b = s.building
+    kind, ident = slots.get("kind"), slots.get("alternative")
+    if ident is None:
+        for k in ("action", "exit", "region", "direction"):
+            if k in slots:
+                kind, ident = k, slots[k]
+                break
+    if kind == "direction" and b.exit_by_id(ident) is not None:
+        kind = "exit"  # "why not north?" in a building with a north exit (but "when do you go north?" is an action)
+    kind = "direction" if kind == "action" else kind
+    if kind == "exit" and b.exit_by_id(ident) is not None:
+        return "exit", b.exit_by_id(ident)
+    if kind == "region" and b.region_by_id(ident) is not None:
+        return "region", b.region_by_id(ident)
+    if kind == "direction" and ident in s.world.grid.mdp.action_names:
+        return "direction", ident
+    if "cell" in slots:
+        r, c = (int(v) for v in slots["cell"].split(","))
+        if b.in_bounds((r, c)) and not b.is_wall((r, c)):
+            return "cell", (r, c)
+    return None
+
+
+def _contrast(s, name: str, slots: dict[str, str]) -> None:
+    target = _target(s, slots)
+    if target is None:
+        s._say("alt_unknown", intent=name, known=_known(s))
+        return
+    kind, what = target
+    w, here = s.world, s.evacuee.position
+    if kind == "exit":
+        phases, label = alt.via_exit(w, what), _fixed(s, "alt_label_exit", exit=what.phrase)
+    elif kind == "region":
+        phases, label = alt.via_cells(w, what.cells), _fixed(s, "alt_label_region", region=what.phrase)
+    elif kind == "cell":
+        phases, label = alt.via_cells(w, [what]), _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+    else:
+        phases, label = alt.via_direction(w, what), _fixed(s, "alt_label_direction", direction=what)
+    rng = s._rng_coach
+    other = alt.simulate(w, phases, here, rng)
+    rec = alt.simulate(w, alt.recommendation(w), here, rng)
+    _record(s, name, slots, target=[kind, _target_id(kind, what)], alternative=_stats(other),
+            recommendation=_stats(rec))
+    fields = dict(route=_route(s, "route_alt", other, label=label), mine=_route(s, "route_rec", rec))
+    if name == "what_if":
+        key = "what_if"
+    else:
+        key = "why_not_same" if other.expected_return >= rec.expected_return - 0.5 else "why_not_worse"
+    s._say(key, intent=name, **fields)
+
+
+def _route(s, key: str, r: alt.RouteStats, **fields: Any) -> str:
+    exit_ = s.building.exit_by_id(r.exit_id) if r.exit_id else None
+    risky = r.samples > 1
+    if risky:
+        end = ""
+    elif r.fire_cell is not None:
+        end = _fixed(s, "alt_end_fire", place=s._place(r.fire_cell))
+    elif exit_ is not None:
+        end = _fixed(s, "alt_end_exit", exit=exit_.phrase)
+    else:
+        end = _fixed(s, "alt_end_none")
+    return _fixed(s, key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
+                  steps=f"{round(r.steps, 1):g}", fire=f"{r.p_fire:.0%}", samples=r.samples, end=end,
+                  exit=exit_.phrase if exit_ else _fixed(s, "no_exit"), **fields)
+
+
+def _why_didnt(s) -> None:
+    warning = s.last_warning
+    if warning is not None and warning.update is not None:
+        s._say("why_didnt_warned", intent="why_didnt_you", dnf=warning.update.dnf)
+        return
+    s._why(intent="why_didnt_you")
+
+
+# ---------------------------------------------------------------------- policy queries
+def _policy(s):
+    """The evacuee's policy as the coach estimates it, and the believed fires' states (no choice there)."""
+    w = s.world
+    fires = {w.grid.state_of(c) for c in s.estimate.fires}
+    return w.policy(s.estimate), fires
+
+
+def _when_do_you(s, slots: dict[str, str]) -> None:
+    w = s.world
+    policy, fires = _policy(s)
+    target = _target(s, slots)
+    if target is None:
+        s._say("when_do_you_what", intent="when_do_you", exit=s.building.exits[0].phrase)
+        return
+    kind, what = target
+    if kind == "direction":
+        yes, no = pq.states_taking(w, policy, what, fires)
+        fields: dict[str, Any] = dict(action=what)
+        prefix = "when_do_you_action"
+    else:
+        cells = [what.cell] if kind == "exit" else (what.cells if kind == "region" else [what])
+        yes, no = pq.states_routing(w, policy, cells, fires)
+        place = what.phrase if kind != "cell" else _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+        fields = dict(place=place)
+        prefix = "when_do_you_exit" if kind == "exit" else "when_do_you_route"
+    if not yes:
+        s._say(prefix + "_never", intent="when_do_you", **fields)
+        return
+    if not no:
+        s._say(prefix + "_always", intent="when_do_you", **fields)
+        return
+    # Hayes and Shah describe the smaller side: "everywhere except X" when most states qualify.
+    except_ = len(yes) > len(no)
+    described, rest = (no, yes) if except_ else (yes, no)
+    update = pq.describe_states(w, s.predicates, described, rest, templates=s.templates)
+    _record(s, "when_do_you", slots, target=[kind, _target_id(kind, what)], complement=except_,
+            **_cover_numbers(update, described, rest))
+    over = _over(s, update, rest, "desc_over_except" if except_ else "desc_over")
+    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
+           m=len(yes) + len(no), over=over, **fields)
+
+
+def _what_do_you_do(s, slots: dict[str, str]) -> None:
+    w = s.world
+    policy, fires = _policy(s)
+    target = _target(s, slots)
+    if target is None or target[0] == "direction":
+        s._say("wdydw_what", intent="what_do_you_do_when", region=_first_region(s))
+        return
+    kind, what = target
+    if kind == "exit":
+        s._say("wdydw_exit", intent="what_do_you_do_when", exit=what.phrase)
+        return
+    cells = what.cells if kind == "region" else [what]
+    place = what.phrase if kind == "region" else _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+    by_action = pq.actions_in(w, policy, cells, fires)
+    if not by_action:
+        s._say("wdydw_none", intent="what_do_you_do_when", place=place)
+        return
+    actions = list(by_action)
+    if len(actions) == 1:
+        s._say("wdydw_one", intent="what_do_you_do_when", place=place, action=actions[0])
+        return
+    top = by_action[actions[0]]
+    rest = [x for a in actions[1:] for x in by_action[a]]
+    update = pq.describe_states(w, s.predicates, top, rest, templates=s.templates)
+    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(kind, what)],
+            actions={a: len(st) for a, st in by_action.items()}, **_cover_numbers(update, top, rest))
+    others = _join(s, [_fixed(s, "action_count", action=a, n=len(by_action[a])) for a in actions[1:]])
+    key = "wdydw_mostly" if update.dnf == place else "wdydw"  # the cover is the place itself: don't say it twice
+    s._say(key, intent="what_do_you_do_when", place=place, action=actions[0], dnf=_dnf(s, update), n=len(top),
+           m=len(top) + len(rest), others=others, over=_over(s, update, rest))
+
+
+# ---------------------------------------------------------------------- the record behind an answer
+def _record(s, intent: str, slots: dict[str, str], **numbers: Any) -> None:
+    """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
+    s._emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})
+
+
+def _target_id(kind: str, what: Any) -> str:
+    if kind in ("exit", "region"):
+        return what.id
+    return f"{what[0]},{what[1]}" if kind == "cell" else str(what)
+
+
+def _stats(r: alt.RouteStats) -> dict[str, Any]:
+    return {"expected_return": round(r.expected_return, 3), "steps": round(r.steps, 3), "p_fire": r.p_fire,
+            "p_exit": r.p_exit, "exit": r.exit_id, "fire_cell": list(r.fire_cell) if r.fire_cell else None,
+            "samples": r.samples}
+
+
+def _cover_numbers(update, targets: list[int], others: list[int]) -> dict[str, Any]:
+    return {"targets": len(targets), "others": len(others), "style": update.style, "dnf": update.dnf,
+            "predicates": list(update.predicates), "claimed_others": len(set(update.states) & set(others)),
+            "understatement": update.understatement}
+
+
+# ---------------------------------------------------------------------- phrasing helpers
+def _fixed(s, key: str, **fields: Any) -> str:
+    """A fixed phrase from the dialogue files, filled (no randomness spent: it goes inside a varied line)."""
+    from coachbot.dialogue.templates import _FORMATTER  # noqa: PLC0415  (the capitalising formatter)
+
+    return _FORMATTER.format(s.templates.variants[key][0], **fields)
+
+
+def _over(s, update, others, key: str = "desc_over") -> str:
+    """How many states the description claims where the policy does something else (0: say nothing)."""
+    n = len(set(update.states) & set(others))
+    return _fixed(s, key, n=n) if n else ""
+
+
+def _dnf(s, update) -> str:
+    if update.style != "C1":
+        return update.dnf
+    return _fixed(s, "cells_phrase_one" if len(update.states) == 1 else "cells_phrase", cells=update.dnf)
+
+
+def _join(s, items: list[str]) -> str:
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + _fixed(s, "list_and") + items[-1]
+
+
+def _known(s) -> str:
+    b = s.building
+    names = [e.phrase for e in b.exits] + [r.phrase for r in b.regions]
+    return _join(s, names[:8])
+
+
+def _first_region(s) -> str:
+    return s.building.regions[0].phrase if s.building.regions else _fixed(s, "unnamed_place")
+
+
+def suggestions(s) -> str:
+    """What can be asked, with this building's own names in the examples."""
+    b = s.building
+    return _fixed(s, "evacuation_suggestions", exit=b.exits[0].phrase, region=_first_region(s))

@@ -1,0 +1,92 @@
+"""The navigation session (thesis 3.2.6.3, tasks 1-2): a coach watching an agent cross a coloured grid.
+
+The agent takes what it believes is the cheapest path to a goal and knows nothing of what the
+coloured cells are worth. When its route falls to R_L the coach tells it, negatively ("Keep off the
+red cells") or positively ("Head for the blue cells"). The shared logic is
+:class:`~coachbot.session.spear_session.SpearTaskSession`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from coachbot.session.spear_session import Agent, SpearTaskSession
+from coachbot.sim.navigation import NavigationDomain, navigation_predicates, navigation_world
+
+Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class NavigationView:
+    """What a world view needs to draw the grid (a plain snapshot)."""
+
+    domain: NavigationDomain
+    position: Cell
+    trail: tuple[Cell, ...]
+    plan: tuple[Cell, ...]
+    highlight: frozenset[Cell]
+    highlight_sign: int
+    steps: int
+    score: float
+    outcome: str | None
+
+
+class NavigationSession(SpearTaskSession):
+    """One navigation episode with a SPEAR coach."""
+
+    scenario = "navigation"
+    dialogue = "navigation"
+    prefix = "navigation"
+
+    def __init__(self, domain: NavigationDomain, *, seed: int, condition: str = "coach", templates=None):
+        super().__init__(domain, seed=seed, condition=condition, templates=templates)
+
+    def make_world(self):
+        return navigation_world(self.domain)
+
+    def make_predicates(self):
+        return navigation_predicates(self.domain, self.world, self.templates)
+
+    def start_state(self) -> int:
+        return self.world.state(self.domain.start)
+
+    def label(self, state: int) -> Cell:
+        return self.world.cell(state)
+
+    def coords(self) -> np.ndarray:
+        return self.world.grid.cells
+
+    def outcome_of(self, state: int) -> str:
+        return "goal" if self.world.true_enter[state] >= 0 else "trap"
+
+    def _place(self, cell: Cell) -> str:
+        colour = self.domain.colour_at(cell)
+        if cell in self.domain.goals:
+            return self._line("place_goal")
+        return self._line("place_colour", colour=colour.name) if colour else self._line("place_plain")
+
+    def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
+        score = f"{agent.total:g}"
+        if agent.outcome == "timeout":
+            return "timed_out", {"steps": self.steps(agent.steps), "score": score}
+        cell = self.world.cell(agent.state)
+        colour = self.domain.colour_at(cell)
+        place = self._line("colour_goal", colour=colour.name) if colour else self._line("goal_word")
+        return "reached", {"place": place, "steps": self.steps(agent.steps), "score": score}
+
+    def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
+        r, c = self.world.cell(agent.state)
+        key = "where_done" if agent.finished else "where"
+        return key, {"row": r, "col": c, "place": self._place((r, c)), "steps": self.steps(agent.steps),
+                     "score": f"{agent.total:g}"}
+
+    def view(self) -> NavigationView:
+        agent = self.agent
+        assert agent is not None, "start() first"
+        cells = self.world.cells
+        return NavigationView(self.domain, self.world.cell(agent.state), tuple(cells(self.trail)),
+                              () if agent.finished else tuple(cells(self.plan)), frozenset(cells(self.highlight)),
+                              self.highlight_sign, agent.steps, agent.total, agent.outcome)

@@ -1,0 +1,366 @@
+"""The watch-mode session shared by SPEAR's study scenarios (navigation, fire rescue, cleaning).
+
+A simulated agent acts in a :class:`~coachbot.sim.reward_belief.BeliefWorld` on its own (wrong)
+belief about the rewards; each ``tick`` moves it one step under the true dynamics, after which the
+coach decides with SPEAR (:func:`coachbot.dialogue.spear_coach.decide`) whether to tell it about a
+reward it has wrong. When the coach speaks, the agent (and the coach's estimate of its belief) take
+in the update and the agent re-plans. "why?" is answered from the decision's recorded numbers; help,
+repeat, where and quit are the shared intents. Everything is an :class:`Event`, and the same seed and
+turns give the same events.
+
+A scenario subclasses :class:`SpearTaskSession` and fills in the hooks (its world, predicates, how a
+state is written in events, its sentences); its words live in ``dialogues/<scenario>.toml``.
+
+Conditions: ``coach`` (relaxed cover, C3, natural words), ``baseline`` (the same cover in the
+thesis's template), ``exact`` (C2), ``raw`` (C1) and ``silent`` (never interrupts).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from coachbot import __version__
+from coachbot.dialogue.intents import parse
+from coachbot.dialogue.spear_coach import STYLES, SpearDecision, decide
+from coachbot.dialogue.templates import Templates, Utterance, load_templates
+from coachbot.errors import CoachbotError
+from coachbot.explain.describe import update_text
+from coachbot.explain.predicates import PredicateSet
+from coachbot.planning.rollout import step as mdp_step
+from coachbot.session.events import Event
+from coachbot.session.turns import UserTurn
+from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
+
+CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
+
+
+@dataclass(frozen=True)
+class Agent:
+    """The simulated agent: where it is, what it believes, how it has done."""
+
+    state: int
+    belief: RewardBelief
+    steps: int = 0
+    total: float = 0.0
+    outcome: str | None = None
+
+    @property
+    def finished(self) -> bool:
+        return self.outcome is not None
+
+
+class SpearTaskSession:
+    """One episode of a SPEAR study scenario with a coach. Subclasses set the class attributes and hooks.
+
+    Attributes (class):
+        scenario: The scenario id.
+        dialogue: The dialogue file (``dialogues/<dialogue>.toml``).
+        prefix: Key prefix of the natural update sentences (``<prefix>_negative``, ...).
+    """
+
+    scenario = ""
+    dialogue = ""
+    prefix = ""
+
+    def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
+        if condition not in CONDITIONS:
+            raise CoachbotError(f"unknown condition {condition!r} for {self.scenario}; expected one of "
+                                f"{', '.join(CONDITIONS)}")
+        self.domain = domain
+        self.seed = int(seed)
+        self.condition = condition
+        self.templates = templates or load_templates("common", "spear", self.dialogue)
+        self.world: BeliefWorld = self.make_world()
+        self.predicates: PredicateSet = self.make_predicates()
+        self._rng_world, self._rng_talk, self._rng_coach = np.random.default_rng(self.seed).spawn(3)
+        self.turn = 0
+        self._out: list[Event] = []
+        self._started = False
+        self.agent: Agent | None = None
+        self.estimate: RewardBelief | None = None  # the coach's estimate of the agent's belief
+        self.decision: SpearDecision | None = None
+        self.last_update: SpearDecision | None = None
+        self.withheld: SpearDecision | None = None
+        self.updates: list[SpearDecision] = []
+        self.last_line: str | None = None
+        self.trail: list[int] = []
+        self.highlight: frozenset[int] = frozenset()
+        self.highlight_sign = 0
+        self.plan: tuple[int, ...] = ()
+
+    # ----------------------------------------------------------------- hooks
+    def make_world(self) -> BeliefWorld:
+        raise NotImplementedError
+
+    def make_predicates(self) -> PredicateSet:
+        raise NotImplementedError
+
+    def start_state(self) -> int:
+        raise NotImplementedError
+
+    def label(self, state: int) -> tuple[int, int]:
+        """How a state is written in events: a cell (row, col), or an object-location pair."""
+        raise NotImplementedError
+
+    def coords(self) -> np.ndarray | None:
+        """Per-state coordinates for C1's raw description (a grid's cells), or None."""
+        return None
+
+    def intro(self) -> tuple[str, dict[str, Any]]:
+        return "intro", {}
+
+    def outcome_of(self, state: int) -> str:
+        """The episode's outcome on entering the terminal ``state``."""
+        raise NotImplementedError
+
+    def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
+        raise NotImplementedError
+
+    def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
+        raise NotImplementedError
+
+    def action_name(self, state: int, action: int) -> str:
+        """How the agent's move from ``state`` is logged (default: the MDP's action name)."""
+        return self.world.mdp.action_names[action]
+
+    def said_dnf(self, decision: SpearDecision) -> str:
+        """The description the update used, for "why?" ("the red cells")."""
+        assert decision.update is not None
+        return decision.update.dnf
+
+    def update_utterance(self, decision: SpearDecision) -> Utterance:
+        """The update's sentence: the thesis's template (``baseline``) or the scenario's natural one."""
+        update = decision.update
+        assert update is not None
+        negative = decision.sign < 0
+        if self.condition == "baseline":
+            return update_text(update, self.templates, self._rng_talk, baseline=True, negative=negative)
+        sign = "negative" if negative else "positive"
+        if update.style == "C1":
+            key = None if update.no_cover else f"{self.prefix}_raw_{sign}"
+        else:
+            key = f"{self.prefix}_{sign}"
+        return update_text(update, self.templates, self._rng_talk, negative=negative, key=key)
+
+    # ----------------------------------------------------------------- domain parameters
+    @property
+    def coach_params(self):
+        return self.domain.coach
+
+    @property
+    def max_steps(self) -> int:
+        return self.domain.dynamics.max_steps
+
+    @property
+    def stochastic(self) -> bool:
+        return self.domain.dynamics.slip > 0
+
+    # ----------------------------------------------------------------- driver interface
+    def metadata(self) -> dict[str, str]:
+        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
+                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__}
+
+    def attachments(self) -> dict[str, bytes]:
+        return {"domain.toml": self.domain.source.encode("utf-8")}
+
+    @property
+    def finished(self) -> bool:
+        return self.agent is not None and self.agent.finished
+
+    def start(self) -> list[Event]:
+        """Begin the session: the agent's prior belief, the coach's first decision."""
+        if self._started:
+            raise CoachbotError("session already started")
+        self._started = True
+        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
+                                       "condition": self.condition})
+        s = self.start_state()
+        prior = self.world.observe(RewardBelief(), s)
+        self.agent = Agent(s, prior)
+        self.estimate = prior  # the coach knows what the agent was told before it set out
+        self.trail = [s]
+        self._emit("observation", {"what": "start", "cells": [list(self.label(s))], "belief": prior.to_data()})
+        key, fields = self.intro()
+        self._say(key, **fields)
+        if self.world.mdp.terminal[s]:
+            self.agent = replace(self.agent, outcome=self.outcome_of(s))
+            self._finish()
+        else:
+            self._coach_decides()
+        return self._flush()
+
+    def step(self, turn: UserTurn) -> list[Event]:
+        """Apply one user turn and return the events it produced."""
+        if not self._started:
+            raise CoachbotError("call start() before step()")
+        self.turn += 1
+        self._emit("user_turn", turn.to_data())
+        if turn.kind == "tick":
+            self._tick()
+        else:
+            self._answer(turn.text)
+        return self._flush()
+
+    # ----------------------------------------------------------------- world
+    def _tick(self) -> None:
+        agent = self.agent
+        assert agent is not None and self.estimate is not None
+        if agent.finished:
+            self._say("session_over")
+            return
+        mdp, here = self.world.mdp, agent.state
+        action = int(self.world.policy(agent.belief)[here])
+        nxt, reward, outcome = mdp_step(mdp, here, action, self._rng_world)
+        # The agent sees where it is; the coach, watching, knows it has seen it.
+        agent = replace(agent, state=nxt, steps=agent.steps + 1, total=agent.total + reward,
+                        belief=self.world.observe(agent.belief, nxt))
+        self.estimate = self.world.observe(self.estimate, nxt)
+        self.trail.append(nxt)
+        self._emit("world_step", {"position": list(self.label(nxt)), "action": self.action_name(here, action),
+                                  "reward": reward, "slipped": bool(mdp.probs.shape[2] > 1 and outcome != action),
+                                  "step": agent.steps})
+        if mdp.terminal[nxt]:
+            agent = replace(agent, outcome=self.outcome_of(nxt))
+        elif agent.steps >= self.max_steps:
+            agent = replace(agent, outcome="timeout")
+        self.agent = agent
+        if agent.finished:
+            self._finish()
+        else:
+            self._coach_decides()
+
+    def _finish(self) -> None:
+        agent = self.agent
+        assert agent is not None
+        self.highlight = frozenset()
+        self.plan = ()
+        self._emit("episode_end", {"outcome": agent.outcome, "steps": agent.steps, "return": agent.total})
+        key, fields = self.finish_line(agent)
+        self._say(key, **fields)
+
+    # ----------------------------------------------------------------- coach
+    def _coach_decides(self) -> None:
+        agent, estimate = self.agent, self.estimate
+        assert agent is not None and estimate is not None
+        c = self.coach_params
+        decision = decide(self.world, self.predicates, estimate, agent.state, threshold=c.threshold, signs=c.signs,
+                          style=STYLES[self.condition], k=c.rollouts, retrain=c.retrain,
+                          rng=self._rng_coach if self.stochastic else None, max_steps=self.max_steps,
+                          coords=self.coords())
+        if self.condition == "silent":
+            if decision.speak and self.withheld is None:
+                self.withheld = decision  # the first update held back, for "why didn't you say anything?"
+            decision = decision.silenced()
+        self.decision = decision
+        self.plan = decision.plan
+        self._emit("decision", decision.to_data(self.label))
+        if not decision.speak:
+            return
+        self.last_update = decision
+        self.updates.append(decision)
+        told = frozenset(decision.claimed) - {agent.state}  # it can see the state it is in
+        self.highlight, self.highlight_sign = told, decision.sign
+        self._utter(self.update_utterance(decision), highlight=[self.label(s) for s in sorted(told)])
+        tell = self.world.with_bad_states if decision.sign < 0 else self.world.with_good_states
+        self.agent = replace(agent, belief=tell(agent.belief, told))
+        self.estimate = tell(estimate, told)
+        plan = self.world.rollout_in_truth(self.estimate, agent.state, self.max_steps)
+        self.plan = plan.states
+        self._emit("belief", {**self.estimate.to_data(), "plan": [list(self.label(s)) for s in plan.states],
+                              "plan_return": round(plan.total, 3)})
+
+    # ----------------------------------------------------------------- conversation
+    def _answer(self, text: str) -> None:
+        intent = parse(text)
+        name = intent.name
+        agent = self.agent
+        assert agent is not None
+        if name == "why":
+            self._why()
+        elif name == "where_are_you":
+            key, fields = self.where_line(agent)
+            self._say(key, intent="where_are_you", **fields)
+        elif name == "repeat":
+            if self.last_line is None:
+                self._say("repeat_nothing", intent="repeat")
+            else:
+                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
+        elif name == "help":
+            self._say("help", intent="help", suggestions=self._line("suggestions"), keys=self._line("keys"))
+        elif name == "quit":
+            if not agent.finished:
+                self.agent = replace(agent, outcome="quit")
+                self._emit("episode_end", {"outcome": "quit", "steps": agent.steps, "return": agent.total})
+            self._say("goodbye", intent="quit")
+        elif name in ("yes", "no"):
+            self._say("yes_no_nothing", intent=name)
+        else:
+            self._say("didnt_catch", intent="unknown", suggestions=self._line("suggestions"))
+
+    def _why(self) -> None:
+        last = self.last_update
+        if last is not None and last.update is not None:
+            n = last.numbers
+            returns = n["rollout_returns"]
+            if last.update.style == "C1":
+                key = "why_raw"
+            elif n["crossing_step"] is None and self.templates.has("why_risk"):
+                key = "why_risk"  # stochastic: the most likely route is fine, too many others are not
+            else:
+                key = f"why_{n['sign']}"
+            cross = n["crossing_step"]
+            self._say(key, intent="why", crossing_step=cross, crossing_steps=self.steps(cross or 0),
+                      threshold=f"{n['threshold']:g}",
+                      crossing_return=f"{returns[0]:g}", worst=f"{min(returns):g}", rollouts=len(returns),
+                      risky=n["risky_rollouts"], dnf=self.said_dnf(last), plan_return=f"{n['plan_return']:g}",
+                      after_return=f"{n['after_return']:g}", best_return=f"{n['best_return']:g}",
+                      targets=n["targets"], claimed=n["claimed"])
+            return
+        decision = self.withheld or self.decision
+        if decision is None:
+            self._say("why_quiet_stuck", intent="why", plan_return="?")
+            return
+        n = decision.numbers
+        if decision is self.withheld:
+            self._say("why_silent", intent="why", plan_return=f"{n['plan_return']:g}",
+                      steps=self.steps(n["plan_steps"]))
+        elif decision.reason == "plan_ok":
+            self._say("why_quiet", intent="why", plan_return=f"{n['plan_return']:g}", steps=self.steps(n["plan_steps"]))
+        else:
+            self._say("why_quiet_stuck", intent="why", plan_return=f"{n['plan_return']:g}")
+
+    # ----------------------------------------------------------------- helpers
+    def steps(self, n: int) -> str:
+        """"1 step", "4 steps"."""
+        return self._line("spear_steps_one") if n == 1 else self._line("spear_steps", n=n)
+
+    def _line(self, key: str, **fields: Any) -> str:
+        """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
+        return self.templates.variants[key][0].format(**fields)
+
+    def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True,
+             **fields: Any) -> Utterance:
+        return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
+                           remember=remember)
+
+    def _utter(self, utterance: Utterance, *, intent: str | None = None, highlight=(),
+               remember: bool = True) -> Utterance:
+        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
+        if intent is not None:
+            data["intent"] = intent
+        if highlight:
+            data["highlight"] = [list(c) for c in highlight]
+        self._emit("coach_utterance", data)
+        if remember:
+            self.last_line = utterance.text
+        return utterance
+
+    def _emit(self, kind: str, data: dict[str, Any]) -> None:
+        self._out.append(Event(kind, self.turn, data))
+
+    def _flush(self) -> list[Event]:
+        out, self._out = self._out, []
+        return out

@@ -1,0 +1,85 @@
+"""``coachbot study spear-scenarios``: episodic reward before and after SPEAR's updates, per study scenario.
+
+For each domain file of the navigation, fire-rescue and cleaning scenarios, the same episodes are
+played in the ``silent`` condition (no update: the reward *before*) and with the coach giving
+relaxed (C3, ``coach``), exact (C2) and raw (C1) updates (the reward *after*), as the thesis's Fig.
+3.11 does for evacuation. Gridworlds are also played with the thesis's 85% stochastic moves (slip
+0.15), where the coach samples k rollouts; deterministic episodes are the same for every seed, so
+they are played once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from coachbot.session.search_studies import _pool_map
+
+#: (scenario, domain file) pairs the study plays.
+DOMAINS = (("navigation", "red_cells"), ("navigation", "blue_cells"), ("fire-rescue", "three_floors"),
+           ("cleaning", "energy_drink"), ("cleaning", "cereals"))
+CONDITIONS = ("silent", "coach", "exact", "raw")
+STOCHASTIC_SLIP = 0.15
+
+
+def _domain(scenario_id: str, name: str, slip: float):
+    from coachbot.scenarios import SCENARIOS, load_domain
+
+    scenario = SCENARIOS[scenario_id]
+    path = scenario.domain_files()[name]
+    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    if slip:
+        domain = replace(domain, dynamics=replace(domain.dynamics, slip=slip))
+    return scenario, domain
+
+
+def _episode(task: tuple[str, str, float, str, int]) -> dict:
+    from coachbot.scenarios import create_session
+    from coachbot.session.turns import UserTurn
+
+    scenario_id, name, slip, condition, seed = task
+    scenario, domain = _domain(scenario_id, name, slip)
+    session = create_session(scenario, domain, seed=seed, condition=condition)
+    events = session.start()
+    while not session.finished:
+        events += session.step(UserTurn.tick())
+    end = next(e.data for e in events if e.kind == "episode_end")
+    spoken = sum(1 for e in events if e.kind == "decision" and e.data["speak"])
+    return {"scenario": scenario_id, "domain": name, "slip": slip, "condition": condition, "return": end["return"],
+            "outcome": end["outcome"], "steps": end["steps"], "updates": spoken}
+
+
+def study(args) -> dict:
+    """Rows: one per domain and dynamics, with the mean episodic return per condition."""
+    episodes = args.participants or 100
+    tasks = []
+    for scenario_id, name in DOMAINS:
+        slips = (0.0,) if scenario_id == "cleaning" else (0.0, STOCHASTIC_SLIP)
+        for slip in slips:
+            n = 1 if slip == 0 else episodes
+            tasks += [(scenario_id, name, slip, c, args.seed * 10_000 + i) for c in CONDITIONS for i in range(n)]
+    results = _pool_map(_episode, tasks, args.workers)
+    rows = []
+    for key in dict.fromkeys((r["scenario"], r["domain"], r["slip"]) for r in results):
+        cell = [r for r in results if (r["scenario"], r["domain"], r["slip"]) == key]
+        by = {c: [r for r in cell if r["condition"] == c] for c in CONDITIONS}
+
+        def mean(c: str, field: str = "return") -> float:
+            return round(float(np.mean([r[field] for r in by[c]])), 2)
+
+        good = {"navigation": "goal", "fire-rescue": "rescued", "cleaning": "cleared"}[key[0]]
+        rows.append({"scenario": key[0], "domain": key[1], "dynamics": "deterministic" if not key[2] else
+                     f"{100 - 100 * key[2]:g}% stochastic", "episodes": len(by["silent"]),
+                     "reward_before": mean("silent"), "reward_after": mean("coach"), "after_exact_C2": mean("exact"),
+                     "after_raw_C1": mean("raw"), "updates_per_episode": mean("coach", "updates"),
+                     "success_before": round(float(np.mean([r["outcome"] == good for r in by["silent"]])), 2),
+                     "success_after": round(float(np.mean([r["outcome"] == good for r in by["coach"]])), 2)})
+    better = sum(r["reward_after"] > r["reward_before"] for r in rows)
+    return {"study": "spear-scenarios", "rows": rows,
+            "notes": [f"reward_before: the silent condition (no update); reward_after: the coach's relaxed updates "
+                      f"(C3); higher after than before in {better} of {len(rows)} rows.",
+                      "deterministic episodes are identical for every seed, so they are played once; stochastic "
+                      f"ones {episodes} times (seeds {args.seed * 10_000} on), the same seeds in every condition.",
+                      "success: navigation reaches a goal, fire rescue reaches the victims, cleaning clears the "
+                      "table (always, so its reward says whether it kept what isn't trash)."]}

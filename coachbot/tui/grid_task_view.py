@@ -1,0 +1,227 @@
+"""World views of the SPEAR gridworld scenarios: navigation's coloured grid, fire rescue's floors.
+
+:func:`render_grid` is a pure function from a base map (a glyph and style per cell) plus the agent,
+its plan, its trail and the cells the coach last named to a Rich :class:`~rich.text.Text` no larger
+than the size given: a title, optional labels above the map (the floors' names), the map (a viewport
+centred on the agent when it doesn't fit; two characters per cell when there is room), and a legend
+wrapped to the width. The words come from the scenario's dialogue file (``view_*`` keys).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from rich.color import Color, ColorParseError
+from rich.console import RenderableType
+from rich.text import Text
+
+from coachbot.tui.world import WorldView
+
+Cell = tuple[int, int]
+Glyph = tuple[str, str]
+
+WALL = ("█", "grey50")
+AGENT = ("@", "bold bright_yellow")
+AGENT_HURT = ("@", "bold bright_white on red")
+GOAL = ("G", "bold bright_green")
+PLAN = ("·", "bold cyan")
+TRAIL = (".", "yellow")
+NAMED_BAD = ("x", "bold bright_white")
+NAMED_GOOD = ("+", "bold bright_white")
+NAMED_BG = {-1: "on dark_red", 1: "on dark_green"}
+FIRE = ("F", "bold bright_red")
+STAIRS = ("=", "grey70")
+VICTIMS_BG = "on dark_green"
+BELIEVED = ("?", "bold yellow")
+TITLE_STYLE = "bold"
+#: Colour words that are not Rich colour names.
+COLOUR_ALIASES = {"orange": "dark_orange", "silver": "grey70", "brown": "orange4", "pink": "pink1", "grey": "grey50",
+                  "gray": "grey50", "violet": "purple", "teal": "dark_cyan"}
+MIN_MAP_ROWS = 5
+
+
+def colour_style(name: str) -> str:
+    """A Rich background style for a colour word ("red" -> "on red"); unknown words get a neutral grey."""
+    word = COLOUR_ALIASES.get(name.lower(), name.lower().replace(" ", "_"))
+    try:
+        Color.parse(word)
+    except ColorParseError:
+        word = "grey37"
+    return f"on {word}"
+
+
+def word(session, key: str, **fields) -> str:
+    """A fixed line of the session's dialogue files (first variant)."""
+    return session.templates.variants[key][0].format(**fields)
+
+
+def wrap_legend(items: Sequence[tuple[str, str, str]], max_width: int) -> list[Text]:
+    """Legend items (glyph, style, label) wrapped into lines of at most ``max_width`` cells."""
+    lines: list[Text] = []
+    current = Text()
+    for glyph, style, label in items:
+        item = Text.assemble((glyph, style), " ", label)
+        if item.cell_len > max_width:
+            item.truncate(max_width)
+        if current.cell_len and current.cell_len + 2 + item.cell_len > max_width:
+            lines.append(current)
+            current = Text()
+        if current.cell_len:
+            current.append("  ")
+        current.append_text(item)
+    if current.cell_len:
+        lines.append(current)
+    return lines
+
+
+def _window(size: int, shown: int, centre: int) -> int:
+    return max(0, min(centre - shown // 2, size - shown))
+
+
+def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *, position: Cell,
+                trail: Sequence[Cell], plan: Sequence[Cell], named: frozenset[Cell], named_sign: int, hurt: bool,
+                title: str, legend: Sequence[tuple[str, str, str]], max_width: int, max_height: int,
+                labels: Sequence[tuple[int, str]] = ()) -> Text:
+    """Draw a grid task in at most ``max_width`` x ``max_height`` cells.
+
+    ``base(cell)`` gives a cell's glyph and style, or None for a wall. Overlays, strongest first: the
+    agent, the cells the coach named (``x`` for bad, ``+`` for good, on a red or green background),
+    the plan, the trail. When space is short the title goes first, then the labels, then the legend.
+    """
+    if max_width < 1 or max_height < 1:
+        return Text("")
+    cell_width = 2 if width * 2 <= max_width else 1
+    cols = min(width, max_width // cell_width)
+    legend_rows = wrap_legend(legend, max_width)
+    extra = [bool(title), bool(labels)]
+    want = min(height, MIN_MAP_ROWS)
+    while min(height, max_height - sum(extra) - len(legend_rows)) < want and (any(extra) or legend_rows):
+        if extra[0]:
+            extra[0] = False
+        elif extra[1]:
+            extra[1] = False
+        else:
+            legend_rows = []
+    rows = max(1, min(height, max_height - sum(extra) - len(legend_rows)))
+    r0, c0 = _window(height, rows, position[0]), _window(width, cols, position[1])
+    plan_set, trail_set = frozenset(plan), frozenset(trail)
+    lines: list[Text] = []
+    if extra[0]:
+        lines.append(Text(title[:max_width], style=TITLE_STYLE))
+    if extra[1]:
+        row = Text()
+        for col, label in labels:
+            x = (col - c0) * cell_width
+            if 0 <= x < max_width and x >= row.cell_len:
+                row.append(" " * (x - row.cell_len))
+                row.append(label[: max_width - x], style="bold")
+        lines.append(row)
+    for r in range(r0, r0 + rows):
+        row = Text()
+        for c in range(c0, c0 + cols):
+            cell = (r, c)
+            glyph = base(cell)
+            if glyph is None:
+                row.append(WALL[0] * cell_width, WALL[1])
+                continue
+            ch, style = glyph
+            if cell == position:
+                ch, style = AGENT_HURT if hurt else AGENT
+            elif cell in named:
+                ch, style = NAMED_BAD if named_sign < 0 else NAMED_GOOD
+                style = f"{style} {NAMED_BG.get(named_sign, '')}".strip()
+            elif cell in plan_set and ch == " ":
+                ch, style = PLAN[0], f"{PLAN[1]} {style}".strip()
+            elif cell in trail_set and ch == " ":
+                ch, style = TRAIL[0], f"{TRAIL[1]} {style}".strip()
+            row.append(ch.ljust(cell_width), style)
+        lines.append(row)
+    lines.extend(legend_rows)
+    out = Text(no_wrap=True, overflow="crop", end="")
+    for i, text in enumerate(lines):
+        if i:
+            out.append("\n")
+        out.append_text(text)
+    return out
+
+
+def render_navigation(view, session, *, max_width: int, max_height: int) -> Text:
+    """The coloured grid: colours as backgrounds, G goals, the agent and what the coach named."""
+    d = view.domain
+    colours = {c.key: colour_style(c.name) for c in d.colours}
+
+    def base(cell: Cell) -> Glyph | None:
+        ch = d.terrain[cell[0]][cell[1]]
+        if ch == "#":
+            return None
+        if ch == "G":
+            return GOAL
+        return (" ", colours.get(ch, ""))
+
+    legend = [(AGENT[0], AGENT[1], word(session, "view_agent")), (GOAL[0], GOAL[1], word(session, "view_goal"))]
+    legend += [(" ", colours[c.key], c.name) for c in d.colours]
+    legend += [(PLAN[0], PLAN[1], word(session, "view_plan")), (TRAIL[0], TRAIL[1], word(session, "view_trail"))]
+    if view.highlight:
+        mark = NAMED_BAD if view.highlight_sign < 0 else NAMED_GOOD
+        legend.append((mark[0], f"{mark[1]} {NAMED_BG[view.highlight_sign]}", word(session, "view_told")))
+    return render_grid(d.height, d.width, base, position=view.position, trail=view.trail, plan=view.plan,
+                       named=view.highlight, named_sign=view.highlight_sign, hurt=view.outcome == "trap",
+                       title=d.name, legend=legend, max_width=max_width, max_height=max_height)
+
+
+def render_fire_rescue(view, session, *, max_width: int, max_height: int) -> Text:
+    """The floors side by side: fires, stairs, the victims' rooms (green), where the rescuer thinks they are."""
+    d = view.domain
+    victims = {c for room, floor in d.victims for c in d.room_cells(room, floor)}
+    fires = frozenset(d.fires)
+
+    def base(cell: Cell) -> Glyph | None:
+        ch = d.terrain[cell[0]][cell[1]]
+        if ch == "#":
+            return None
+        if cell in fires:
+            return FIRE
+        if cell in view.believed_victims and cell not in victims:
+            return BELIEVED
+        bg = VICTIMS_BG if cell in victims else ""
+        if ch == "=":
+            return (STAIRS[0], f"{STAIRS[1]} {bg}".strip())
+        return (" ", bg)
+
+    # "first floor" over each floor's first column ("the " dropped: a label has little room)
+    labels = [(c0, d.floors[i].removeprefix("the ")) for i, (_, _, c0, _) in enumerate(d.blocks)]
+    legend = [(AGENT[0], AGENT[1], word(session, "view_agent")), (FIRE[0], FIRE[1], word(session, "view_fire")),
+              (" ", VICTIMS_BG, word(session, "view_victims")),
+              (BELIEVED[0], BELIEVED[1], word(session, "view_believed")),
+              (STAIRS[0], STAIRS[1], word(session, "view_stairs")), (PLAN[0], PLAN[1], word(session, "view_plan"))]
+    if view.highlight:
+        mark = NAMED_BAD if view.highlight_sign < 0 else NAMED_GOOD
+        legend.append((mark[0], f"{mark[1]} {NAMED_BG[view.highlight_sign]}", word(session, "view_told")))
+    return render_grid(d.height, d.width, base, position=view.position, trail=view.trail, plan=view.plan,
+                       named=view.highlight, named_sign=view.highlight_sign, hurt=view.outcome == "fire",
+                       title=d.name, legend=legend, max_width=max_width, max_height=max_height, labels=labels)
+
+
+class _GridTaskWorldView(WorldView):
+    render_fn: Callable = staticmethod(render_navigation)
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return type(self).render_fn(self.session.view(), self.session, max_width=width, max_height=height)
+
+    def get_content_width(self, container, viewport) -> int:
+        """Two columns per cell if that fits in half the screen, else one; never more than half."""
+        limit = max(16, viewport.width // 2)
+        width = self.session.domain.width
+        return max(width * 2 if width * 2 <= limit else min(width, limit), 16)
+
+
+class NavigationWorldView(_GridTaskWorldView):
+    """The navigation grid widget."""
+
+    render_fn = staticmethod(render_navigation)
+
+
+class FireRescueWorldView(_GridTaskWorldView):
+    """The fire-rescue building widget."""
+
+    render_fn = staticmethod(render_fire_rescue)
