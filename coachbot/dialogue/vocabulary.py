@@ -8,7 +8,7 @@ WordNet similarity of single words ("lounge" for "the living room") when WordNet
 Without WordNet only the exact and fuzzy matches run, so the parser works everywhere.
 
 Builders (:func:`vocabulary_for`) read a loaded domain object; nothing here does I/O except the
-lazy WordNet load in :func:`_similarity`.
+lazy WordNet load in :func:`wordnet_similarity`.
 """
 
 from __future__ import annotations
@@ -124,7 +124,7 @@ class Vocabulary:
         return self._wordnet_ground(words, index)
 
     def _wordnet_ground(self, words: list[str], index: dict[str, Entity]) -> Entity | None:
-        sim = _similarity()
+        sim = wordnet_similarity()
         if sim is None:
             return None
         scores: dict[str, tuple[float, Entity]] = {}
@@ -156,12 +156,12 @@ def _norm(text: str) -> str:
 
 
 @lru_cache(maxsize=1)
-def _similarity():
+def wordnet_similarity():
     """PARSEC's WordNet similarity, loaded once and lazily; None without WordNet."""
     try:
-        from coachbot.parsec.language import open_similarity  # noqa: PLC0415  (nltk is heavy)
+        from coachbot.parsec.language import shared_similarity  # noqa: PLC0415  (nltk is heavy)
 
-        return open_similarity()[0]
+        return shared_similarity()[0]
     except Exception:  # noqa: BLE001  (no nltk, a broken corpus: fall back to string matching)
         return None
 

@@ -170,6 +170,12 @@ def open_similarity() -> tuple[WordSimilarity | None, str]:
         return None, str(exc)
 
 
+@lru_cache(maxsize=1)
+def shared_similarity() -> tuple[WordSimilarity | None, str]:
+    """One WordNet similarity (and its caches) per process, for PARSEC and for name grounding."""
+    return open_similarity()
+
+
 @lru_cache(maxsize=2)
 def _load(path: str) -> Any:
     from coachbot.wordnet_setup import load_wordnet  # noqa: PLC0415

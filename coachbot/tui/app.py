@@ -120,6 +120,8 @@ class CoachApp(App[Path | None]):
         self._show(self.runner.start())
         self.note(line("hint"))
         self.world.focus()
+        # Load what a later turn may need (WordNet for grounding names) while the user reads.
+        self.run_worker(warm_up, thread=True, exclusive=True, group="warm-up")
 
     # ------------------------------------------------------------------ turns
     def play_turn(self, turn: UserTurn) -> list[Event]:
@@ -246,6 +248,17 @@ def _asked_to_quit(events: list[Event]) -> bool:
     """The coach understood "quit": it ended the episode, or said goodbye after it had ended."""
     return any((e.kind == "episode_end" and e.data.get("outcome") == "quit")
                or (e.kind == "coach_utterance" and e.data.get("intent") == "quit") for e in events)
+
+
+def warm_up() -> None:
+    """Load the slow, lazily imported pieces a conversation may need, so no turn waits for them.
+
+    Only caches are filled (the WordNet similarity behind name grounding); nothing a session
+    computes depends on whether this has run, so sessions stay deterministic.
+    """
+    from coachbot.dialogue.vocabulary import wordnet_similarity
+
+    wordnet_similarity()
 
 
 def run_app(session: Any, log_path: Path) -> tuple[Path, int]:

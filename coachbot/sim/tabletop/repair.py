@@ -7,11 +7,10 @@ here, so they run the same code on the same domain.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 from coachbot.errors import DomainError
 from coachbot.parsec.evaluate import Setup
-from coachbot.parsec.language import FeedbackProcessor, open_similarity
+from coachbot.parsec.language import FeedbackProcessor, shared_similarity
 from coachbot.parsec.oracle import Oracle
 from coachbot.parsec.similarity import WordSimilarity
 from coachbot.parsec.tree import ParsecTree, build_tree
@@ -59,12 +58,6 @@ def _check_senses(domain: TabletopDomain, similarity: WordSimilarity, key: str, 
 
         raise DomainError(domain.path, f"WordNet has no sense {bad[0]!r}; write a word, or a sense such as "
                           f"'cup.n.01'", line=find_key_line(domain.source, key), key=key)
-
-
-@lru_cache(maxsize=1)
-def shared_similarity() -> tuple[WordSimilarity | None, str]:
-    """One WordNet similarity (and its caches) per process."""
-    return open_similarity()
 
 
 def prepare(domain: TabletopDomain, *, use_wordnet: bool = True) -> TabletopRepair:
