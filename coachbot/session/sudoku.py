@@ -79,6 +79,8 @@ class SudokuSession:
         self.solver = Solver()
         self.game = SudokuGame(domain, self.solver)
         self.mind = SudokuMind(domain, self.solver, backend=backend)
+        # Modules a front end may import in the background before the first move needs them.
+        self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
         self.player = SimulatedPlayer(self._simulated_comprehension(), self.compliance, self._rng_player)
         self.mode = "watch"
         self.turn = 0

@@ -47,6 +47,8 @@ class TwoRewardsSession:
         self.templates = templates or load_templates("common", "rare")
         self._rng_agent, self._rng_world, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
         self.mind = GridMind(domain, backend=backend)
+        # Modules a front end may import in the background before the first move needs them.
+        self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
         self.grid = self.mind.grid
         self.comprehension = self._simulated_comprehension()
         self.mode = "watch"

@@ -121,7 +121,7 @@ class CoachApp(App[Path | None]):
         self.note(line("hint"))
         self.world.focus()
         # Load what a later turn may need (WordNet for grounding names) while the user reads.
-        self.run_worker(warm_up, thread=True, exclusive=True, group="warm-up")
+        self.run_worker(lambda: warm_up(self.runner.session), thread=True, exclusive=True, group="warm-up")
 
     # ------------------------------------------------------------------ turns
     def play_turn(self, turn: UserTurn) -> list[Event]:
@@ -250,12 +250,18 @@ def _asked_to_quit(events: list[Event]) -> bool:
                or (e.kind == "coach_utterance" and e.data.get("intent") == "quit") for e in events)
 
 
-def warm_up() -> None:
-    """Load the slow, lazily imported pieces a conversation may need, so no turn waits for them.
+def warm_up(session: Any) -> None:
+    """Load the slow, lazily imported pieces a session may need, so no turn waits for them.
 
-    Only caches are filled (the WordNet similarity behind name grounding); nothing a session
-    computes depends on whether this has run, so sessions stay deterministic.
+    That is the modules the session names in ``warm_modules`` (pomegranate and torch for RARE take
+    several seconds) and the WordNet similarity behind name grounding. Only imports and caches are
+    filled; nothing a session computes depends on whether this has run, so sessions stay
+    deterministic.
     """
+    import importlib
+
+    for module in getattr(session, "warm_modules", ()):
+        importlib.import_module(module)
     from coachbot.dialogue.vocabulary import wordnet_similarity
 
     wordnet_similarity()
