@@ -16,7 +16,15 @@ from typing import Any
 from coachbot.dialogue.templates import Utterance
 from coachbot.explain.phrasing import dedupe_words, join_list
 from coachbot.session.spear_session import Agent, SpearDecision, SpearTaskSession
-from coachbot.sim.cleaning import REACH, TABLE, TRASH, CleaningDomain, CleaningWorld, Things, cleaning_predicates
+from coachbot.sim.cleaning import (
+    REACH,
+    TABLE,
+    TRASH,
+    CleaningDomain,
+    CleaningWorld,
+    Things,
+    cleaning_predicates,
+)
 
 #: Object status words in the view.
 STATUSES = ("table", "trash", "left")

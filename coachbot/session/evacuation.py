@@ -21,9 +21,14 @@ from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import building_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session.events import Event
-from coachbot.session.turns import UserTurn
+from coachbot.session.stream import EventStream
 from coachbot.sim.evacuation.building import Building, Cell
-from coachbot.sim.evacuation.evacuee import EvacueeState, Exploration, explore, initial_state
+from coachbot.sim.evacuation.evacuee import (
+    EvacueeState,
+    Exploration,
+    explore,
+    initial_state,
+)
 from coachbot.sim.evacuation.world import Belief, EvacuationWorld
 
 #: How the coach speaks: ``coach`` a relaxed cover in natural words (C3, the default); ``baseline``
@@ -50,7 +55,7 @@ class EvacuationView:
     outcome: str | None
 
 
-class EvacuationSession:
+class EvacuationSession(EventStream):
     """One evacuation episode with a coach. See the module docstring."""
 
     scenario = "evacuation"
@@ -116,17 +121,11 @@ class EvacuationSession:
         self._coach_decides()
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        """Apply one user turn and return the events it produced."""
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            self._tick()
-        else:
-            self._answer(turn.text)
-        return self._flush()
+    def _on_tick(self) -> None:
+        self._tick()
+
+    def _on_say(self, text: str) -> None:
+        self._answer(text)
 
     def view(self) -> EvacuationView:
         """Return a snapshot for drawing the world."""
@@ -301,9 +300,3 @@ class EvacuationSession:
             self.last_line = utterance.text
         return utterance
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out

@@ -17,7 +17,11 @@ import numpy as np
 from coachbot.explain.phrasing import join_list
 from coachbot.session.spear_session import Agent, SpearTaskSession
 from coachbot.sim.fire_rescue import (
-    FireRescueDomain, fire_rescue_predicates, fire_rescue_world, floor_room_phrase, place_of,
+    FireRescueDomain,
+    fire_rescue_predicates,
+    fire_rescue_world,
+    floor_room_phrase,
+    place_of,
 )
 
 Cell = tuple[int, int]

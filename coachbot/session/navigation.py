@@ -14,7 +14,11 @@ from typing import Any
 import numpy as np
 
 from coachbot.session.spear_session import Agent, SpearTaskSession
-from coachbot.sim.navigation import NavigationDomain, navigation_predicates, navigation_world
+from coachbot.sim.navigation import (
+    NavigationDomain,
+    navigation_predicates,
+    navigation_world,
+)
 
 Cell = tuple[int, int]
 

@@ -28,10 +28,9 @@ DEFAULT_PARTICIPANTS = 200
 
 def play_one(task: tuple[int, str, str, int]) -> dict:
     """Play one participant's game in one condition; return its counts (runs in a worker)."""
+    from coachbot.session.driver import SessionRunner
     from coachbot.session.sudoku import SudokuSession
     from coachbot.session.turns import UserTurn
-
-    from coachbot.session.driver import SessionRunner
 
     index, condition, board, seed, *log_dir = task  # optional 5th item: folder for the game's MCAP log
     domain = load_sudoku(domains_dir() / "sudoku" / f"{board}.toml")

@@ -25,7 +25,14 @@ from coachbot.dialogue.intents import parse
 from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
-from coachbot.explain.justify import POLICY_TYPES, TYPES, Competence, Justification, build, choose
+from coachbot.explain.justify import (
+    POLICY_TYPES,
+    TYPES,
+    Competence,
+    Justification,
+    build,
+    choose,
+)
 from coachbot.explain.voi import Assessment, VOIParams, assess
 from coachbot.search.belief import mean_entropy, uniform_prior
 from coachbot.search.grid import MOVE_NAMES, SearchMap
@@ -34,7 +41,7 @@ from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
 from coachbot.session.events import Event
-from coachbot.session.turns import UserTurn
+from coachbot.session.stream import EventStream
 from coachbot.sim.search_domain import SearchDomain
 
 Cell = tuple[int, int]
@@ -71,7 +78,7 @@ def _pct(p: float) -> str:
     return "<1" if 0 < v < 0.5 else f"{v:.0f}"
 
 
-class SearchGameSession:
+class SearchGameSession(EventStream):
     """One search game with a coach. See the module docstring."""
 
     scenario = "search"
@@ -158,16 +165,11 @@ class SearchGameSession:
         self._recommend(rec, first=True)
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            self._follow()
-        else:
-            self._answer(turn.text)
-        return self._flush()
+    def _on_tick(self) -> None:
+        self._follow()
+
+    def _on_say(self, text: str) -> None:
+        self._answer(text)
 
     # ----------------------------------------------------------------- the game
     def _follow(self) -> None:
@@ -392,7 +394,7 @@ class SearchGameSession:
 
     # ----------------------------------------------------------------- questions
     def _why(self) -> None:
-        rec, w = self.rec, self.world
+        rec = self.rec
         if rec is not None and rec.goal is not None and not self.finished:
             self._say("why_recommend", intent="why", goal=self.goal, **self._spoken(rec.goal), p=_pct(rec.goal_prob),
                       target=self.target_word)
@@ -476,12 +478,6 @@ class SearchGameSession:
         if remember:
             self.last_line = u.text
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out
 
 
 __all__ = ["SearchGameSession", "SearchView", "TYPES"]

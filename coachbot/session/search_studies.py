@@ -157,7 +157,12 @@ def justification(args) -> dict:
 # --------------------------------------------------------------------------- hmars
 def _hmars_task(task: tuple[int, int, str, int]) -> dict:
     from coachbot.search.astar import LimitedAStar
-    from coachbot.search.episode import EpisodeSettings, generated_world, run_episode, task_config
+    from coachbot.search.episode import (
+        EpisodeSettings,
+        generated_world,
+        run_episode,
+        task_config,
+    )
     from coachbot.search.hmars import HMARS
     from coachbot.search.mars import FlatMARS
 

@@ -31,7 +31,7 @@ from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session.events import Event
-from coachbot.session.turns import UserTurn
+from coachbot.session.stream import EventStream
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 
 CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
@@ -52,7 +52,7 @@ class Agent:
         return self.outcome is not None
 
 
-class SpearTaskSession:
+class SpearTaskSession(EventStream):
     """One episode of a SPEAR study scenario with a coach. Subclasses set the class attributes and hooks.
 
     Attributes (class):
@@ -192,17 +192,11 @@ class SpearTaskSession:
             self._coach_decides()
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        """Apply one user turn and return the events it produced."""
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            self._tick()
-        else:
-            self._answer(turn.text)
-        return self._flush()
+    def _on_tick(self) -> None:
+        self._tick()
+
+    def _on_say(self, text: str) -> None:
+        self._answer(text)
 
     # ----------------------------------------------------------------- world
     def _tick(self) -> None:
@@ -358,9 +352,3 @@ class SpearTaskSession:
             self.last_line = utterance.text
         return utterance
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out

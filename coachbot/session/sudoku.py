@@ -20,13 +20,23 @@ import numpy as np
 
 from coachbot import __version__
 from coachbot.dialogue.intents import parse
-from coachbot.dialogue.moves import MoveError, SudokuMove, parse_question, parse_sudoku_move
+from coachbot.dialogue.moves import (
+    MoveError,
+    SudokuMove,
+    parse_question,
+    parse_sudoku_move,
+)
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.session.events import Event
 from coachbot.session.rare_words import guess_line, percent, phrase
-from coachbot.session.turns import UserTurn
-from coachbot.sim.rare_params import CONDITIONS, Compliance, load_compliance, simulated_comprehension
+from coachbot.session.stream import EventStream
+from coachbot.sim.rare_params import (
+    CONDITIONS,
+    Compliance,
+    load_compliance,
+    simulated_comprehension,
+)
 from coachbot.sim.sudoku.board import SudokuDomain
 from coachbot.sim.sudoku.coach import StagingDecision, SudokuMind
 from coachbot.sim.sudoku.explain import Breakage, explain_failure
@@ -62,7 +72,7 @@ class SudokuView:
     condition: str
 
 
-class SudokuSession:
+class SudokuSession(EventStream):
     """One colour-Sudoku game with a RARE coach. See the module docstring."""
 
     scenario = "sudoku"
@@ -124,21 +134,16 @@ class SudokuSession:
         self._emit_belief()
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            if self.finished:
-                self._say("session_over")
-            elif self.mode == "watch":
-                self._beat_watch()
-            else:
-                self._beat_play(SudokuMove("wait"), quiet=True)
+    def _on_tick(self) -> None:
+        if self.finished:
+            self._say("session_over")
+        elif self.mode == "watch":
+            self._beat_watch()
         else:
-            self._answer(turn.text)
-        return self._flush()
+            self._beat_play(SudokuMove("wait"), quiet=True)
+
+    def _on_say(self, text: str) -> None:
+        self._answer(text)
 
     def view(self) -> SudokuView:
         fixed = frozenset(i for i, v in enumerate(self.domain.board) if v != EMPTY)
@@ -393,7 +398,6 @@ class SudokuSession:
         self._beat_play(move)
 
     def _why(self) -> None:
-        t = self.templates
         watch = self.mode == "watch"
         if self.last_said == "halt" and self.halt is not None:
             if self.condition == "control":
@@ -460,12 +464,6 @@ class SudokuSession:
         if remember:
             self.last_line = u.text
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out
 
 
 def placed_board(board: Board, index: int) -> Board:

@@ -24,11 +24,28 @@ from coachbot.dialogue.intents import normalise, parse
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.parsec.answers import is_unsure, yes_no
-from coachbot.parsec.loop import METHODS, AskValue, Confirm, Explain, Note, ParsecResult, Ranked, Run, parsec
+from coachbot.parsec.loop import (
+    METHODS,
+    AskValue,
+    Confirm,
+    Explain,
+    Note,
+    ParsecResult,
+    Ranked,
+    Run,
+    parsec,
+)
 from coachbot.parsec.search import NO, UNSURE
 from coachbot.session.events import Event
-from coachbot.session.tabletop_words import action, joined, outcome_line, question, thing, value_question
-from coachbot.session.turns import UserTurn
+from coachbot.session.stream import EventStream
+from coachbot.session.tabletop_words import (
+    action,
+    joined,
+    outcome_line,
+    question,
+    thing,
+    value_question,
+)
 from coachbot.sim.tabletop.domain import Pose, TabletopDomain
 from coachbot.sim.tabletop.repair import prepare
 from coachbot.sim.tabletop.skills import Outcome
@@ -57,7 +74,7 @@ def _num(x: float) -> str:
     return f"{round(x, 1):g}"
 
 
-class TabletopSession:
+class TabletopSession(EventStream):
     """One repair session on a tabletop task. See the module docstring."""
 
     scenario = "tabletop"
@@ -120,16 +137,11 @@ class TabletopSession:
         self._advance(None)
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            self._tick()
-        else:
-            self._hear(turn.text)
-        return self._flush()
+    def _on_tick(self) -> None:
+        self._tick()
+
+    def _on_say(self, text: str) -> None:
+        self._hear(text)
 
     def view(self) -> TabletopView:
         run = self.run
@@ -395,9 +407,3 @@ class TabletopSession:
         if remember:
             self.last_line = utterance.text
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out

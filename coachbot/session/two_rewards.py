@@ -23,16 +23,20 @@ from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session.events import Event
 from coachbot.session.rare_words import guess_line, percent, phrase
-from coachbot.session.turns import UserTurn
+from coachbot.session.stream import EventStream
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain
-from coachbot.sim.rare_params import Compliance, load_compliance, simulated_comprehension
+from coachbot.sim.rare_params import (
+    Compliance,
+    load_compliance,
+    simulated_comprehension,
+)
 
 GRID_CONDITIONS = ("justification", "control", "none")
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
 
 
-class TwoRewardsSession:
+class TwoRewardsSession(EventStream):
     """One two-rewards episode with a RARE coach. See the module docstring."""
 
     scenario = "two-rewards"
@@ -97,21 +101,16 @@ class TwoRewardsSession:
         self._emit("comprehension", self.mind.summary())
         return self._flush()
 
-    def step(self, turn: UserTurn) -> list[Event]:
-        if not self._started:
-            raise CoachbotError("call start() before step()")
-        self.turn += 1
-        self._emit("user_turn", turn.to_data())
-        if turn.kind == "tick":
-            if self.finished:
-                self._say("grid_session_over")
-            elif self.mode == "watch":
-                self._agent_step()
-            else:
-                self._say("grid_your_move")
+    def _on_tick(self) -> None:
+        if self.finished:
+            self._say("grid_session_over")
+        elif self.mode == "watch":
+            self._agent_step()
         else:
-            self._answer(turn.text)
-        return self._flush()
+            self._say("grid_your_move")
+
+    def _on_say(self, text: str) -> None:
+        self._answer(text)
 
     def view(self) -> dict[str, Any]:
         """A plain snapshot for the world view."""
@@ -308,9 +307,3 @@ class TwoRewardsSession:
         if remember:
             self.last_line = u.text
 
-    def _emit(self, kind: str, data: dict[str, Any]) -> None:
-        self._out.append(Event(kind, self.turn, data))
-
-    def _flush(self) -> list[Event]:
-        out, self._out = self._out, []
-        return out
