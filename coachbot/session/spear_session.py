@@ -17,6 +17,7 @@ thesis's template), ``exact`` (C2), ``raw`` (C1) and ``silent`` (never interrupt
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -92,18 +93,21 @@ class SpearTaskSession(EventStream):
         self.plan: tuple[int, ...] = ()
 
     # ----------------------------------------------------------------- hooks
+    @abstractmethod
     def make_world(self) -> BeliefWorld:
-        raise NotImplementedError
+        """The scenario's world (true rewards, and the agent's beliefs about them)."""
 
+    @abstractmethod
     def make_predicates(self) -> PredicateSet:
-        raise NotImplementedError
+        """The predicates the coach can use, over the world's states."""
 
+    @abstractmethod
     def start_state(self) -> int:
-        raise NotImplementedError
+        """The agent's start state."""
 
+    @abstractmethod
     def label(self, state: int) -> tuple[int, int]:
         """How a state is written in events: a cell (row, col), or an object-location pair."""
-        raise NotImplementedError
 
     def coords(self) -> np.ndarray | None:
         """Per-state coordinates for C1's raw description (a grid's cells), or None."""
@@ -112,15 +116,17 @@ class SpearTaskSession(EventStream):
     def intro(self) -> tuple[str, dict[str, Any]]:
         return "intro", {}
 
+    @abstractmethod
     def outcome_of(self, state: int) -> str:
         """The episode's outcome on entering the terminal ``state``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
-        raise NotImplementedError
+        """The dialogue key and fields of the line that ends the episode."""
 
+    @abstractmethod
     def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
-        raise NotImplementedError
+        """The dialogue key and fields of the answer to "where are you?"."""
 
     def action_name(self, state: int, action: int) -> str:
         """How the agent's move from ``state`` is logged (default: the MDP's action name)."""

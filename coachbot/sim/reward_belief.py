@@ -27,12 +27,19 @@ Example:
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from coachbot.planning import Rollout, Solution, TabularMDP, most_likely_rollout, value_iteration
+from coachbot.planning import (
+    Rollout,
+    Solution,
+    TabularMDP,
+    most_likely_rollout,
+    value_iteration,
+)
 
 #: Solved beliefs kept per world (each a value iteration); a session meets a handful.
 CACHE_SIZE = 128
@@ -81,7 +88,7 @@ class RewardBelief:
         return {"base": self.base, "bad": sorted(self.bad), "good": sorted(self.good), "seen": sorted(self.seen)}
 
 
-class BeliefWorld:
+class BeliefWorld(ABC):
     """A world of per-state entry rewards, true and believed. Subclasses implement :meth:`_mdp`.
 
     Args:
@@ -114,9 +121,9 @@ class BeliefWorld:
         self._rewards = lru_cache(maxsize=CACHE_SIZE)(self._rewards_uncached)
 
     # ----------------------------------------------------------------- subclass hook
+    @abstractmethod
     def _mdp(self, enter: np.ndarray, terminal: np.ndarray) -> TabularMDP:
         """The MDP whose entry rewards and terminal states are ``enter`` and ``terminal`` (per state)."""
-        raise NotImplementedError
 
     # ----------------------------------------------------------------- beliefs
     def _rewards_uncached(self, belief: RewardBelief) -> tuple[np.ndarray, np.ndarray]:
