@@ -25,6 +25,16 @@ def _play(args: argparse.Namespace) -> int:
     from coachbot.session.driver import default_log_path
 
     target = args.scenario or DEFAULT_SCENARIO
+    if getattr(args, "pick", False):
+        from coachbot.tui.lines import line
+        from coachbot.tui.picker import pick_scenario
+
+        if not sys.stdout.isatty():
+            print(f"coachbot: error: {line('picker_needs_terminal')}", file=sys.stderr)
+            return 2
+        target = pick_scenario()
+        if target is None:
+            return 0
     session = open_scenario(target, seed=args.seed, condition=args.condition)
     log = Path(args.log) if args.log else default_log_path(session.scenario, args.seed)
     if args.headless or not sys.stdout.isatty():
@@ -277,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
     play.add_argument("--condition", help="study condition, e.g. coach or silent")
     play.add_argument("--headless", action="store_true", help="print a demo session instead of opening the TUI")
+    play.add_argument("--pick", action="store_true", help="choose the scenario from a list (needs a terminal)")
     play.add_argument("--json", action="store_true", help="headless only: print a JSON summary on stdout")
     play.set_defaults(func=_play)
 

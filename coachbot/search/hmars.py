@@ -81,7 +81,7 @@ class HMARS:
         regions = self.regions(world)
         dist, pred = m.hops_tree(pos)
         here = int(regions.labels[pos])
-        best = self._best_region(regions, regions.sums(unc), dist, cfg.robot_travel, here)
+        best = self._best_region(regions, regions.sums(unc), dist, robot_travel(cfg), here)
         if best != here:
             self.last_phase[i] = "travel"
             return _first_move(m, pos, _nearest_in(regions, best, dist), pred)
@@ -111,7 +111,8 @@ class HMARS:
         regions = self.regions(world)
         dist, pred = m.hops_tree(pos)
         here = int(regions.labels[pos])
-        best = self._best_region(regions, regions.sums(world.pmf), dist, cfg.human_travel, here)
+        worth = regions.max_per_region(world.pmf) if cfg.human_region_value == "best" else regions.sums(world.pmf)
+        best = self._best_region(regions, worth, dist, human_travel(cfg, world.goals_left), here)
         if best == here:
             return self._human_solve(world, regions.states[here], pos, "region")
         entry = _nearest_in(regions, best, dist)
@@ -136,6 +137,39 @@ class HMARS:
         score = np.where(np.isfinite(reach), value - travel * np.where(np.isfinite(reach), reach, 0.0), -np.inf)
         best = int(np.argmax(score))
         return here if score[here] >= score[best] else best
+
+
+def robot_travel(cfg: PlannerConfig) -> float:
+    """Phase 2's travel cost per hop for a drone, in uncertainty units.
+
+    Eq. 5.1 pays ``alpha`` per unit of uncertainty entered and charges 1 per step, so a hop is
+    worth ``1 / alpha`` of uncertainty: the region-level choice prices travel as the MDP does.
+
+    Example:
+        >>> robot_travel(PlannerConfig())  # alpha = 10
+        0.1
+    """
+    if cfg.robot_travel is not None:
+        return float(cfg.robot_travel)
+    return 1.0 / cfg.robot.alpha if cfg.robot.alpha > 0 else 0.0
+
+
+def human_travel(cfg: PlannerConfig, goals_left: float) -> float:
+    """Phase 2's travel cost per hop for the human, in expected targets.
+
+    Eq. 5.2-5.5 charge ``penalty = 1 - alpha * goals_left`` per step and pay ``beta`` per target
+    dug, so a hop costs ``penalty / beta`` targets; it rises as targets are found, as the MDP's
+    own step penalty does (a negative penalty, many targets left, makes travel free).
+
+    Example:
+        >>> from coachbot.search.rewards import HumanParams
+        >>> human_travel(PlannerConfig(human=HumanParams(alpha=0.08, beta=20.0)), 10)
+        0.01
+    """
+    if cfg.human_travel is not None:
+        return float(cfg.human_travel)
+    penalty = 1.0 - cfg.human.alpha * float(goals_left)
+    return max(penalty, 0.0) / cfg.human.beta if cfg.human.beta > 0 else 0.0
 
 
 def _nearest_in(regions: Regions, region: int, dist: np.ndarray) -> int:

@@ -42,9 +42,16 @@ class Regions:
 
     def min_per_region(self, values: np.ndarray) -> np.ndarray:
         """Minimum of per-state ``values`` in each region (one ``reduceat`` over the states sorted by region)."""
+        return self._reduce(np.minimum, values)
+
+    def max_per_region(self, values: np.ndarray) -> np.ndarray:
+        """Maximum of per-state ``values`` in each region."""
+        return self._reduce(np.maximum, values)
+
+    def _reduce(self, ufunc: np.ufunc, values: np.ndarray) -> np.ndarray:
         order = np.concatenate(self.states)
         starts = np.concatenate([[0], np.cumsum(self.sizes)[:-1]])
-        return np.minimum.reduceat(np.asarray(values, dtype=float)[order], starts)
+        return ufunc.reduceat(np.asarray(values, dtype=float)[order], starts)
 
 
 def default_parts(n_states: int, levels: int = 2) -> int:

@@ -121,12 +121,6 @@ class EvacuationSession(EventStream):
         self._coach_decides()
         return self._flush()
 
-    def _on_tick(self) -> None:
-        self._tick()
-
-    def _on_say(self, text: str) -> None:
-        self._answer(text)
-
     def view(self) -> EvacuationView:
         """Return a snapshot for drawing the world."""
         assert self.evacuee is not None, "start() first"
@@ -136,7 +130,7 @@ class EvacuationSession(EventStream):
         )
 
     # ----------------------------------------------------------------- world
-    def _tick(self) -> None:
+    def _on_tick(self) -> None:
         ev = self.evacuee
         assert ev is not None
         if ev.finished:
@@ -210,7 +204,7 @@ class EvacuationSession(EventStream):
                               "plan": [list(c) for c in self.plan],
                               "plan_return": round(plan.total, 3)})
 
-    def _answer(self, text: str) -> None:
+    def _on_say(self, text: str) -> None:
         from coachbot.session import evacuation_questions as questions  # noqa: PLC0415  (its own module)
 
         intent = questions.parser_for(self.building).parse(text)

@@ -21,7 +21,7 @@ from coachbot.sim.evacuation import policy_questions as pq
 if TYPE_CHECKING:
     from coachbot.session.evacuation import EvacuationSession
 
-#: Intents answered here (the rest stay in EvacuationSession._answer).
+#: Intents answered here (the rest stay in EvacuationSession._on_say).
 HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
 
 

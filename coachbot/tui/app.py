@@ -11,13 +11,16 @@ Layout: world view (left) | chat (right), then the input line, the status bar an
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from rich.text import Text
-from textual.app import App, ComposeResult
+from textual import events
+from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.containers import Horizontal
+from textual.screen import Screen
 from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import Footer, Input, RichLog
@@ -26,6 +29,8 @@ from coachbot.session.driver import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.printer import event_line
 from coachbot.session.turns import UserTurn
+from coachbot.tui.help_screen import HelpScreen, help_lines
+from coachbot.tui.inspector import Inspector
 from coachbot.tui.lines import line
 from coachbot.tui.world import WorldView, world_view_for
 
@@ -35,6 +40,10 @@ DEFAULT_SPEED = 0.5
 #: Style of the TUI's own chat lines (hints), distinct from the coach's, the user's and the system's.
 NOTE_STYLE = "italic yellow"
 STATUS_SEPARATOR = " │ "
+#: App-wide keys (action -> key); the world view's own keys are in :class:`~coachbot.tui.world.WorldView`.
+APP_KEYS = {"help": "f1", "toggle_inspector": "f2", "toggle_theme": "f3", "command_palette": "ctrl+p", "quit": "ctrl+q"}
+#: The two themes ``toggle_theme`` switches between (Textual's built-in themes).
+THEMES = ("textual-dark", "textual-light")
 
 
 class ChatLog(RichLog, can_focus=False):
@@ -45,6 +54,28 @@ class ChatInput(Input):
     """The line for talking to the coach; Escape gives focus back to the world view."""
 
     BINDINGS = [Binding("escape", "app.focus_world", line("key_back"))]
+
+    async def _on_key(self, event: events.Key) -> None:
+        # Enter is handled here, in the order the keys arrived, not as a binding: a binding runs
+        # only once the key has bubbled up to the app, and by then the input may already hold the
+        # next line's keys (typed during a slow turn), which would be sent merged with this one.
+        if event.key == "enter":
+            event.stop()
+            event.prevent_default()
+            await self.action_submit()
+            return
+        await super()._on_key(event)
+
+    async def action_submit(self) -> None:
+        """Send the line and clear it at once, before the app runs the turn.
+
+        Clearing here (not in the app's handler) keeps lines separate: keys typed while a slow
+        turn runs queue up behind it and start a new line, instead of being wiped when the app
+        clears the input after the turn.
+        """
+        value = self.value
+        self.value = ""
+        self.post_message(self.Submitted(self, value, None))
 
 
 class StatusBar(Widget):
@@ -79,8 +110,14 @@ class CoachApp(App[Path | None]):
 
     CSS_PATH = "app.tcss"
     TITLE = "coachbot"
-    ENABLE_COMMAND_PALETTE = False  # its footer entry would crowd the keys out at 80 columns
-    BINDINGS = [Binding("ctrl+q", "quit", line("key_quit"), priority=True)]
+    # The palette is on (ctrl+p) but kept out of the footer, which would cut "^q Quit" at 80 columns.
+    COMMAND_PALETTE_BINDING = APP_KEYS["command_palette"]
+    BINDINGS = [
+        Binding(APP_KEYS["quit"], "quit", line("key_quit"), priority=True),
+        Binding(APP_KEYS["help"], "help", line("key_help"), show=False),
+        Binding(APP_KEYS["toggle_inspector"], "toggle_inspector", line("key_inspector"), show=False),
+        Binding(APP_KEYS["toggle_theme"], "toggle_theme", line("key_theme"), show=False),
+    ]
 
     def __init__(self, session: Any, log_path: str | Path | None, **kwargs: Any):
         super().__init__(**kwargs)
@@ -96,9 +133,14 @@ class CoachApp(App[Path | None]):
         with Horizontal(id="main"):
             yield world_view_for(self.session, id="world")
             yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
+            yield Inspector(id="inspector")
         yield ChatInput(placeholder=line("input_placeholder"), id="say")
         yield StatusBar(id="status")
-        yield Footer()
+        yield Footer(show_command_palette=False)
+
+    @property
+    def inspector(self) -> Inspector:
+        return self.query_one("#inspector", Inspector)
 
     @property
     def world(self) -> WorldView:
@@ -136,6 +178,8 @@ class CoachApp(App[Path | None]):
             if text is not None:
                 self.chat.write(text)
         self.world.refresh_view()
+        if self.inspector.display:
+            self.inspector.update_from(self.runner.events)
         self._update_status()
 
     def note(self, text: str) -> None:
@@ -219,6 +263,39 @@ class CoachApp(App[Path | None]):
     def action_focus_world(self) -> None:
         self.world.focus()
 
+    def action_help(self) -> None:
+        """F1: what can be asked in this scenario, as a modal (Escape closes it)."""
+        if isinstance(self.screen, HelpScreen):
+            return
+        keys = {"inspector": APP_KEYS["toggle_inspector"], "theme": APP_KEYS["toggle_theme"],
+                "palette": APP_KEYS["command_palette"], "help": APP_KEYS["help"]}
+        self.push_screen(HelpScreen(help_lines(self.session, keys)))
+
+    def action_toggle_inspector(self) -> None:
+        """Show or hide the inspector (the numbers behind the coach's last decision)."""
+        panel = self.inspector
+        panel.display = not panel.display
+        if panel.display:
+            panel.update_from(self.runner.events)
+
+    def action_toggle_theme(self) -> None:
+        """Switch between the dark and the light theme."""
+        self.theme = THEMES[1] if self.theme == THEMES[0] else THEMES[0]
+
+    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
+        """The command palette's entries: the app's own actions, then Textual's (keys, screenshot...)."""
+        yield SystemCommand(line("cmd_play"), line("cmd_play_help"), self.action_toggle_play)
+        yield SystemCommand(line("cmd_step"), line("cmd_step_help"), self.action_step_once)
+        yield SystemCommand(line("cmd_faster"), line("cmd_faster_help"), self.action_faster)
+        yield SystemCommand(line("cmd_slower"), line("cmd_slower_help"), self.action_slower)
+        yield SystemCommand(line("cmd_inspector"), line("cmd_inspector_help"), self.action_toggle_inspector)
+        yield SystemCommand(line("cmd_help"), line("cmd_help_help"), self.action_help)
+        yield SystemCommand(line("cmd_theme"), line("cmd_theme_help"), self.action_toggle_theme)
+        yield SystemCommand(line("cmd_quit"), line("cmd_quit_help"), self.quit_session)
+        for command in super().get_system_commands(screen):
+            if command.title not in ("Quit", "Theme"):  # ours end the session properly / toggle light-dark
+                yield command
+
     async def action_quit(self) -> None:
         self.quit_session()
 
@@ -235,8 +312,7 @@ class CoachApp(App[Path | None]):
 
     # ------------------------------------------------------------------ input
     def on_input_submitted(self, message: Input.Submitted) -> None:
-        text = message.value.strip()
-        message.input.clear()
+        text = message.value.strip()  # ChatInput has already cleared itself
         if not text:
             return
         events = self.play_turn(UserTurn.say(text))

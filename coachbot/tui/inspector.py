@@ -1,0 +1,110 @@
+"""The inspector panel: the live numbers behind the coach's last decisions.
+
+It shows, from the runner's events, the last ``decision`` (speak or stay silent, the reason, and
+its numbers), with a one-line summary where the scenario's numbers have a known shape: SPEAR's
+case, cover and objective; RARE's benefit against cost; the search games' V(J) against C(J). Then
+the last ``comprehension`` (RARE's posterior, top hypotheses), ``justification`` and
+``recommendation``, each as ``key: value`` lines. It reads only events, so it works for any
+scenario and never touches session state.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rich.text import Text
+from textual.widget import Widget
+
+from coachbot.session.events import Event
+from coachbot.tui.lines import line
+
+#: Event kinds shown after the decision, in this order.
+DETAIL_KINDS = ("comprehension", "justification", "recommendation")
+TOP_HYPOTHESES = 3
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    if isinstance(value, (list, tuple)):
+        return f"[{len(value)}]" if len(value) > 4 else "[" + ", ".join(_fmt(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_fmt(v)}" for k, v in list(value.items())[:4]) + (", ...}" if len(value) > 4 else "}")
+    return str(value)
+
+
+def summary(numbers: dict) -> str | None:
+    """A scenario-aware one-liner for a decision's numbers, or None when the shape is unknown.
+
+    Example:
+        >>> summary({"V": 3.4141, "C": 1.5})
+        'V(J) 3.414 against C(J) 1.5'
+    """
+    if "V" in numbers and "C" in numbers:
+        return line("inspector_voi", V=_fmt(numbers["V"]), C=_fmt(numbers["C"]))
+    if "case" in numbers and "targets" in numbers:
+        return line("inspector_spear", case=numbers["case"], targets=numbers["targets"],
+                    objective=_fmt(numbers.get("objective")))
+    if "benefit" in numbers and "cost" in numbers:
+        return line("inspector_rare", benefit=_fmt(numbers["benefit"]), cost=_fmt(numbers["cost"]),
+                    p_missing=_fmt(numbers.get("p_missing")))
+    return None
+
+
+def inspector_lines(events: list[Event]) -> list[Text]:
+    """The inspector's lines for a session's events so far (newest decision and details)."""
+    last: dict[str, Event] = {}
+    for event in events:
+        if event.kind == "decision" or event.kind in DETAIL_KINDS:
+            last[event.kind] = event
+    out = [Text(line("inspector_title"), style="bold")]
+    decision = last.get("decision")
+    if decision is None and not any(k in last for k in DETAIL_KINDS):
+        return out + [Text(line("inspector_empty"), style="dim")]
+    if decision is not None:
+        data = decision.data
+        speak = line("inspector_speak") if data.get("speak") else line("inspector_silent")
+        out.append(Text(line("inspector_decision", turn=decision.turn, speak=speak, reason=data.get("reason", "?")),
+                        style="bold cyan"))
+        numbers = data.get("numbers") or {}
+        short = summary(numbers)
+        if short is not None:
+            out.append(Text(short, style="bold"))
+        out += [Text(f"  {k}: {_fmt(v)}") for k, v in numbers.items() if v is not None]
+        out += [Text(f"  {k}: {_fmt(v)}") for k, v in data.items() if k not in ("speak", "reason", "numbers")]
+    for kind in DETAIL_KINDS:
+        event = last.get(kind)
+        if event is None:
+            continue
+        out.append(Text(line("inspector_section", kind=kind, turn=event.turn), style="bold cyan"))
+        data = event.data
+        if kind == "comprehension":
+            ranked = sorted(data.get("hypotheses", []), key=lambda h: -float(h.get("p", 0.0)))
+            out += [Text("  " + line("inspector_hypothesis", p=_fmt(float(h.get("p", 0.0))), label=h.get("label", h.get("h"))))
+                    for h in ranked[:TOP_HYPOTHESES]]
+            data = {k: v for k, v in data.items() if k != "hypotheses"}
+        out += [Text(f"  {k}: {_fmt(v)}") for k, v in data.items()]
+    return out
+
+
+class Inspector(Widget):
+    """The panel (hidden until toggled); :meth:`update_from` redraws it from the runner's events."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.rows: list[Text] = [Text(line("inspector_title"), style="bold")]
+
+    def update_from(self, events: list[Event]) -> None:
+        self.rows = inspector_lines(events)
+        self.refresh()
+
+    @property
+    def plain(self) -> str:
+        return "\n".join(r.plain for r in self.rows)
+
+    def render(self) -> Text:
+        text = Text("\n").join(self.rows)
+        text.no_wrap = False
+        return text

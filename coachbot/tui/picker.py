@@ -1,0 +1,68 @@
+"""The scenario picker of ``coachbot play --pick``: a list of every playable target, from the registry.
+
+Each scenario of :data:`coachbot.scenarios.SCENARIOS` is listed by its id and title (its default
+domain), followed by its other domain files as ``id:name``. Enter returns the chosen target (what
+``coachbot play`` takes), Escape or q returns None.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from textual.app import App, ComposeResult
+from textual.binding import Binding
+from textual.widgets import Footer, OptionList, Static
+from textual.widgets.option_list import Option
+
+from coachbot.tui.lines import line
+
+
+def picker_targets() -> list[tuple[str, str]]:
+    """``(target, label)`` for every scenario and each of its non-default domain files, registry order.
+
+    Example:
+        >>> picker_targets()[0][0]
+        'evacuation'
+    """
+    from coachbot.scenarios import SCENARIOS  # noqa: PLC0415
+
+    out = []
+    for sid, scenario in SCENARIOS.items():
+        out.append((sid, line("picker_option", target=sid, title=scenario.title)))
+        for name in scenario.domain_files():
+            if name != scenario.default_domain:
+                target = f"{sid}:{name}"
+                out.append((target, line("picker_domain", target=target, scenario=sid)))
+    return out
+
+
+class PickerApp(App[str | None]):
+    """A list of targets; the app's result is the chosen one (None when left with Escape)."""
+
+    TITLE = "coachbot"
+    ENABLE_COMMAND_PALETTE = False
+    BINDINGS = [Binding("escape,q", "leave", line("key_quit"))]
+    CSS = "#picker-title { padding: 0 1; text-style: bold; } #targets { height: 1fr; }"
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        self.targets = picker_targets()
+
+    def compose(self) -> ComposeResult:
+        yield Static(line("picker_title"), id="picker-title")
+        yield OptionList(*(Option(label, id=target) for target, label in self.targets), id="targets")
+        yield Footer(show_command_palette=False)
+
+    def on_mount(self) -> None:
+        self.query_one("#targets", OptionList).focus()
+
+    def on_option_list_option_selected(self, message: OptionList.OptionSelected) -> None:
+        self.exit(message.option.id)
+
+    def action_leave(self) -> None:
+        self.exit(None)
+
+
+def pick_scenario() -> str | None:
+    """Run the picker in the terminal; the chosen target, or None."""
+    return PickerApp().run()
