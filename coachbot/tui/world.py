@@ -61,14 +61,15 @@ class WorldView(Widget, can_focus=True):
     """
 
     BINDINGS = [
-        Binding("space", "app.toggle_play", line("key_play")),
-        Binding("n", "app.step_once", line("key_step")),
-        Binding("plus", "app.faster", line("key_faster"), key_display="+"),
+        # ids: the actions ~/.config/coachbot/keys.toml may remap (coachbot.tui.keys).
+        Binding("space", "app.toggle_play", line("key_play"), id="play"),
+        Binding("n", "app.step_once", line("key_step"), id="step"),
+        Binding("plus", "app.faster", line("key_faster"), key_display="+", id="faster"),
         Binding("equals_sign", "app.faster", line("key_faster"), show=False),
-        Binding("minus", "app.slower", line("key_slower"), key_display="-"),
-        Binding("slash", "app.talk", line("key_talk"), key_display="/"),
+        Binding("minus", "app.slower", line("key_slower"), key_display="-", id="slower"),
+        Binding("slash", "app.talk", line("key_talk"), key_display="/", id="talk"),
         Binding("i,enter", "app.talk", line("key_talk"), show=False),
-        Binding("q", "app.quit", line("key_quit")),
+        Binding("q", "app.quit", line("key_quit"), id="quit_map"),
     ]
 
     def __init__(self, session: Any, **kwargs: Any):
