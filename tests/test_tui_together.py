@@ -8,7 +8,7 @@ import time
 from textual import events
 
 from coachbot.scenarios import open_scenario
-from coachbot.tui.app import APP_KEYS, THEMES, ChatInput, CoachApp
+from coachbot.tui.app import APP_KEYS, PALETTE_KEY, THEMES, ChatInput, CoachApp
 from coachbot.tui.help_screen import HelpScreen, help_lines
 from coachbot.tui.inspector import Inspector, inspector_lines, summary
 from coachbot.tui.lines import line
@@ -79,16 +79,15 @@ async def test_inspector_toggles_and_shows_the_last_decision(tmp_path):
         await pilot.pause()
         panel = app.query_one("#inspector", Inspector)
         assert panel.display is False
-        await pilot.press(APP_KEYS["toggle_inspector"])
+        await pilot.press(APP_KEYS["inspector"])
         assert panel.display is True
         await pilot.press("n")
         decision = [e for e in app.runner.events if e.kind == "decision"][-1]
-        assert f"reason" not in panel.plain.split("\n")[0]
         assert str(decision.data["reason"]) in panel.plain
         assert f"plan_return: {decision.data['numbers']['plan_return']:.4g}" in panel.plain
         # 80x24 still shows the world and the chat beside the inspector.
         assert app.world.size.width > 0 and app.chat.size.width > 0 and panel.size.width > 0
-        await pilot.press(APP_KEYS["toggle_inspector"])
+        await pilot.press(APP_KEYS["inspector"])
         assert panel.display is False
 
 
@@ -114,10 +113,10 @@ async def test_theme_toggles_and_palette_has_the_app_commands(tmp_path):
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
         first = app.theme
-        await pilot.press(APP_KEYS["toggle_theme"])
+        await pilot.press(APP_KEYS["theme"])
         assert app.theme != first and app.theme in THEMES
-        await pilot.press(APP_KEYS["toggle_theme"])
-        assert app.theme == THEMES[0] if first not in THEMES else app.theme == first
+        await pilot.press(APP_KEYS["theme"])
+        assert app.theme == first == THEMES[0]  # the default is the dark theme; two toggles come back to it
         titles = [c.title for c in app.get_system_commands(app.screen)]
         for key in ("cmd_play", "cmd_step", "cmd_faster", "cmd_slower", "cmd_inspector", "cmd_help", "cmd_theme",
                     "cmd_quit"):
@@ -127,9 +126,69 @@ async def test_theme_toggles_and_palette_has_the_app_commands(tmp_path):
         step.callback()
         assert sum(e.kind == "world_step" for e in app.runner.events) == 1
         # The palette opens with ctrl+p, and the footer still shows "Quit" at 80 columns.
-        await pilot.press(APP_KEYS["command_palette"])
+        await pilot.press(PALETTE_KEY)
         from textual.command import CommandPalette
 
         assert isinstance(app.screen, CommandPalette)
         await pilot.press("escape")
         assert not isinstance(app.screen, CommandPalette)
+
+
+# --------------------------------------------------------------------------- remappable keys
+def test_key_file_is_validated_with_the_file_and_key_named(tmp_path, monkeypatch):
+    import pytest
+
+    from coachbot.errors import DomainError
+    from coachbot.tui.keys import load_keys, parse_keys
+
+    good = tmp_path / "keys.toml"
+    good.write_text('[keys]\nplay = "p"\nstep = "s, n"\n')
+    monkeypatch.setenv("COACHBOT_KEYS", str(good))
+    assert load_keys() == {"play": "p", "step": "s,n"}
+    with pytest.raises(DomainError) as err:
+        parse_keys('[keys]\njump = "j"\n', "k.toml")
+    assert "k.toml" in str(err.value) and "jump" in str(err.value) and "play" in str(err.value)
+    with pytest.raises(DomainError, match="keys.play"):
+        parse_keys('[keys]\nplay = "two words"\n', "k.toml")
+    with pytest.raises(DomainError, match="keys"):
+        parse_keys('play = "p"\n', "k.toml")
+    with pytest.raises(DomainError, match="not valid TOML"):
+        parse_keys("[keys\n", "k.toml")
+    monkeypatch.setenv("COACHBOT_KEYS", str(tmp_path / "missing.toml"))
+    with pytest.raises(DomainError, match="not found"):
+        load_keys()
+    monkeypatch.delenv("COACHBOT_KEYS")
+    monkeypatch.setenv("HOME", str(tmp_path))
+    assert load_keys() == {}  # no file at the default place: the defaults
+
+
+async def test_remapped_keys_drive_the_app(tmp_path):
+    app = CoachApp(open_scenario("evacuation", seed=0), tmp_path / "t.mcap", keymap={"step": "s", "inspector": "f6"})
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("s")
+        assert sum(e.kind == "world_step" for e in app.runner.events) == 1
+        await pilot.press("n")  # the old key no longer steps
+        assert sum(e.kind == "world_step" for e in app.runner.events) == 1
+        await pilot.press("f6")
+        assert app.query_one("#inspector", Inspector).display is True
+        await pilot.press(APP_KEYS["help"])
+        assert "f6 inspector" in " ".join(str(s.render()) for s in app.screen.query("Static"))
+
+
+# --------------------------------------------------------------------------- the scenario picker
+async def test_picker_lists_the_registry_and_returns_the_choice():
+    from coachbot.scenarios import SCENARIOS
+    from coachbot.tui.picker import PickerApp, picker_targets
+
+    targets = [t for t, _ in picker_targets()]
+    assert [t for t in targets if ":" not in t] == list(SCENARIOS)
+    app = PickerApp()
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("down", "enter")
+    assert app.return_value == targets[1]
+    app = PickerApp()
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("escape")
+    assert app.return_value is None

@@ -6,7 +6,9 @@ The app has no session logic: every key that moves the world or talks to the coa
 flushes the log after every turn; quitting closes it, and :func:`run_app` closes it in a
 ``finally`` whatever happens.
 
-Layout: world view (left) | chat (right), then the input line, the status bar and the footer.
+Layout: world view (left) | chat (right; the inspector, when toggled, under it), then the input line,
+the status bar and the footer. F1 opens the help, F2 the inspector, F3 switches light/dark, ctrl+p
+opens the command palette; keys can be remapped (:mod:`coachbot.tui.keys`).
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from rich.text import Text
 from textual import events
 from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
-from textual.containers import Horizontal
+from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.timer import Timer
 from textual.widget import Widget
@@ -40,8 +42,10 @@ DEFAULT_SPEED = 0.5
 #: Style of the TUI's own chat lines (hints), distinct from the coach's, the user's and the system's.
 NOTE_STYLE = "italic yellow"
 STATUS_SEPARATOR = " │ "
-#: App-wide keys (action -> key); the world view's own keys are in :class:`~coachbot.tui.world.WorldView`.
-APP_KEYS = {"help": "f1", "toggle_inspector": "f2", "toggle_theme": "f3", "command_palette": "ctrl+p", "quit": "ctrl+q"}
+#: App-wide keys (binding id -> default key), remappable through :mod:`coachbot.tui.keys` like the
+#: world view's own (:class:`~coachbot.tui.world.WorldView`).
+APP_KEYS = {"help": "f1", "inspector": "f2", "theme": "f3", "quit": "ctrl+q"}
+PALETTE_KEY = "ctrl+p"
 #: The two themes ``toggle_theme`` switches between (Textual's built-in themes).
 THEMES = ("textual-dark", "textual-light")
 
@@ -111,17 +115,21 @@ class CoachApp(App[Path | None]):
     CSS_PATH = "app.tcss"
     TITLE = "coachbot"
     # The palette is on (ctrl+p) but kept out of the footer, which would cut "^q Quit" at 80 columns.
-    COMMAND_PALETTE_BINDING = APP_KEYS["command_palette"]
+    COMMAND_PALETTE_BINDING = PALETTE_KEY
     BINDINGS = [
-        Binding(APP_KEYS["quit"], "quit", line("key_quit"), priority=True),
-        Binding(APP_KEYS["help"], "help", line("key_help"), show=False),
-        Binding(APP_KEYS["toggle_inspector"], "toggle_inspector", line("key_inspector"), show=False),
-        Binding(APP_KEYS["toggle_theme"], "toggle_theme", line("key_theme"), show=False),
+        Binding(APP_KEYS["quit"], "quit", line("key_quit"), priority=True, id="quit"),
+        Binding(APP_KEYS["help"], "help", line("key_help"), show=False, id="help"),
+        Binding(APP_KEYS["inspector"], "toggle_inspector", line("key_inspector"), show=False, id="inspector"),
+        Binding(APP_KEYS["theme"], "toggle_theme", line("key_theme"), show=False, id="theme"),
     ]
 
-    def __init__(self, session: Any, log_path: str | Path | None, **kwargs: Any):
+    def __init__(self, session: Any, log_path: str | Path | None, keymap: dict[str, str] | None = None,
+                 **kwargs: Any):
         super().__init__(**kwargs)
         self.session = session
+        #: Binding id -> keys, from :func:`coachbot.tui.keys.load_keys` (empty: the defaults).
+        self.keymap = dict(keymap or {})
+        self.set_keymap(self.keymap)
         self.runner = SessionRunner(session, log_path)
         self.speed_index = SPEEDS.index(DEFAULT_SPEED)
         self.playing = False
@@ -132,8 +140,9 @@ class CoachApp(App[Path | None]):
     def compose(self) -> ComposeResult:
         with Horizontal(id="main"):
             yield world_view_for(self.session, id="world")
-            yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
-            yield Inspector(id="inspector")
+            with Vertical(id="side"):  # the inspector goes under the chat, so the chat keeps its width
+                yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
+                yield Inspector(id="inspector")
         yield ChatInput(placeholder=line("input_placeholder"), id="say")
         yield StatusBar(id="status")
         yield Footer(show_command_palette=False)
@@ -267,9 +276,9 @@ class CoachApp(App[Path | None]):
         """F1: what can be asked in this scenario, as a modal (Escape closes it)."""
         if isinstance(self.screen, HelpScreen):
             return
-        keys = {"inspector": APP_KEYS["toggle_inspector"], "theme": APP_KEYS["toggle_theme"],
-                "palette": APP_KEYS["command_palette"], "help": APP_KEYS["help"]}
-        self.push_screen(HelpScreen(help_lines(self.session, keys)))
+        keys = {**APP_KEYS, **self.keymap}
+        shown = {"inspector": keys["inspector"], "theme": keys["theme"], "palette": PALETTE_KEY, "help": keys["help"]}
+        self.push_screen(HelpScreen(help_lines(self.session, shown)))
 
     def action_toggle_inspector(self) -> None:
         """Show or hide the inspector (the numbers behind the coach's last decision)."""
@@ -349,7 +358,9 @@ def run_app(session: Any, log_path: Path) -> tuple[Path, int]:
     The runner is closed (the log finished) however the app ends: quit, crash or interrupt. Textual
     prints a crash's traceback itself and sets a non-zero return code, which the CLI passes on.
     """
-    app = CoachApp(session, log_path)
+    from coachbot.tui.keys import load_keys  # noqa: PLC0415
+
+    app = CoachApp(session, log_path, keymap=load_keys())  # a bad key file stops here, before the TUI opens
     try:
         app.run()
     finally:

@@ -13,7 +13,9 @@ from __future__ import annotations
 from typing import Any
 
 from rich.text import Text
-from textual.widget import Widget
+from textual.app import ComposeResult
+from textual.containers import VerticalScroll
+from textual.widgets import Static
 
 from coachbot.session.events import Event
 from coachbot.tui.lines import line
@@ -89,22 +91,24 @@ def inspector_lines(events: list[Event]) -> list[Text]:
     return out
 
 
-class Inspector(Widget):
-    """The panel (hidden until toggled); :meth:`update_from` redraws it from the runner's events."""
+class Inspector(VerticalScroll, can_focus=False):
+    """The panel (hidden until toggled, scrolls when long); :meth:`update_from` redraws it."""
 
     def __init__(self, **kwargs: Any):
         super().__init__(**kwargs)
         self.rows: list[Text] = [Text(line("inspector_title"), style="bold")]
 
+    def compose(self) -> ComposeResult:
+        yield Static(self._text(), id="inspector-text")
+
+    def _text(self) -> Text:
+        return Text("\n").join(self.rows)
+
     def update_from(self, events: list[Event]) -> None:
         self.rows = inspector_lines(events)
-        self.refresh()
+        if self.is_mounted:
+            self.query_one("#inspector-text", Static).update(self._text())
 
     @property
     def plain(self) -> str:
         return "\n".join(r.plain for r in self.rows)
-
-    def render(self) -> Text:
-        text = Text("\n").join(self.rows)
-        text.no_wrap = False
-        return text

@@ -1,0 +1,31 @@
+"""Snapshot tests of the TUI at 80x24 (pytest-textual-snapshot; refresh with ``--snapshot-update``).
+
+Deterministic by construction: seed 0, a fixed log file name (the status bar shows it), no clock
+in view, and the world view focused (no blinking input cursor).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from coachbot.scenarios import open_scenario
+from coachbot.tui.app import APP_KEYS, CoachApp
+
+pytest.importorskip("pytest_textual_snapshot")
+SIZE = (80, 24)
+
+
+def evacuation_app(tmp_path) -> CoachApp:
+    return CoachApp(open_scenario("evacuation", seed=0), tmp_path / "snap.mcap", keymap={})
+
+
+def test_evacuation_80x24(snap_compare, tmp_path):
+    assert snap_compare(evacuation_app(tmp_path), press=["n", "n"], terminal_size=SIZE)
+
+
+def test_help_screen(snap_compare, tmp_path):
+    assert snap_compare(evacuation_app(tmp_path), press=[APP_KEYS["help"]], terminal_size=SIZE)
+
+
+def test_inspector_open(snap_compare, tmp_path):
+    assert snap_compare(evacuation_app(tmp_path), press=["n", APP_KEYS["inspector"]], terminal_size=SIZE)
