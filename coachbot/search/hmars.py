@@ -7,11 +7,16 @@ Every agent decision (a drone's next move, the human's recommendation) goes thro
    ``0.5 - |0.5 - pmf|`` reaches ``robot_threshold``; the human: a plan that digs where the PMF
    reaches ``human_threshold``), its action is taken. This catches targets just across a region
    boundary, which phase 2 would charge a whole region's travel for.
-2. **Inter-regional search.** Regions are states: each is scored by what it holds (expected
-   targets for the human, summed uncertainty for a drone) minus ``travel`` per hop to its nearest
-   cell. If another region scores best, the agent is routed to that region's nearest cell (for
-   the human the recommendation then continues with a phase-3 plan inside the new region, so it
-   still ends with the goal action).
+2. **Inter-regional search.** Regions are states, valued in the agent's own MDP's terms. The
+   human: the expected targets its next goal action can find there (the PMF of the region's best
+   square: a recommendation ends with one dig) less :func:`human_travel` per hop to the region's
+   nearest cell, Eq. 5.2's step penalty over its goal reward. A drone: the region's mean
+   uncertainty (what a step there scans) discounted by Eq. 5.1's ``gamma`` per hop to it
+   (:func:`_best_discounted`). Explicit ``human_travel`` / ``robot_travel`` and
+   ``human_region_value="sum"`` give the earlier linear scores (summed PMF / uncertainty less a
+   fixed cost per hop). If another region scores best, the agent is routed to that region's
+   nearest cell (for the human the recommendation then continues with a phase-3 plan inside the
+   new region, so it still ends with the goal action).
 3. **Intra-regional search.** The MDP restricted to the agent's current region.
 
 Each MDP solved is a window or a region, about sqrt(S) states, so a turn costs about
@@ -50,6 +55,8 @@ class HMARS:
 
     def __init__(self, cfg: PlannerConfig | None = None, *, phase1: bool = True):
         self.cfg = cfg or PlannerConfig()
+        if self.cfg.human_region_value not in ("best", "sum"):
+            raise ValueError(f"human_region_value must be 'best' or 'sum', got {self.cfg.human_region_value!r}")
         self.phase1 = phase1
         self.name = "hmars" if phase1 else "hmars-no-phase1"
         self._regions: Regions | None = None
@@ -81,7 +88,10 @@ class HMARS:
         regions = self.regions(world)
         dist, pred = m.hops_tree(pos)
         here = int(regions.labels[pos])
-        best = self._best_region(regions, regions.sums(unc), dist, robot_travel(cfg), here)
+        if cfg.robot_travel is None:
+            best = _best_discounted(regions, regions.sums(unc) / regions.sizes, dist, cfg.robot.gamma, here)
+        else:
+            best = self._best_region(regions, regions.sums(unc), dist, cfg.robot_travel, here)
         if best != here:
             self.last_phase[i] = "travel"
             return _first_move(m, pos, _nearest_in(regions, best, dist), pred)
@@ -139,19 +149,28 @@ class HMARS:
         return here if score[here] >= score[best] else best
 
 
-def robot_travel(cfg: PlannerConfig) -> float:
-    """Phase 2's travel cost per hop for a drone, in uncertainty units.
+def _best_discounted(regions: Regions, rate: np.ndarray, dist: np.ndarray, gamma: float, here: int) -> int:
+    """Phase 2 for a drone: the region whose per-step uncertainty, discounted over the hops there, is highest.
 
-    Eq. 5.1 pays ``alpha`` per unit of uncertainty entered and charges 1 per step, so a hop is
-    worth ``1 / alpha`` of uncertainty: the region-level choice prices travel as the MDP does.
+    Regions as states of Eq. 5.1: a drone scans one square per step, so a region pays about its
+    mean uncertainty per step, from the step it arrives; arriving ``d`` hops later discounts that
+    stream by ``gamma ** d`` (the MDP's own discount). Unlike a summed uncertainty less a fixed
+    cost per hop, this does not depend on region size, so it behaves the same at 1k and 100k states.
 
     Example:
-        >>> robot_travel(PlannerConfig())  # alpha = 10
-        0.1
+        >>> import numpy as np
+        >>> from coachbot.search.partition import _regions
+        >>> r = _regions(np.array([0, 0, 1, 1, 2, 2]))
+        >>> rate = np.array([0.004, 0.01, 0.01])  # here is half searched; 1 is 2 hops, 2 is 9 hops away
+        >>> _best_discounted(r, rate, np.array([0.0, 1, 2, 3, 9, 10]), 0.9, 0)
+        1
+        >>> _best_discounted(r, np.array([0.004, 0.0, 0.01]), np.array([0.0, 1, 2, 3, 9, 10]), 0.9, 0)
+        0
     """
-    if cfg.robot_travel is not None:
-        return float(cfg.robot_travel)
-    return 1.0 / cfg.robot.alpha if cfg.robot.alpha > 0 else 0.0
+    reach = regions.min_per_region(dist)
+    score = np.where(np.isfinite(reach), rate * gamma ** np.where(np.isfinite(reach), reach, 0.0), -np.inf)
+    best = int(np.argmax(score))
+    return here if score[here] >= score[best] else best
 
 
 def human_travel(cfg: PlannerConfig, goals_left: float) -> float:
@@ -163,7 +182,7 @@ def human_travel(cfg: PlannerConfig, goals_left: float) -> float:
 
     Example:
         >>> from coachbot.search.rewards import HumanParams
-        >>> human_travel(PlannerConfig(human=HumanParams(alpha=0.08, beta=20.0)), 10)
+        >>> round(human_travel(PlannerConfig(human=HumanParams(alpha=0.08, beta=20.0)), 10), 6)
         0.01
     """
     if cfg.human_travel is not None:

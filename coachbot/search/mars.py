@@ -36,10 +36,10 @@ class PlannerConfig:
     window: int = 6  # phase 1: hop radius of the local window
     human_threshold: float = 0.3  # phase 1 passes for the human if its local plan digs where pmf >= this
     robot_threshold: float = 0.15  # phase 1 passes for a drone if its window has uncertainty >= this
-    # phase 2 travel cost per hop; None derives it from the MDP's own reward (hmars.travel_costs)
-    human_travel: float | None = None  # expected targets given up per hop (default: Eq. 5.2 penalty / beta)
-    robot_travel: float | None = None  # uncertainty given up per hop (default: Eq. 5.1 step cost 1 / alpha)
-    human_region_value: str = "best"  # phase 2 human region worth: "best" dig's pmf, or "sum" of the pmf
+    # phase 2 (see coachbot.search.hmars): None derives the travel cost from the MDP's own rewards
+    human_travel: float | None = None  # expected targets given up per hop (None: Eq. 5.2 penalty / beta)
+    robot_travel: float | None = None  # None: mean uncertainty discounted by gamma per hop; else summed less this
+    human_region_value: str = "best"  # a region's worth to the human: its "best" square's pmf, or the "sum"
     regions: int | None = None  # number of regions (default about sqrt(states), the 2-level optimum)
     horizon: int = 12  # limited-horizon A*: search radius in hops
 
