@@ -61,8 +61,7 @@ class EvacuationSession(EventStream):
     scenario = "evacuation"
 
     def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        if condition not in CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for evacuation; expected one of {', '.join(CONDITIONS)}")
+        self._check_condition(condition, CONDITIONS)
         self.building = building
         self.seed = int(seed)
         self.condition = condition

@@ -90,9 +90,7 @@ class SearchGameSession(EventStream):
     def __init__(self, domain: SearchDomain, *, seed: int, condition: str | None = None,
                  templates: Templates | None = None, timing: str | None = None):
         condition = condition or self.CONDITIONS[0]
-        if condition not in self.CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for {self.scenario}; expected one of "
-                                f"{', '.join(self.CONDITIONS)}")
+        self._check_condition(condition, self.CONDITIONS)
         self.domain = domain
         self.seed = int(seed)
         self.condition = condition

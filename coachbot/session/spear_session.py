@@ -67,9 +67,7 @@ class SpearTaskSession(EventStream):
     prefix = ""
 
     def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        if condition not in CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for {self.scenario}; expected one of "
-                                f"{', '.join(CONDITIONS)}")
+        self._check_condition(condition, CONDITIONS)
         self.domain = domain
         self.seed = int(seed)
         self.condition = condition

@@ -19,6 +19,7 @@ from coachbot.session.turns import UserTurn
 class EventStream(ABC):
     """Base with the parts of a session that are the same in every scenario."""
 
+    scenario: str
     turn: int
     _out: list[Event]
     _started: bool
@@ -34,6 +35,13 @@ class EventStream(ABC):
         else:
             self._on_say(turn.text)
         return self._flush()
+
+    def _check_condition(self, condition: str, allowed: tuple[str, ...]) -> str:
+        """Return ``condition`` if the scenario accepts it; else raise naming the ones it does."""
+        if condition not in allowed:
+            raise CoachbotError(f"unknown condition {condition!r} for {self.scenario}; expected one of "
+                                f"{', '.join(allowed)}")
+        return condition
 
     @abstractmethod
     def _on_tick(self) -> None:

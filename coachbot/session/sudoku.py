@@ -79,9 +79,7 @@ class SudokuSession(EventStream):
 
     def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        if condition not in SUDOKU_CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for sudoku; expected one of "
-                                f"{', '.join(SUDOKU_CONDITIONS)}")
+        self._check_condition(condition, SUDOKU_CONDITIONS)
         self.domain, self.seed, self.condition = domain, int(seed), condition
         self.compliance: Compliance = domain.compliance or load_compliance()
         self.templates = templates or load_templates("common", "rare", "sudoku")

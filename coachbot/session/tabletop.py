@@ -81,8 +81,7 @@ class TabletopSession(EventStream):
 
     def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
                  templates: Templates | None = None):
-        if condition not in CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for tabletop; expected one of {', '.join(CONDITIONS)}")
+        self._check_condition(condition, CONDITIONS)
         self.domain = domain
         self.seed = int(seed)
         self.condition = condition

@@ -43,9 +43,7 @@ class TwoRewardsSession(EventStream):
 
     def __init__(self, domain: TwoRewardsDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        if condition not in GRID_CONDITIONS:
-            raise CoachbotError(f"unknown condition {condition!r} for two-rewards; expected one of "
-                                f"{', '.join(GRID_CONDITIONS)}")
+        self._check_condition(condition, GRID_CONDITIONS)
         self.domain, self.seed, self.condition = domain, int(seed), condition
         self.compliance: Compliance = domain.compliance or load_compliance()
         self.templates = templates or load_templates("common", "rare")
