@@ -234,6 +234,8 @@ def _inspect(args: argparse.Namespace) -> int:
     from coachbot.session.reader import read_log
 
     contents = read_log(args.log)
+    if args.turn is not None:
+        return _inspect_turn(contents, args.turn, args.json)
     kinds = Counter(e.kind for _, e in contents.events)
     summary = {"path": contents.path, "complete": contents.complete, "error": contents.error,
                "metadata": contents.metadata, "attachments": sorted(contents.attachments),
@@ -250,6 +252,36 @@ def _inspect(args: argparse.Namespace) -> int:
                       + ("complete" if contents.complete else f"[yellow]incomplete: {contents.error}[/yellow]"))
         console.print(f"metadata: {contents.metadata.get('coachbot', {})}")
         print_events(console, [e for _, e in contents.events])
+    return 0
+
+
+def _inspect_turn(contents, turn: int, as_json: bool) -> int:
+    """One turn of a log: its events, and the turn manager's account of why the coach spoke or not."""
+    from coachbot.dialogue.turn_manager import explain_plan
+
+    events = [e for _, e in contents.events if e.turn == turn]
+    if not events:
+        last = max((e.turn for _, e in contents.events), default=None)
+        print(f"coachbot: {contents.path}: no turn {turn} in this log (turns 0-{last})", file=sys.stderr)
+        return 2
+    plan = next((e.data for e in events if e.kind == "turn_plan"), None)
+    if as_json:
+        _print_json({"path": contents.path, "turn": turn, "events": [{"kind": e.kind, "data": e.data} for e in events],
+                     "turn_plan": plan})
+        return 0
+    from rich.console import Console
+
+    from coachbot.session.printer import print_events
+
+    console = Console()
+    console.print(f"{contents.path}: turn {turn}")
+    print_events(console, events, steps=True)
+    for e in events:
+        if e.kind == "decision":
+            console.print(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}", style="dim")
+    lines = explain_plan(plan) if plan is not None else ["(this log has no turn_plan record: written before the turn manager)"]
+    for line in lines:
+        console.print(f"  {line}", style="yellow")
     return 0
 
 
@@ -366,6 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ins = sub.add_parser("inspect", help="summarise a session log, even a truncated one")
     ins.add_argument("log")
+    ins.add_argument("--turn", type=int, help="show one turn: its events and why the coach spoke or stayed silent")
     ins.add_argument("--json", action="store_true")
     ins.set_defaults(func=_inspect)
     return p

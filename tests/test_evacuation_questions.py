@@ -46,8 +46,12 @@ def test_why_not_rolls_out_the_alternative_with_its_numbers(tutorial):
 def test_what_if_through_a_region_and_a_cell(tutorial):
     said = ask(tutorial, "what happens if they go through the kitchen?")
     assert said["intent"] == "what_if" and "Going through the kitchen" in said["text"]
-    said = ask(tutorial, "what if they go to row 1, column 1?")
-    assert "row 1, column 1" in said["text"]
+    # cells are said counted from 1 (row 2, column 2 is the 0-based cell (1, 1), a floor square)
+    assert not tutorial.building.is_wall((1, 1))
+    said = ask(tutorial, "what if they go to row 2, column 2?")
+    assert said["intent"] == "what_if" and "row 2, column 2" in said["text"]
+    asked = [e for e in tutorial.step(UserTurn.say("what if they go to row 2, column 2?")) if e.kind == "question"]
+    assert asked and asked[0].data["slots"]["cell"] == "2,2"
 
 
 def test_what_if_region_route_really_enters_the_region():

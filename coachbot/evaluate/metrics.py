@@ -77,7 +77,8 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
     moves = complied = j_moves = j_complied = 0
     seconds: list[float] = []
     j_seconds: list[float] = []
-    counts = dict(user_turns=0, questions=0, coach_utterances=0, decisions=0, spoken=0, justifications=0)
+    counts = dict(user_turns=0, questions=0, coach_utterances=0, decisions=0, spoken=0, justifications=0,
+                  held_back=0, dropped=0)
     warnings = heeded = learned = 0
     repairs: list[dict] = []
     end: dict | None = None
@@ -118,6 +119,9 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
                     justified_turns.add(e.turn)
             elif scenario in SEARCH and condition == "none" and (d.get("numbers") or {}).get("voi"):
                 justified_turns.add(e.turn)
+        elif kind == "turn_plan":  # the turn manager: interventions that had to wait, or went stale
+            counts["held_back"] += sum(1 for x in d.get("deferred", []) if x.get("turn") == e.turn)
+            counts["dropped"] += len(d.get("dropped", []))
         elif kind == "justification":
             counts["justifications"] += 1
             justified_turns.add(e.turn)

@@ -59,6 +59,7 @@ class EvacuationSession(EventStream):
     """One evacuation episode with a coach. See the module docstring."""
 
     scenario = "evacuation"
+    capability = "evacuation"
 
     def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
         self._check_condition(condition, CONDITIONS)
@@ -219,8 +220,8 @@ class EvacuationSession(EventStream):
             if exit_ is not None:
                 self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=ev.steps)
                 return
-            self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0],
-                      col=ev.position[1], steps=ev.steps)
+            self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0] + 1,
+                      col=ev.position[1] + 1, steps=ev.steps)  # spoken from 1, as in every scenario
         elif name == "repeat":
             if self.last_line is None:
                 self._say("repeat_nothing", intent="repeat")

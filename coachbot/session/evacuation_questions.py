@@ -70,11 +70,16 @@ def _target(s, slots: dict[str, str]) -> tuple[str, Any] | None:
         return "region", b.region_by_id(ident)
     if kind == "direction" and ident in s.world.grid.mdp.action_names:
         return "direction", ident
-    if "cell" in slots:
-        r, c = (int(v) for v in slots["cell"].split(","))
+    if "cell" in slots:  # said counted from 1, as the coach says cells
+        r, c = (int(v) - 1 for v in slots["cell"].split(","))
         if b.in_bounds((r, c)) and not b.is_wall((r, c)):
             return "cell", (r, c)
     return None
+
+
+def _cell_label(s, cell) -> str:
+    """A cell in words, counted from 1 like every scenario says cells (events keep it 0-based)."""
+    return _fixed(s, "alt_label_cell", row=cell[0] + 1, col=cell[1] + 1)
 
 
 def _contrast(s, name: str, slots: dict[str, str]) -> None:
@@ -89,7 +94,7 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
     elif kind == "region":
         phases, label = alt.via_cells(w, what.cells), _fixed(s, "alt_label_region", region=what.phrase)
     elif kind == "cell":
-        phases, label = alt.via_cells(w, [what]), _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+        phases, label = alt.via_cells(w, [what]), _cell_label(s, what)
     else:
         phases, label = alt.via_direction(w, what), _fixed(s, "alt_label_direction", direction=what)
     rng = s._rng_coach
@@ -152,7 +157,7 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
     else:
         cells = [what.cell] if kind == "exit" else (what.cells if kind == "region" else [what])
         yes, no = pq.states_routing(w, policy, cells, fires)
-        place = what.phrase if kind != "cell" else _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+        place = what.phrase if kind != "cell" else _cell_label(s, what)
         fields = dict(place=place)
         prefix = "when_do_you_exit" if kind == "exit" else "when_do_you_route"
     if not yes:
@@ -184,7 +189,7 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
         s._say("wdydw_exit", intent="what_do_you_do_when", exit=what.phrase)
         return
     cells = what.cells if kind == "region" else [what]
-    place = what.phrase if kind == "region" else _fixed(s, "alt_label_cell", row=what[0], col=what[1])
+    place = what.phrase if kind == "region" else _cell_label(s, what)
     by_action = pq.actions_in(w, policy, cells, fires)
     if not by_action:
         s._say("wdydw_none", intent="what_do_you_do_when", place=place)

@@ -94,6 +94,12 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
         ["text", "template"],
     ),
     "system_message": _obj({"text": {"type": "string"}}, ["text"]),
+    # the turn manager's record of each turn: what spoke, waited, was dropped, stayed silent (issue 7)
+    "turn_plan": _obj(
+        {"spoke": {"type": "array"}, "deferred": {"type": "array"}, "dropped": {"type": "array"},
+         "silent": {"type": "array"}, "answers": {"type": "integer"}},
+        ["spoke", "deferred", "dropped", "silent", "answers"],
+    ),
     # evacuation questions (issue 7): the figures behind a why-not / what-if / policy-query answer
     "question": _obj({"intent": {"type": "string"}, "slots": {"type": "object"}, "numbers": {"type": "object"}},
                      ["intent", "numbers"]),
