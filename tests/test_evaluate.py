@@ -233,3 +233,24 @@ def test_rare_study_is_reproduced_from_its_logs(tmp_path):
         assert round(p["interruptions_per_session"], 3) == s["interruptions_per_game"]
         assert (round(p["heeded"], 3) if p["heeded"] is not None else None) == s["heeded"]
         assert round(p["moves"], 2) == s["moves_per_game"]
+
+
+def test_justification_study_is_reproduced_from_its_logs(tmp_path):
+    """`coachbot study justification --logs`: the logs alone give the study's per-condition table."""
+    from types import SimpleNamespace
+
+    from coachbot.session.search_studies import JUSTIFICATION_CONDITIONS, justification
+
+    study = {r["condition"]: r for r in justification(
+        SimpleNamespace(participants=1, seed=2, workers=1, logs=str(tmp_path)))["rows"]}
+    pooled = {r["condition"]: r for r in evaluate_logs(sorted(tmp_path.glob("*.mcap")), workers=1)["pooled"]}
+    assert set(pooled) == set(JUSTIFICATION_CONDITIONS)
+    for c in JUSTIFICATION_CONDITIONS:
+        s, p = study[c], pooled[c]
+        assert p["scenario"] == "treasure" and p["sessions"] == s["participants"]
+        assert round(p["compliance"], 3) == s["compliance"]
+        cj = p["compliance_justified"]
+        assert (round(cj, 3) if cj is not None else None) == s["compliance_during_justification"]
+        assert round(p["targets_found"], 2) == s["targets_found"]
+        assert round(p["moves"], 1) == s["moves"]
+        assert round(p["seconds_per_move"], 2) == s["seconds_per_move"]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import os
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
@@ -94,11 +95,17 @@ def voi_timing(args) -> dict:
 def _participant_task(task: tuple[int, str, str]) -> dict:
     from coachbot.search.grid import MOVE_NAMES
     from coachbot.search.participants import Participant, load_participants
+    from coachbot.session.driver import SessionRunner
     from coachbot.session.turns import UserTurn
 
-    seed, condition, model_path = task
+    seed, condition, model_path, logs = task
     s = _treasure(seed, condition)
-    s.start()
+    # With ``logs``, the session is written as an MCAP log whose clock is the participant's simulated
+    # time, so `coachbot eval` recomputes every column of the table (seconds per move included).
+    clock = [0.0]
+    log = None if logs is None else Path(logs) / f"justification-{condition}-{seed}.mcap"
+    runner = SessionRunner(s, log, clock=lambda: round(clock[0] * 1e9))
+    runner.start()
     person = Participant(load_participants(model_path), np.random.default_rng([seed, 7]))
     w = s.world
     moves = complied = j_moves = j_complied = 0
@@ -114,10 +121,14 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
         legal = [m for i, m in enumerate(MOVE_NAMES) if int(w.map.succ[i, w.human]) != w.human]
         path = [w.map.cell_of(x) for x in rec.path] if rec is not None else []
         actions = list(rec.actions) if rec is not None else []
-        action, ok, secs = person.decide(here, path, actions, changed, justified, s.goal, here in s.settled, legal)
+        action, _, secs = person.decide(here, path, actions, changed, justified, s.goal, here in s.settled, legal)
+        # Compliance as an observer (and `coachbot eval`) sees it: the move is the one recommended,
+        # whether the participant chose to follow or their own plan happened to agree.
+        ok = bool(actions) and action == actions[0]
         at_goal = rec is not None and rec.goal is not None and rec.goal == w.human
         found = w.found
-        s.step(UserTurn.say(action))
+        clock[0] += secs
+        runner.step(UserTurn.say(action))
         if action == s.goal:
             person.after_dig(at_goal, w.found > found)
         moves += 1
@@ -126,6 +137,7 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
         if voi_turn:
             j_moves += 1
             j_complied += ok
+    runner.close()
     return {"condition": condition, "seed": seed, "moves": s.played, "found": w.found,
             "compliance": complied / max(1, moves), "j_moves": j_moves, "j_complied": j_complied,
             "seconds": seconds / max(1, moves), "trust": person.trust}
@@ -134,7 +146,8 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
 def justification(args) -> dict:
     n = args.participants or 20
     model = str(domains_dir() / "participants_search.toml")
-    tasks = [(args.seed * 1000 + i, c, model) for c in JUSTIFICATION_CONDITIONS for i in range(n)]
+    logs = getattr(args, "logs", None)
+    tasks = [(args.seed * 1000 + i, c, model, logs) for c in JUSTIFICATION_CONDITIONS for i in range(n)]
     results = _pool_map(_participant_task, tasks, args.workers)
     rows = []
     for c in JUSTIFICATION_CONDITIONS:
@@ -151,7 +164,9 @@ def justification(args) -> dict:
             "notes": ["simulated participants: model and parameters in domains/participants_search.toml "
                       "(docs/search.md); seconds per move are the model's, not measured.",
                       "compliance during justification: moves right after a justification ('none': after the "
-                      "turns VOI would have justified)."]}
+                      "turns VOI would have justified).",
+                      "compliance is observed: the move typed is the one recommended (as `coachbot eval` counts it "
+                      "from the logs written with --logs)."]}
 
 
 # --------------------------------------------------------------------------- hmars
