@@ -123,3 +123,49 @@ def test_unknown_wordnet_sense_in_a_task_file_is_a_domain_error(tmp_path):
         prepare(parse_tabletop(text, "t.toml"))
     assert err.value.key == "vocabulary.values.laptop.similar"
     assert "laptop.n.09" in text.splitlines()[err.value.line - 1]
+
+
+def word_vocab():
+    """hand_vocab with words for the relations: "level" names upright, "apart" min_distance."""
+    v = hand_vocab()
+    fns = (Function("upright", ("objects",), E(("upright", "level"))),
+           Function("min_distance", ("objects", "humans", "distance"), E(("apart", "close"))))
+    return Vocabulary(fns, v.types, v.values)
+
+
+def test_function_words_lift_a_leaf_above_its_parent():
+    tree = build_tree(word_vocab())
+    p = FeedbackProcessor(word_vocab(), LanguageSettings())
+    level = score_tree(tree, p.process("keep the cup level"), 0.01)
+    assert level["cup"] == 2.0 and level["upright(cup)"] == 3.0  # 1 + v_f 1 + 1/1
+    assert ranked(["cup", "upright(cup)"], level) == ["upright(cup)", "cup"]
+    # without the relation's word the scores are the thesis's: the leaf ties its parent, tree order decides
+    plain = score_tree(tree, p.process("you spilled the cup"), 0.01)
+    assert plain["cup"] == plain["upright(cup)"] == 2.0
+    assert ranked(["cup", "upright(cup)"], plain) == ["cup", "upright(cup)"]
+
+
+def test_function_words_alone_do_not_start_a_search():
+    tree = build_tree(word_vocab())
+    p = FeedbackProcessor(word_vocab(), LanguageSettings())
+    ev = p.process("level please")
+    assert ev.function_value("upright") == 1.0 and not ev.informative  # PARSEC is guessing: tree order
+    s = score_tree(tree, ev, 0.01)
+    assert s["upright(cup)"] == s["upright(table)"] == 0.0 and s["cup"] == 0.01
+
+
+def test_a_word_that_names_a_parameter_is_not_also_a_function_word():
+    p = FeedbackProcessor(word_vocab(), LanguageSettings())
+    close = p.process("you came too close to me")
+    assert close.value("type:distance") == 1.0 and close.function_value("min_distance") == 0.0
+    apart = p.process("keep us apart, you came close")
+    assert apart.functions["function:min_distance"] == Match(1.0, "apart", "exact")
+
+
+def test_epsilon_goes_to_inner_nodes_and_a_single_value_inherits_its_type():
+    tree = build_tree(hand_vocab())
+    s = score_tree(tree, evidence({"type:humans": 1.0}), 0.01)
+    # no evidence: the value "table" is near the top of the tree (epsilon), the leaf upright(table) is not
+    assert s["table"] == 0.01 and s["upright(table)"] == 0.0
+    # "a person" can only be the user: the user's node scores as if named
+    assert s["type:humans"] == 2.0 and s["user"] == 2.0 and s["cup+user"] == 1.0

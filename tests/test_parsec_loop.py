@@ -178,3 +178,16 @@ def test_no_when_everything_is_refused_and_rounds_run_out():
     with pytest.raises(ValueError, match="unknown PARSEC method"):
         next(parsec(build_tree(v), v, never, FeedbackProcessor(v, LanguageSettings()), method="magic"))
     assert NO == "no"
+
+
+def test_naming_the_relation_asks_the_constraint_first(repairs):
+    # "level" names upright(...), "over" names above(...): the constraint itself is the first question
+    for task, text, first in (("handoff", "Keep the mug level.", "upright(cup)"),
+                              ("pouring", "Hold the mug over the bowl.", {"above(cup, receptacle)",
+                                                                          "above(receptacle, cup)"})):
+        items, result = transcript(repairs[task], text, "tree-nlp")
+        asked = [i.node.id for i in items if isinstance(i, Confirm)]
+        assert asked[0] in ({first} if isinstance(first, str) else first) and result.repaired
+    # "over" with nothing named ("hand it over") is no evidence at all: PARSEC says it is guessing
+    items, _ = transcript(repairs["handoff"], "That was not how to hand something over.", "tree-nlp")
+    assert next(i for i in items if isinstance(i, Ranked)).guessing

@@ -87,6 +87,8 @@ BAD = [
     ("cell = 10", "cell = \"ten\"", "world.cell"),
     ("range = [1, 150]", "range = [150, 1]", "vocabulary.types.distance.range"),
     ("[skill.checks]\nspill = true", "[skill.checks]\nspill = 1", "skill.checks.spill"),
+    ("[vocabulary.function_words.below]", "[vocabulary.function_words.beneath]", "vocabulary.function_words.beneath"),
+    ("exact = [\"below\",", "similar = [\"below\",", "vocabulary.function_words.below.similar"),
 ]
 
 

@@ -77,7 +77,8 @@ def parsec_command(args) -> int:
 
     row = {k: result[k] for k in ("task", "method", "trials", "mean_questions", "sd", "min", "max",
                                   "value_questions", "repaired_trials")}
-    matched = ", ".join(f"{k.split(':')[1]}={m.value:.2f} ({m.word})" for k, m in evidence.values.items() if m.value > 0)
+    matched = ", ".join(f"{k.split(':')[1]}={m.value:.2f} ({m.word})"
+                        for k, m in (*evidence.values.items(), *evidence.functions.items()) if m.value > 0)
     notes = notes + [f"explanation: {args.explanation!r}; matched: {matched or 'nothing (guessing)'}",
                      f"target {result['target']}; the repaired plan succeeds in {result['repaired_trials']} of "
                      f"{result['trials']} trials"]

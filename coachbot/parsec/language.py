@@ -18,6 +18,11 @@ WordNet sense (``table.n.02``, the furniture, not the data table), and with ``ex
 token that is an exact word of some entry is not also compared by similarity with the others
 ("cup" names the cup; WordNet would also find it 0.93 like a "container").
 
+Beyond D, a constraint function may have words of its own (``level`` for ``upright``); their
+values are in :attr:`Evidence.functions` and only refine the score of that function's leaves. A
+token that is an exact word of an entry of D names that parameter, not a relation ("close" is a
+distance), so it never counts as a function word.
+
 Example:
     >>> from coachbot.parsec.vocabulary import Entry, ParamType, Value, Vocabulary
     >>> vocab = Vocabulary((), (ParamType("objects", "an object", Entry(("object",))),),
@@ -34,7 +39,7 @@ from functools import lru_cache
 from typing import Any
 
 from coachbot.parsec.similarity import WordSimilarity
-from coachbot.parsec.vocabulary import Vocabulary
+from coachbot.parsec.vocabulary import Entry, Vocabulary
 
 
 @dataclass(frozen=True)
@@ -70,14 +75,23 @@ class Evidence:
     tokens: tuple[str, ...]
     values: dict[str, Match]
     wordnet: bool
+    functions: dict[str, Match] = field(default_factory=dict)
 
     def value(self, key: str) -> float:
         m = self.values.get(key)
         return m.value if m is not None else 0.0
 
+    def function_value(self, name: str) -> float:
+        """How well the explanation names the constraint function ``name`` itself (0 if it has no words)."""
+        m = self.functions.get(f"function:{name}")
+        return m.value if m is not None else 0.0
+
     @property
     def informative(self) -> bool:
-        """True when some entry scored above zero (else PARSEC is guessing)."""
+        """True when some entry of D scored above zero (else PARSEC is guessing).
+
+        Function words alone do not count: they only refine the score of constraints on named things.
+        """
         return any(m.value > 0 for m in self.values.values())
 
 
@@ -115,7 +129,9 @@ class FeedbackProcessor:
         self.settings = settings
         self.similarity = similarity
         self.entries = vocab.entries()
-        self._exact = {k: {f for w in e.exact for f in (w, _stem(w))} for k, e in self.entries.items()}
+        self.function_entries = vocab.function_entries()
+        self._exact = {k: {f for w in e.exact for f in (w, _stem(w))}
+                       for k, e in (*self.entries.items(), *self.function_entries.items())}
         self._cache: dict[str, Evidence] = {}
 
     def forms(self, token: str) -> set[str]:
@@ -139,22 +155,28 @@ class FeedbackProcessor:
         claimed = {tok for tok in tokens if any(forms[tok] & ex for ex in self._exact.values())}
         compare = [tok for tok in tokens if tok not in self.settings.ignore
                    and not (self.settings.exact_claims and tok in claimed)]
-        values: dict[str, Match] = {}
-        for key, entry in self.entries.items():
-            best = Match(0.0)
-            for tok in tokens:
-                if forms[tok] & self._exact[key]:
-                    best = Match(1.0, tok, "exact")
-                    break
-            if best.value < 1.0 and self.similarity is not None:
-                for tok in compare:
-                    s = max((self.similarity.words(tok, n) for n in entry.similar), default=0.0)
-                    if s >= self.settings.similarity_floor and s > best.value:
-                        best = Match(s, tok, "similar")
-            values[key] = best
-        ev = Evidence(text, tokens, values, self.similarity is not None)
+        values = {key: self._match(key, entry, tokens, forms, compare) for key, entry in self.entries.items()}
+        # a token that names a parameter ("close" names a distance) does not also name a relation
+        free = tuple(tok for tok in tokens if not any(forms[tok] & self._exact[k] for k in self.entries))
+        functions = {key: self._match(key, entry, free, forms, compare)
+                     for key, entry in self.function_entries.items()}
+        ev = Evidence(text, tokens, values, self.similarity is not None, functions)
         self._cache[text] = ev
         return ev
+
+    def _match(self, key: str, entry: Entry, tokens: tuple[str, ...], forms: dict[str, set[str]],
+               compare: list[str]) -> Match:
+        """v_i of one entry: 1 for an exact word, else the best similarity at or above the floor."""
+        for tok in tokens:
+            if forms[tok] & self._exact[key]:
+                return Match(1.0, tok, "exact")
+        best = Match(0.0)
+        if self.similarity is not None:
+            for tok in compare:
+                s = max((self.similarity.words(tok, n) for n in entry.similar), default=0.0)
+                if s >= self.settings.similarity_floor and s > best.value:
+                    best = Match(s, tok, "similar")
+        return best
 
 
 def open_similarity() -> tuple[WordSimilarity | None, str]:

@@ -57,10 +57,18 @@ class Value:
 
 @dataclass(frozen=True)
 class Function:
-    """A constraint function signature in C, e.g. ``min_distance(objects, humans, distance)``."""
+    """A constraint function signature in C, e.g. ``min_distance(objects, humans, distance)``.
+
+    Attributes:
+        entry: Words that name the relation itself ("upright", "level"; "above", "over"). The
+            thesis's dictionary is S ∪ P only; these words add to the score of the function's
+            leaves (see :func:`~coachbot.parsec.scoring.score_tree`), and an empty entry is the
+            thesis exactly.
+    """
 
     name: str
     args: tuple[str, ...]
+    entry: Entry = field(default_factory=Entry)
 
 
 @dataclass(frozen=True)
@@ -139,6 +147,10 @@ class Vocabulary:
         out = {f"type:{t.name}": t.entry for t in self.types}
         out.update({f"value:{v.name}": v.entry for v in self.values})
         return out
+
+    def function_entries(self) -> dict[str, Entry]:
+        """The functions' own words, keyed ``function:<name>`` (only functions that have words)."""
+        return {f"function:{f.name}": f.entry for f in self.functions if f.entry.exact or f.entry.similar}
 
     def units(self) -> dict[str, str]:
         """Unit of each lifted value (``{"distance": "cm"}``)."""

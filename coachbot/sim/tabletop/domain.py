@@ -223,7 +223,7 @@ def parse_tabletop(text: str, path: str = "<string>") -> TabletopDomain:
     task = ck.string(sc, "scenario.task")
     name = ck.string(sc, "scenario.name")
     description = ck.string(sc, "scenario.description", default="")
-    vocab = _vocabulary(ck, ck.table(data, "vocabulary", ("functions", "types", "values")))
+    vocab = _vocabulary(ck, ck.table(data, "vocabulary", ("functions", "types", "values", "function_words")))
     world = _world(ck, ck.table(data, "world", ("width", "depth", "cell", "heights", "tilts", "spill_angle",
                                                 "upright_tolerance", "held", "cup_height", "cup_radius", "objects",
                                                 "humans")), vocab)
@@ -301,6 +301,7 @@ def _vocabulary(ck: _Check, voc: dict) -> Vocabulary:
     values += lifted_values
     functions: list[Function] = []
     ft = ck.table(voc, "vocabulary.functions", None)
+    fw = ck.table(voc, "vocabulary.function_words", None, required=False)
     for name, args in ft.items():
         key = f"vocabulary.functions.{name}"
         if not isinstance(args, list) or not all(isinstance(a, str) for a in args):
@@ -313,9 +314,14 @@ def _vocabulary(ck: _Check, voc: dict) -> Vocabulary:
         problem = check_signature(name, [next(t for t in types if t.name == a) for a in args])
         if problem:
             ck.fail(key, problem)
-        functions.append(Function(name, tuple(args)))
+        words = ck.table(fw, f"vocabulary.function_words.{name}", ("exact",), required=False)
+        functions.append(Function(name, tuple(args), _entry(ck, words, f"vocabulary.function_words.{name}")))
     if not functions:
         ck.fail("vocabulary.functions", "the vocabulary needs at least one constraint function")
+    for name in fw:
+        if name not in ft:
+            ck.fail(f"vocabulary.function_words.{name}", f"{name!r} is not one of the vocabulary's functions "
+                    f"({', '.join(ft)})")
     for t in types:
         if not any(v.type == t.name for v in values):
             ck.fail(f"vocabulary.types.{t.name}", f"type {t.name!r} has no values")
