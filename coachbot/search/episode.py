@@ -4,7 +4,8 @@
 fixed density, puts the human and the drones at the map's centre and assigns each drone a METIS
 segment. :func:`run_episode` plays a fixed step budget with a fully compliant simulated human
 (it takes the first recommended action every turn) and reports targets found and per-turn
-planning times (drones and recommendation together).
+planning times (drones and recommendation together), with a planner's one-off preparation of the
+map (``prepare(world)``, if it has one: H-MARS's METIS partition) timed apart.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from coachbot.search.mars import PlannerConfig
 from coachbot.search.rewards import HumanParams
 from coachbot.search.partition import partition
 from coachbot.search.turn import Planner, drones_act, human_acts
-from coachbot.search.world import SearchWorld, Sensor
+from coachbot.search.world import SearchWorld, SeededSensor, Sensor
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,7 @@ class EpisodeResult:
     found: int
     steps: int
     turn_seconds: list[float] = field(default_factory=list)
+    setup_seconds: float = 0.0  # the planner's one-off preparation of the map (H-MARS: its METIS regions)
 
     @property
     def fraction(self) -> float:
@@ -59,8 +61,20 @@ def task_config(world: SearchWorld, base: PlannerConfig | None = None) -> Planne
     return replace(base, human=HumanParams(alpha=0.8 / max(world.n_targets, 1), beta=20.0, gamma=base.human.gamma))
 
 
-def generated_world(n_states: int, rng: np.random.Generator, settings: EpisodeSettings) -> SearchWorld:
-    """A fresh world on a generated map (deterministic in ``rng``)."""
+def task_world(n_states: int, task: int, settings: EpisodeSettings, seed: int = 0) -> SearchWorld:
+    """Generated task number ``task`` of about ``n_states`` states: its map, targets and sensor noise.
+
+    Every planner compared on a task plays the same world: the map and targets come from
+    ``default_rng([seed, n_states, task])`` and the readings from a :class:`SeededSensor` keyed
+    on the same numbers (the k-th reading of a square is the same whoever takes it).
+    """
+    return generated_world(n_states, np.random.default_rng([seed, n_states, task]), settings,
+                           noise=(seed, n_states, task))
+
+
+def generated_world(n_states: int, rng: np.random.Generator, settings: EpisodeSettings,
+                    noise: tuple[int, ...] | None = None) -> SearchWorld:
+    """A fresh world on a generated map (deterministic in ``rng``); ``noise`` keys a :class:`SeededSensor`."""
     m = SearchMap(generate_map(n_states, rng, obstacles=settings.obstacles))
     n_targets = max(1, int(round(settings.density * m.n_states)))
     targets = np.zeros(m.n_states, dtype=bool)
@@ -71,13 +85,19 @@ def generated_world(n_states: int, rng: np.random.Generator, settings: EpisodeSe
     if segments is not None and int(segments.max()) + 1 != settings.drones:
         segments = segments % settings.drones
     return SearchWorld(m, targets, uniform_prior(m.n_states, n_targets), start, [start] * settings.drones,
-                       Sensor(settings.fp, settings.fn), n_targets, segments=segments)
+                       Sensor(settings.fp, settings.fn) if noise is None else
+                       SeededSensor(settings.fp, settings.fn, tuple(noise)), n_targets, segments=segments)
 
 
 def run_episode(world: SearchWorld, planner: Planner, settings: EpisodeSettings, rng: np.random.Generator,
                 *, goal_action: str = "dig", time_limit: float | None = None) -> EpisodeResult:
     """Play ``settings.steps`` human actions; stop early if a turn's planning exceeds ``time_limit`` seconds."""
     result = EpisodeResult(planner.name, world.map.n_states, world.n_targets, 0, 0)
+    prepare = getattr(planner, "prepare", None)
+    if prepare is not None:  # once per map, before the first turn; timed apart from the turns
+        t0 = time.perf_counter()
+        prepare(world)
+        result.setup_seconds = time.perf_counter() - t0
     for _ in range(settings.steps):
         t0 = time.perf_counter()
         drones_act(world, planner, settings.speed, rng)

@@ -12,7 +12,9 @@ Every agent decision (a drone's next move, the human's recommendation) goes thro
    square: a recommendation ends with one dig) less :func:`human_travel` per hop to the region's
    nearest cell, Eq. 5.2's step penalty over its goal reward. A drone: the region's mean
    uncertainty (what a step there scans) discounted by Eq. 5.1's ``gamma`` per hop to it
-   (:func:`_best_discounted`). Explicit ``human_travel`` / ``robot_travel`` and
+   (:func:`_discounted_scores`) and by the human MDP's ``gamma`` per hop from the human to it
+   (``robot_human_gamma``): a reading is worth what the human can still dig of it, so drones
+   confirm targets where the human can reach them. Explicit ``human_travel`` / ``robot_travel`` and
    ``human_region_value="sum"`` give the earlier linear scores (summed PMF / uncertainty less a
    fixed cost per hop). If another region scores best, the agent is routed to that region's
    nearest cell (for the human the recommendation then continues with a phase-3 plan inside the
@@ -33,6 +35,11 @@ from coachbot.search.mars import PlannerConfig, Recommendation, make_recommendat
 from coachbot.search.partition import Regions, default_parts, partition
 from coachbot.search.rewards import human_mdp, robot_mdp, spread_term
 from coachbot.search.world import SearchWorld
+
+
+#: Phase 2's search horizon for a drone: regions whose discount ``gamma ** hops`` is below this are
+#: only looked at if nothing nearer is worth more than they could be (see :func:`_discounted_scores`).
+REACH_PRECISION = 1e-3
 
 
 def sub_succ(succ: np.ndarray, states: np.ndarray, n_states: int) -> np.ndarray:
@@ -62,6 +69,12 @@ class HMARS:
         self._regions: Regions | None = None
         self._map_id: int | None = None
         self.last_phase: dict[int, str] = {}
+        self._reach_key: tuple | None = None
+        self._reach = np.zeros(0)
+
+    def prepare(self, world: SearchWorld) -> None:
+        """Partition the map before the first turn (the thesis computes regions once per environment)."""
+        self.regions(world)
 
     def regions(self, world: SearchWorld) -> Regions:
         """The map's METIS regions, computed once per map."""
@@ -86,17 +99,31 @@ class HMARS:
                 self.last_phase[i] = "local"
                 return self._robot_solve(world, i, window, weight)
         regions = self.regions(world)
-        dist, pred = m.hops_tree(pos)
         here = int(regions.labels[pos])
         if cfg.robot_travel is None:
-            best = _best_discounted(regions, regions.sums(unc) / regions.sizes, dist, cfg.robot.gamma, here)
+            rate = regions.sums(unc) / regions.sizes
+            near = cfg.human.gamma if cfg.robot_human_gamma is None else cfg.robot_human_gamma
+            if near < 1.0:  # a reading is worth what the human can still dig of it
+                rate = rate * near ** self._human_reach(world, regions)
+            dist, pred, score = _discounted_scores(m, pos, regions, rate, cfg.robot.gamma)
+            best = int(np.argmax(score))
+            best = here if score[here] >= score[best] else best
         else:
+            dist, pred = m.hops_tree(pos)
             best = self._best_region(regions, regions.sums(unc), dist, cfg.robot_travel, here)
         if best != here:
             self.last_phase[i] = "travel"
             return _first_move(m, pos, _nearest_in(regions, best, dist), pred)
         self.last_phase[i] = "region"
         return self._robot_solve(world, i, regions.states[here], weight)
+
+    def _human_reach(self, world: SearchWorld, regions: Regions) -> np.ndarray:
+        """Hops from the human to each region's nearest square (one search per human position, not per drone step)."""
+        key = (id(world.map), world.human)
+        if self._reach_key != key:
+            self._reach = regions.min_per_region(world.map.hops(world.human))  # inf: unreachable, worth 0
+            self._reach_key = key
+        return self._reach
 
     def _robot_solve(self, world: SearchWorld, i: int, states: np.ndarray, weight: np.ndarray | None) -> int:
         m, cfg = world.map, self.cfg
@@ -149,28 +176,38 @@ class HMARS:
         return here if score[here] >= score[best] else best
 
 
-def _best_discounted(regions: Regions, rate: np.ndarray, dist: np.ndarray, gamma: float, here: int) -> int:
-    """Phase 2 for a drone: the region whose per-step uncertainty, discounted over the hops there, is highest.
+def _discounted_scores(m, pos: int, regions: Regions, rate: np.ndarray, gamma: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Phase 2 for a drone: each region's per-step uncertainty, discounted over the hops there.
 
     Regions as states of Eq. 5.1: a drone scans one square per step, so a region pays about its
     mean uncertainty per step, from the step it arrives; arriving ``d`` hops later discounts that
     stream by ``gamma ** d`` (the MDP's own discount). Unlike a summed uncertainty less a fixed
     cost per hop, this does not depend on region size, so it behaves the same at 1k and 100k states.
 
+    The breadth-first search from the drone stops at :data:`REACH_PRECISION`'s horizon (``gamma ** L``
+    below 0.1%): a region beyond it is worth at most ``max(rate) * gamma ** (L + 1)``, so if a
+    region within it scores more, the answer is the same as the whole map's; otherwise the search
+    is redone over the whole map. Returns (hops, predecessors, score per region; -inf: not reached).
+
     Example:
         >>> import numpy as np
+        >>> from coachbot.search.grid import SearchMap
         >>> from coachbot.search.partition import _regions
-        >>> r = _regions(np.array([0, 0, 1, 1, 2, 2]))
-        >>> rate = np.array([0.004, 0.01, 0.01])  # here is half searched; 1 is 2 hops, 2 is 9 hops away
-        >>> _best_discounted(r, rate, np.array([0.0, 1, 2, 3, 9, 10]), 0.9, 0)
-        1
-        >>> _best_discounted(r, np.array([0.004, 0.0, 0.01]), np.array([0.0, 1, 2, 3, 9, 10]), 0.9, 0)
-        0
+        >>> m = SearchMap(np.ones((1, 12), bool))
+        >>> r = _regions(np.repeat([0, 1, 2], 4))
+        >>> _, _, score = _discounted_scores(m, 0, r, np.array([0.004, 0.01, 0.01]), 0.5)
+        >>> [round(float(x), 6) for x in score]  # region 1 is 4 hops away, region 2 eight
+        [0.004, 0.000625, 3.9e-05]
     """
-    reach = regions.min_per_region(dist)
-    score = np.where(np.isfinite(reach), rate * gamma ** np.where(np.isfinite(reach), reach, 0.0), -np.inf)
-    best = int(np.argmax(score))
-    return here if score[here] >= score[best] else best
+    limit = int(np.ceil(np.log(REACH_PRECISION) / np.log(gamma))) if 0.0 < gamma < 1.0 else None
+    for lim in (limit, None) if limit is not None else (None,):
+        dist, pred = m.hops_tree(pos, limit=lim)
+        reach = regions.min_per_region(dist)
+        score = np.where(np.isfinite(reach), rate * gamma ** np.where(np.isfinite(reach), reach, 0.0), -np.inf)
+        if lim is None or score.max() >= rate.max(initial=0.0) * gamma ** (lim + 1):
+            break
+    return dist, pred, score
 
 
 def human_travel(cfg: PlannerConfig, goals_left: float) -> float:

@@ -39,6 +39,7 @@ class PlannerConfig:
     # phase 2 (see coachbot.search.hmars): None derives the travel cost from the MDP's own rewards
     human_travel: float | None = None  # expected targets given up per hop (None: Eq. 5.2 penalty / beta)
     robot_travel: float | None = None  # None: mean uncertainty discounted by gamma per hop; else summed less this
+    robot_human_gamma: float | None = None  # drones: region value discounted per hop from the human (None: human.gamma; 1: off)
     human_region_value: str = "best"  # a region's worth to the human: its "best" square's pmf, or the "sum"
     regions: int | None = None  # number of regions (default about sqrt(states), the 2-level optimum)
     horizon: int = 12  # limited-horizon A*: search radius in hops

@@ -27,8 +27,34 @@ class Sensor:
 
     def read(self, has_target: bool, rng: np.random.Generator) -> bool:
         """One noisy reading of a cell."""
-        u = float(rng.random())
+        return self.verdict(float(rng.random()), has_target)
+
+    def verdict(self, u: float, has_target: bool) -> bool:
+        """The reading a uniform draw ``u`` gives: a miss below ``fn`` over a target, a false alarm below ``fp`` elsewhere."""
         return (u >= self.fn) if has_target else (u < self.fp)
+
+    def read_at(self, state: int, has_target: bool, rng: np.random.Generator) -> bool:
+        """One noisy reading of square ``state`` (this sensor ignores which square it is)."""
+        return self.read(has_target, rng)
+
+
+@dataclass(frozen=True)
+class SeededSensor(Sensor):
+    """A detector whose noise is fixed per square and per visit: common random numbers for comparisons.
+
+    The k-th reading of square s draws its uniform from ``default_rng([*seed, s, k])``, so two
+    planners that scan the same square the same number of times get the same readings, wherever
+    and in whatever order their drones fly. Used on generated tasks (:mod:`coachbot.search.episode`)
+    so that planners are compared on the same maps, targets and sensor noise.
+    """
+
+    seed: tuple[int, ...] = (0,)
+    visits: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def read_at(self, state: int, has_target: bool, rng: np.random.Generator) -> bool:
+        k = self.visits.get(state, 0)
+        self.visits[state] = k + 1
+        return self.verdict(float(np.random.default_rng([*self.seed, int(state), k]).random()), has_target)
 
 
 @dataclass
@@ -69,7 +95,7 @@ class SearchWorld:
         """Fly drone ``i`` one square with ``move`` and read the square below; return (state, reading)."""
         s = int(self.map.succ[move, self.drones[i]])
         self.drones[i] = s
-        z = self.sensor.read(bool(self.targets[s]), rng)
+        z = self.sensor.read_at(s, bool(self.targets[s]), rng)
         self.pmf = bayes_update(self.pmf, np.array([s]), np.array([z]), fp=self.sensor.fp, fn=self.sensor.fn)
         return s, z
 

@@ -31,6 +31,7 @@ TIMING_TURNS = 21
 STRATEGIES = ("always", "every", "voi")
 JUSTIFICATION_CONDITIONS = ("global_policy", "local_policy", "global_environment", "local_environment", "none", "auto")
 HMARS_SIZES = (1_000, 3_000, 10_000, 30_000, 100_000)
+HMARS_RUNS = {1_000: 10, 3_000: 10, 10_000: 6, 30_000: 3, 100_000: 3}  # runs per size unless --participants
 FLAT_MAX_STATES = 30_000  # flat MARS is left out of the study above this (its turns take seconds; see the bench)
 
 
@@ -170,52 +171,57 @@ def justification(args) -> dict:
 
 
 # --------------------------------------------------------------------------- hmars
-def _hmars_task(task: tuple[int, int, str, int]) -> dict:
+def _hmars_task(task: tuple[int, int, int, str, int]) -> dict:
     from coachbot.search.astar import LimitedAStar
-    from coachbot.search.episode import (
-        EpisodeSettings,
-        generated_world,
-        run_episode,
-        task_config,
-    )
+    from coachbot.search.episode import EpisodeSettings, run_episode, task_config, task_world
     from coachbot.search.hmars import HMARS
     from coachbot.search.mars import FlatMARS
 
-    states, seed, method, steps = task
+    states, seed, k, method, steps = task
     settings = EpisodeSettings(steps=steps)
-    world = generated_world(states, np.random.default_rng([seed, states]), settings)
+    world = task_world(states, k, settings, seed=seed)  # the same map, targets and sensor noise for every method
     cfg = task_config(world)
     planner = {"hmars": lambda: HMARS(cfg), "hmars-no-phase1": lambda: HMARS(cfg, phase1=False),
                "mars": lambda: FlatMARS(cfg), "astar": lambda: LimitedAStar(cfg)}[method]()
-    r = run_episode(world, planner, settings, np.random.default_rng([seed, states, 1]))
-    return {"method": method, "states": r.states, "size": states, "seed": seed, "targets": r.targets,
+    r = run_episode(world, planner, settings, np.random.default_rng([seed, states, k]))
+    return {"method": method, "states": r.states, "size": states, "task": k, "targets": r.targets,
             "found": r.found, "fraction": r.fraction, "turn_seconds": float(np.median(r.turn_seconds))}
 
 
 def hmars(args) -> dict:
-    runs = args.participants or 3
     steps = 100
     sizes = HMARS_SIZES if args.sessions is None else HMARS_SIZES[: max(1, args.sessions)]
     methods = ("hmars", "hmars-no-phase1", "mars", "astar")
-    tasks = [(n, args.seed * 1000 + i, m, steps) for n in sizes for m in methods for i in range(runs)
+    runs = {n: args.participants or HMARS_RUNS[n] for n in sizes}
+    tasks = [(n, args.seed, k, m, steps) for n in sizes for m in methods for k in range(runs[n])
              if not (m == "mars" and n > FLAT_MAX_STATES)]
     results = _pool_map(_hmars_task, tasks, args.workers)
     rows = []
     for n in sizes:
+        flat = {r["task"]: r["found"] for r in results if r["size"] == n and r["method"] == "mars"}
         for m in methods:
             rs = [r for r in results if r["size"] == n and r["method"] == m]
             if not rs:
                 continue
-            rows.append({"method": m, "states": int(np.mean([r["states"] for r in rs])), "runs": len(rs),
-                         "targets": int(np.mean([r["targets"] for r in rs])),
-                         "found": round(float(np.mean([r["found"] for r in rs])), 2),
-                         "percent_found": round(100 * float(np.mean([r["fraction"] for r in rs])), 2),
-                         "seconds_per_turn": round(float(np.mean([r["turn_seconds"] for r in rs])), 4)})
+            found = np.array([r["found"] for r in rs], dtype=float)
+            row = {"method": m, "states": int(np.mean([r["states"] for r in rs])), "runs": len(rs),
+                   "targets": int(np.mean([r["targets"] for r in rs])),
+                   "found": round(float(found.mean()), 2),
+                   "found_sd": round(float(found.std(ddof=1)), 2) if len(rs) > 1 else 0.0,
+                   "percent_found": round(100 * float(np.mean([r["fraction"] for r in rs])), 2),
+                   "seconds_per_turn": round(float(np.mean([r["turn_seconds"] for r in rs])), 4)}
+            if flat and m != "mars":
+                d = np.array([r["found"] - flat[r["task"]] for r in rs])
+                row["vs_flat"] = f"{int((d > 0).sum())}/{int((d == 0).sum())}/{int((d < 0).sum())}"
+            rows.append(row)
     return {"study": "hmars", "rows": rows,
             "notes": [f"{steps} human steps per run, 4 drones at 3 squares per step, targets at 1% density, "
                       "sensor 5% false positives / 5% false negatives; a fully compliant simulated human.",
+                      "every method plays the same tasks (map, targets, sensor noise per square and visit); "
+                      "vs_flat = wins/ties/losses against flat MARS task by task.",
                       f"flat MARS is not run above {FLAT_MAX_STATES} states here (see `coachbot bench mars`); "
-                      "--sessions N limits the study to the first N sizes; --participants sets runs per size."]}
+                      "--sessions N limits the study to the first N sizes; --participants sets runs per size "
+                      f"(default {', '.join(f'{n}: {r}' for n, r in HMARS_RUNS.items())})."]}
 
 
 __all__: list[Any] = ["voi_timing", "justification", "hmars"]
