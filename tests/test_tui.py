@@ -223,6 +223,49 @@ async def test_layout_fits_80x24_with_a_40x40_building(tmp_path):
         await pilot.press("q")
 
 
+@pytest.mark.parametrize("scenario", ["evacuation", "navigation", "minesweeper"])
+async def test_a_large_screen_zooms_the_map_and_widens_the_chat(tmp_path, scenario):
+    app = CoachApp(open_scenario(scenario, seed=0), tmp_path / "l.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("n")
+        small_world, small_chat, small_lines = app.world.size, app.chat.size, len(app.chat.lines)
+        await pilot.resize_terminal(160, 48)
+        await pilot.pause()
+        domain = getattr(app.session, "building", None) or app.session.domain
+        # The world view grows: every map cell is drawn 4 columns wide and 2 rows tall.
+        assert app.world.size.width >= 4 * domain.width > small_world.width
+        rows = app.world.render().plain.split("\n")
+        assert len(rows) >= 2 * domain.height and "@" in app.world.render().plain
+        assert_fits(app.world.render(), app.world.size.width, app.world.size.height)
+        # The chat gets more room, and what it showed is re-wrapped to it: fewer, longer lines.
+        assert app.chat.size.width > 1.5 * small_chat.width
+        assert len(app.chat.lines) < small_lines
+        assert max(len(strip.text.rstrip()) for strip in app.chat.lines) > small_chat.width
+        # Back to 80x24: two columns per cell again, everything fits.
+        await pilot.resize_terminal(*SIZE)
+        await pilot.pause()
+        assert app.world.size == small_world
+        assert_fits(app.world.render(), app.world.size.width, app.world.size.height)
+        assert max(len(strip.text.rstrip()) for strip in app.chat.lines) <= small_chat.width
+
+
+def test_the_tabletop_is_drawn_zoomed_when_there_is_room():
+    from coachbot.tui.tabletop_view import render_tabletop
+
+    session = started(open_scenario("tabletop", seed=0))
+    w = session.domain.world
+    cols, rows = int(w.width // w.cell), int(w.depth // w.cell)
+    big = render_tabletop(session.view(), max_width=4 * cols + 2, max_height=2 * rows + 11)
+    small = render_tabletop(session.view(), max_width=2 * cols + 2, max_height=19)
+    assert_fits(big, 4 * cols + 2, 2 * rows + 11)
+    assert_fits(small, 2 * cols + 2, 19)
+    border = next(r for r in big.plain.split("\n") if r.startswith("┌"))
+    assert len(border) == 4 * cols + 2
+    assert sum(r.startswith("│") for r in big.plain.split("\n")) == 2 * rows
+    assert sum(r.startswith("│") for r in small.plain.split("\n")) == rows
+    assert "U" in big.plain and "U" in small.plain
+
+
 # --------------------------------------------------------------------------- world view rendering
 def started(session):
     session.start()
@@ -238,12 +281,16 @@ def test_render_tutorial_fits_80x24_and_shows_everything():
     b = view.building
     assert plain.count("@") >= 1 and "█" in plain and "F" in plain and "E" in plain
     assert b.name in plain
-    # The whole 10x10 house is drawn, two columns per cell: 10 map rows of 20 columns.
+    # With room for it the whole 10x10 house is drawn zoomed: 4 columns and 2 rows per cell.
     rows = plain.split("\n")
-    map_rows = rows[1:1 + b.height]
-    assert all(len(r) == 2 * b.width for r in map_rows)
+    map_rows = rows[1:1 + 2 * b.height]
+    assert all(len(r) == 4 * b.width for r in map_rows)
     r, c = view.position
-    assert map_rows[r][2 * c] == "@"
+    assert map_rows[2 * r][4 * c + 1] == "@" and map_rows[2 * r + 1][4 * c:4 * c + 4].strip() == ""
+    # In the world view's room at 80x24 (about 20x19) it is two columns per cell: 10 rows of 20.
+    small = render_evacuation(view, max_width=2 * b.width, max_height=19).plain.split("\n")
+    assert all(len(r) == 2 * b.width for r in small[1:1 + b.height])
+    assert small[1 + r][2 * c] == "@"
     # The coach's warning is highlighted, the plan drawn, every legend label present.
     assert view.highlight and view.plan
     warned = [span for span in text.spans if "dark_red" in str(span.style)]
@@ -333,21 +380,56 @@ def _headless_run(monkeypatch):
     monkeypatch.setattr(CoachApp, "run", functools.partialmethod(App.run, headless=True, size=SIZE))
 
 
-def test_run_app_returns_the_finished_log_when_the_app_crashes(tmp_path, monkeypatch):
+def test_run_app_returns_the_finished_log_when_a_turn_crashes(tmp_path, monkeypatch):
     _headless_run(monkeypatch)
+    session = open_scenario("evacuation", seed=0)
+    step = session.step
+    calls = []
+
+    def step_then_crash(turn):  # on the worker thread: the second turn raises
+        calls.append(turn)
+        if len(calls) == 2:
+            raise RuntimeError("boom")
+        return step(turn)
+
+    session.step = step_then_crash
+    mount = CoachApp.on_mount
+
+    def mount_and_play(self):
+        mount(self)
+        self.play_turn(app_module.UserTurn.tick())
+        self.play_turn(app_module.UserTurn.tick())
+        self.play_turn(app_module.UserTurn.tick())  # never played: the session stops at the crash
+
+    monkeypatch.setattr(CoachApp, "on_mount", mount_and_play)
+    log = tmp_path / "crash.mcap"
+    path, code = run_app(session, log)
+    assert path == log and code != 0  # the worker's exception crashes the app: a non-zero exit code
+    assert len(calls) == 2
+    contents = read_log(log)
+    assert contents.complete, contents.error
+    assert sum(e.kind == "world_step" for _, e in contents.events) == 1
+
+
+def test_a_ui_crash_during_a_turn_still_logs_every_played_turn(tmp_path, monkeypatch):
+    _headless_run(monkeypatch)
+    apps = []
 
     def crash(self):
-        self._show(self.runner.start())
-        self.play_turn(app_module.UserTurn.tick())
-        raise RuntimeError("boom")
+        apps.append(self)
+        self._show(self.runner.start(), None, False)
+        for _ in range(3):
+            self.play_turn(app_module.UserTurn.tick())
+        raise RuntimeError("boom")  # while the worker plays the turns
 
     monkeypatch.setattr(CoachApp, "on_mount", crash)
     log = tmp_path / "crash.mcap"
     path, code = run_app(open_scenario("evacuation", seed=0), log)
-    assert path == log and code != 0  # the crash is passed on as a non-zero exit code
+    assert path == log and code != 0
     contents = read_log(log)
     assert contents.complete, contents.error
-    assert sum(e.kind == "world_step" for _, e in contents.events) == 1
+    # run_app waited for the turn being played (later ones were dropped): the log has all it played.
+    assert [e for _, e in contents.events] == apps[0].runner.events
 
 
 def test_run_app_closes_the_log_when_interrupted(tmp_path, monkeypatch):
@@ -375,7 +457,7 @@ KILLED_SCRIPT = textwrap.dedent("""
             for _ in range(turns - 1):
                 await pilot.press("n")
             await pilot.press("slash", *"why?", "enter")
-            await pilot.pause()
+            await app.turns_settled()
             print("ready", len(app.runner.events), flush=True)
             await asyncio.sleep(600)
 

@@ -1,4 +1,4 @@
-"""Snapshot tests of the TUI at 80x24 (pytest-textual-snapshot; refresh with ``--snapshot-update``).
+"""Snapshot tests of the TUI at 80x24 and 160x48 (pytest-textual-snapshot; refresh with ``--snapshot-update``).
 
 Deterministic by construction: seed 0, a fixed log file name (the status bar shows it), no clock
 in view, and the world view focused (no blinking input cursor).
@@ -29,3 +29,8 @@ def test_help_screen(snap_compare, tmp_path):
 
 def test_inspector_open(snap_compare, tmp_path):
     assert snap_compare(evacuation_app(tmp_path), press=["n", APP_KEYS["inspector"]], terminal_size=SIZE)
+
+
+def test_evacuation_160x48(snap_compare, tmp_path):
+    """A large screen: the map drawn zoomed (4x2 per cell), the chat wrapped to its wider pane."""
+    assert snap_compare(evacuation_app(tmp_path), press=["n", "n"], terminal_size=(160, 48))

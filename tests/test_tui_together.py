@@ -3,11 +3,17 @@ inspector, light/dark themes and the command palette's commands."""
 
 from __future__ import annotations
 
+import asyncio
+import threading
 import time
 
+import pytest
 from textual import events
 
 from coachbot.scenarios import open_scenario
+from coachbot.session.events import Event
+from coachbot.session.reader import read_log
+from coachbot.session.replay import replay_log
 from coachbot.tui.app import APP_KEYS, PALETTE_KEY, THEMES, ChatInput, CoachApp
 from coachbot.tui.help_screen import HelpScreen, help_lines
 from coachbot.tui.inspector import Inspector, inspector_lines, summary
@@ -30,23 +36,244 @@ async def test_lines_typed_during_a_slow_turn_stay_separate_and_in_order(tmp_pat
         assert isinstance(app.focused, ChatInput)
         step = app.runner.step
 
-        def slow_step(turn):  # the first RARE move importing torch: the UI thread is busy a while
+        def slow_step(turn):  # the first RARE move importing torch: the worker is busy a while
             time.sleep(0.3)
             return step(turn)
 
         app.runner.step = slow_step
-        # Every key of both lines reaches the app before the first turn has run.
+        # Every key of both lines reaches the app before the first turn has been played.
         for ch in [*"why?", "enter", *"where are you?", "enter"]:
             key = {"enter": "enter", "?": "question_mark", " ": "space"}.get(ch, ch)
             app._driver.send_message(events.Key(key, None if key == "enter" else ch))
-        for _ in range(20):
+        for _ in range(50):
             await pilot.pause(0.1)
-            if len(says(app)) >= 2:
+            if len(says(app)) >= 2 and not app.thinking:
                 break
         assert says(app) == ["why?", "where are you?"]
         assert app.query_one("#say", ChatInput).value == ""
         coach = [e.data.get("intent") for e in app.runner.events if e.kind == "coach_utterance"]
         assert "why" in coach and "where_are_you" in coach
+
+
+async def test_a_slow_turn_does_not_block_the_ui(tmp_path):
+    """While a turn is played the UI answers keys (F1, F2, typing); what is typed queues in order."""
+    app = CoachApp(open_scenario("evacuation", seed=0), tmp_path / "t.mcap")
+    app.pilot_waits_for_turns = False  # this test waits for the turns itself
+    playing, release = threading.Event(), threading.Event()
+    step = app.runner.step
+
+    def held_step(turn):  # on the worker thread: "why?" takes until the test lets it go
+        if turn.text == "why?":
+            playing.set()
+            release.wait(timeout=60)  # a guard against a hung test, not a measurement
+        return step(turn)
+
+    app.runner.step = held_step
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("slash", *"why?", "enter")
+        assert await asyncio.to_thread(playing.wait, 60)
+        # The turn is being played; the UI says so and keeps working.
+        assert app.thinking and line("state_thinking") in app.status.parts
+        await pilot.press(*"where are you?", "enter")  # typed during the turn: queued behind it
+        assert line("state_thinking_queued", waiting=1) in app.status.parts
+        await pilot.press("escape", "n")  # a world step queues too
+        await pilot.press(APP_KEYS["help"])
+        assert isinstance(app.screen, HelpScreen)
+        await pilot.press("escape")
+        await pilot.press(APP_KEYS["inspector"])
+        assert app.query_one("#inspector", Inspector).display is True
+        assert says(app) == [] and app.thinking  # nothing has come back yet
+        release.set()
+        await app.turns_settled()
+        await pilot.pause()
+        assert not app.thinking and not any("thinking" in part for part in app.status.parts)
+        turns = [e.data for e in app.runner.events if e.kind == "user_turn"]
+        assert turns == [{"kind": "say", "text": "why?"}, {"kind": "say", "text": "where are you?"}, {"kind": "tick"}]
+        assert app.events == app.runner.events  # every result was shown, in order
+        coach = [e.data.get("intent") for e in app.events if e.kind == "coach_utterance"]
+        assert coach.index("why") < coach.index("where_are_you")
+        assert line("status_step", step=1) in app.status.parts
+        await pilot.press("q")
+    assert read_log(tmp_path / "t.mcap").complete
+    assert replay_log(tmp_path / "t.mcap").identical  # same seed, same turns: the same events
+
+
+async def test_quitting_during_a_turn_finishes_it_then_exits(tmp_path):
+    log = tmp_path / "q.mcap"
+    app = CoachApp(open_scenario("evacuation", seed=0), log)
+    app.pilot_waits_for_turns = False
+    playing, release = threading.Event(), threading.Event()
+    step = app.runner.step
+
+    def held_step(turn):
+        if turn.kind == "tick":
+            playing.set()
+            release.wait(timeout=60)
+        return step(turn)
+
+    app.runner.step = held_step
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("n")
+        assert await asyncio.to_thread(playing.wait, 60)
+        await pilot.press("slash", *"why?", "enter", "ctrl+q")  # the "why?" is dropped, the step finished
+        assert line("state_finishing") in app.status.parts and app.is_running
+        release.set()
+        await app.turns_settled()
+        await pilot.pause()
+    assert app.return_value == log
+    contents = read_log(log)
+    assert contents.complete
+    assert [e.data for _, e in contents.events if e.kind == "user_turn"] == [{"kind": "tick"}]
+
+
+# --------------------------------------------------------------------------- a conversation in every scenario
+def flat(text: str) -> str:
+    return " ".join(text.split())
+
+
+def chat_text(app: CoachApp) -> str:
+    return flat(" ".join(strip.text for strip in app.chat.lines))
+
+
+async def say(pilot, app: CoachApp, text: str) -> list[Event]:
+    """Type ``text`` into the chat and send it; check the chat shows it, then the coach's reply.
+
+    Returns the coach's lines of that turn (the assertions are on their intents, not their words).
+    """
+    if not isinstance(app.focused, ChatInput):
+        await pilot.press("slash")
+    before = len(app.events)
+    await pilot.press(*text, "enter")
+    new = app.events[before:]
+    assert new and new[0].kind == "user_turn" and new[0].data == {"kind": "say", "text": text}
+    replies = [e for e in new if e.kind == "coach_utterance"]
+    assert replies, f"no coach reply to {text!r}"
+    chat = chat_text(app)
+    mine = chat.rindex(flat(f"you › {text}"))  # the user's line (printer.event_line's prefix)
+    assert flat(replies[-1].data["text"]) in chat[mine:], f"the reply to {text!r} is not shown after it"
+    return replies
+
+
+def intents(replies: list[Event]) -> set[str | None]:
+    return {e.data.get("intent") for e in replies}
+
+
+async def press_on_map(pilot, app: CoachApp, *keys: str) -> None:
+    if isinstance(app.focused, ChatInput):
+        await pilot.press("escape")
+    await pilot.press(*keys)
+
+
+#: Per scenario: what to do (("key", k) on the map, or a line to say) and the intent the reply must
+#: have (None: any reply; the words are other helpers' to change).
+CONVERSATIONS = {
+    "evacuation": [("key", "n"), ("why?", "why"), ("where are you?", "where_are_you"), ("help", "help"),
+                   ("key", "n"), ("why not the front door?", None), ("repeat", "repeat")],
+    "minesweeper": [("north", None), ("why?", "why"), ("where are you?", "where_are_you"), ("help", "help"),
+                    ("defuse", None), ("key", "n")],
+    "treasure": [("key", "n"), ("why?", "why"), ("where are you?", "where_are_you"), ("east", None),
+                 ("dig", None), ("help", "help")],
+    "sudoku": [("key", "1"), ("why?", "why"), ("help", "help"), ("return", None), ("key", "n"),
+               ("where are you?", "where_are_you")],
+    "two-rewards": [("key", "n"), ("up", "move"), ("why?", "why"), ("where are you?", "where_are_you"),
+                    ("help", "help")],
+    "navigation": [("key", "n"), ("why?", "why"), ("where are you?", "where_are_you"), ("help", "help"),
+                   ("key", "n")],
+    "fire-rescue": [("key", "n"), ("why?", "why"), ("where are you?", "where_are_you"), ("help", "help"),
+                    ("key", "n")],
+    "cleaning": [("key", "n"), ("why?", "why"), ("where are you?", "where_are_you"), ("help", "help"),
+                 ("key", "n")],
+}
+
+
+@pytest.mark.parametrize("scenario", sorted(CONVERSATIONS))
+async def test_a_conversation_in_every_scenario(tmp_path, scenario):
+    log = tmp_path / "c.mcap"
+    app = CoachApp(open_scenario(scenario, seed=0), log)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        for what, expected in CONVERSATIONS[scenario]:
+            if what == "key":
+                before = len(app.events)
+                await press_on_map(pilot, app, expected)
+                assert any(e.kind == "user_turn" for e in app.events[before:]), f"key {expected!r} played no turn"
+                continue
+            replies = await say(pilot, app, what)
+            if expected is not None:
+                assert expected in intents(replies), (what, [e.data.get("template") for e in replies])
+        assert app.events == app.runner.events
+        await press_on_map(pilot, app, "q")
+    assert read_log(log).complete and replay_log(log).identical
+
+
+async def test_a_tabletop_conversation_explain_then_answer(tmp_path):
+    log = tmp_path / "t.mcap"
+    app = CoachApp(open_scenario("tabletop", seed=0), log)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert intents(await say(pilot, app, "help")) == {"help"}
+        await press_on_map(pilot, app)
+        for _ in range(30):  # watch the run until it fails and the coach asks what went wrong
+            if app.world.snapshot.phase != "watching":
+                break
+            await pilot.press("n")
+        assert app.world.snapshot.phase == "asking"
+        await pilot.pause()
+        assert isinstance(app.focused, ChatInput)  # the view paused and gave the input focus
+        await say(pilot, app, "you spilled it, keep the cup level")
+        assert "why" in intents(await say(pilot, app, "why?"))
+        session = app.runner.session
+        answers = []
+        while app.world.snapshot.phase == "asking" and len(answers) < 10:
+            answers.append("yes" if session.oracle.answer(session.pending) else "no")
+            await say(pilot, app, answers[-1])
+        assert answers and app.world.snapshot.phase != "asking"
+        await press_on_map(pilot, app, "q")
+    assert read_log(log).complete and replay_log(log).identical
+
+
+class TalkingSession:
+    """A minimal session whose every turn gets a coach line and a system line."""
+
+    scenario = "mystery"
+    seed = 0
+    condition = "coach"
+    finished = False
+
+    def __init__(self):
+        self.turns = 0
+
+    def start(self):
+        return [Event("coach_utterance", 0, {"text": "hello there", "template": "x.0"})]
+
+    def step(self, turn):
+        self.turns += 1
+        return [Event("user_turn", self.turns, turn.to_data()),
+                Event("coach_utterance", self.turns, {"text": f"answer {self.turns}", "template": "x.0"}),
+                Event("system_message", self.turns, {"text": "a simulated note"})]
+
+    def metadata(self):
+        return {"scenario": self.scenario}
+
+    def attachments(self):
+        return {}
+
+
+async def test_chat_styles_coach_user_and_system_lines_differently(tmp_path):
+    app = CoachApp(TalkingSession(), tmp_path / "t.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await say(pilot, app, "why?")
+        styles = {}
+        for strip in app.chat.lines:
+            who = next((w for w, mark in (("coach", "coach ›"), ("user", "you   ›"), ("system", "a simulated"),
+                                          ("note", line("hint")[:20])) if strip.text.startswith(mark)), None)
+            if who is not None:
+                styles[who] = str(next(seg.style for seg in strip if seg.text.strip()))
+        assert set(styles) == {"coach", "user", "system", "note"}
+        assert len(set(styles.values())) == 4, styles
 
 
 async def test_f1_help_lists_the_scenario_moves_and_escape_closes_it(tmp_path):
@@ -124,6 +351,7 @@ async def test_theme_toggles_and_palette_has_the_app_commands(tmp_path):
         # The step command steps the world like n does.
         step = next(c for c in app.get_system_commands(app.screen) if c.title == line("cmd_step"))
         step.callback()
+        await app.turns_settled()
         assert sum(e.kind == "world_step" for e in app.runner.events) == 1
         # The palette opens with ctrl+p, and the footer still shows "Quit" at 80 columns.
         await pilot.press(PALETTE_KEY)

@@ -1,10 +1,13 @@
 """The terminal UI: a thin Textual shell around :class:`~coachbot.session.driver.SessionRunner`.
 
 The app has no session logic: every key that moves the world or talks to the coach becomes a
-:class:`~coachbot.session.turns.UserTurn` given to the runner, whose events are shown in the chat
-(through :func:`~coachbot.session.printer.event_line`) and redrawn in the world view. The runner
-flushes the log after every turn; quitting closes it, and :func:`run_app` closes it in a
-``finally`` whatever happens.
+:class:`~coachbot.session.turns.UserTurn` put on a :class:`~coachbot.tui.turn_queue.TurnQueue`,
+whose one worker thread plays the turns in order and posts each result back; its events are shown
+in the chat (through :func:`~coachbot.session.printer.event_line`) and the world view redraws from
+the snapshot taken with them. The UI thread never waits for a turn: while one is played the status
+bar says "thinking…", and scrolling, F1, F2 and typing (more turns queue behind it) keep working.
+The runner flushes the log after every turn; quitting closes it, and :func:`run_app` closes it in
+a ``finally`` whatever happens.
 
 Layout: world view (left) | chat (right; the inspector, when toggled, under it), then the input line,
 the status bar and the footer. F1 opens the help, F2 the inspector, F3 switches light/dark, ctrl+p
@@ -13,6 +16,7 @@ opens the command palette; keys can be remapped (:mod:`coachbot.tui.keys`).
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -34,6 +38,7 @@ from coachbot.session.turns import UserTurn
 from coachbot.tui.help_screen import HelpScreen, help_lines
 from coachbot.tui.inspector import Inspector
 from coachbot.tui.lines import line
+from coachbot.tui.turn_queue import TurnFailed, TurnPlayed, TurnQueue, session_view
 from coachbot.tui.world import WorldView, world_view_for
 
 #: Autoplay speeds, seconds per step, slowest first; ``+`` moves right, ``-`` left.
@@ -51,7 +56,36 @@ THEMES = ("textual-dark", "textual-light")
 
 
 class ChatLog(RichLog, can_focus=False):
-    """The conversation. Not focusable, so keys stay with the world view or the input."""
+    """The conversation, wrapped to the pane's width and re-wrapped when it changes.
+
+    Not focusable, so keys stay with the world view or the input.
+    """
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(**kwargs)
+        #: Every line written, kept to re-wrap them when the pane is resized.
+        self.entries: list[Text] = []
+        self._wrapped_at = 0
+
+    def add(self, text: Text) -> None:
+        """Write ``text`` at the end, wrapped to the pane's current width."""
+        self.entries.append(text)
+        self.write(text, width=self._width())
+
+    def _width(self) -> int | None:
+        # RichLog would otherwise wrap at the console's width when that is smaller (as in tests).
+        if not self._size_known:
+            return None  # RichLog defers the write until it is; on_resize then re-wraps
+        return self.scrollable_content_region.width or None
+
+    def on_resize(self, event: events.Resize) -> None:
+        super().on_resize(event)  # writes what was deferred until the size was known
+        width = self._width()
+        if width is not None and width != self._wrapped_at:
+            self._wrapped_at = width
+            self.clear()
+            for text in self.entries:
+                self.write(text, width=width)
 
 
 class ChatInput(Input):
@@ -131,10 +165,22 @@ class CoachApp(App[Path | None]):
         self.keymap = dict(keymap or {})
         self.set_keymap(self.keymap)
         self.runner = SessionRunner(session, log_path)
+        #: Plays the turns on one worker thread, which owns the session from the first turn on.
+        self.turns = TurnQueue(self.runner, self)
+        #: The events shown so far (the UI thread's copy; the runner's list grows on the worker).
+        self.events: list[Event] = []
+        #: Whether the episode was over after the last turn shown.
+        self.finished = False
+        #: When a Pilot presses keys, it waits for the turns they started (see :meth:`_press_keys`).
+        self.pilot_waits_for_turns = True
         self.speed_index = SPEEDS.index(DEFAULT_SPEED)
         self.playing = False
         self._timer: Timer | None = None
         self._closed = False
+        self._quitting = False
+        self._pending = 0  # turns put on the queue and not shown yet
+        self._settled = asyncio.Event()
+        self._settled.set()
 
     # ------------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
@@ -147,68 +193,124 @@ class CoachApp(App[Path | None]):
         yield StatusBar(id="status")
         yield Footer(show_command_palette=False)
 
+    def _part(self, selector: str, kind: type[Widget]) -> Any:
+        # From the app's own screen, not the active one: a turn may be shown under F1's help or the palette.
+        return self.screen_stack[0].query_one(selector, kind)
+
     @property
     def inspector(self) -> Inspector:
-        return self.query_one("#inspector", Inspector)
+        return self._part("#inspector", Inspector)
 
     @property
     def world(self) -> WorldView:
-        return self.query_one("#world", WorldView)
+        return self._part("#world", WorldView)
 
     @property
     def chat(self) -> ChatLog:
-        return self.query_one("#chat", ChatLog)
+        return self._part("#chat", ChatLog)
 
     @property
     def status(self) -> StatusBar:
-        return self.query_one("#status", StatusBar)
+        return self._part("#status", StatusBar)
+
+    @property
+    def say(self) -> ChatInput:
+        return self._part("#say", ChatInput)
 
     @property
     def speed(self) -> float:
         return SPEEDS[self.speed_index]
 
     def on_mount(self) -> None:
-        self._show(self.runner.start())
+        # Started here, before the worker thread exists: no other thread touches the session yet.
+        self._show(self.runner.start(), session_view(self.session), self.runner.finished)
         self.note(line("hint"))
         self.world.focus()
         # Load what a later turn may need (WordNet for grounding names) while the user reads.
         self.run_worker(lambda: warm_up(self.runner.session), thread=True, exclusive=True, group="warm-up")
 
     # ------------------------------------------------------------------ turns
-    def play_turn(self, turn: UserTurn) -> list[Event]:
-        """Give ``turn`` to the runner and show what it produced."""
-        events = self.runner.step(turn)
-        self._show(events)
-        return events
+    def play_turn(self, turn: UserTurn) -> None:
+        """Queue ``turn`` behind the turns not played yet; its events are shown when it has been played."""
+        if self._closed or self._quitting:
+            return
+        self._set_pending(self._pending + 1)
+        self.turns.put(turn)
+        self._update_status()
 
-    def _show(self, events: list[Event]) -> None:
+    def _set_pending(self, count: int) -> None:
+        self._pending = count
+        if count:
+            self._settled.clear()
+        else:
+            self._settled.set()
+
+    @property
+    def thinking(self) -> bool:
+        """Whether a turn is being played (or waits to be) and its result is not shown yet."""
+        return self._pending > 0
+
+    async def turns_settled(self) -> None:
+        """Wait until every queued turn has been played and shown (for tests and scripts)."""
+        await self._settled.wait()
+
+    def on_turn_played(self, message: TurnPlayed) -> None:
+        self._set_pending(self._pending - 1)
+        self._show(message.events, message.view, message.finished)
+        if self.finished and self.playing:
+            self._pause()
+        if self._quitting:
+            if not self._pending:
+                self._finish()
+        elif _asked_to_quit(message.events):
+            self.quit_session()
+
+    def on_turn_failed(self, message: TurnFailed) -> None:
+        self._set_pending(0)  # the queue plays nothing more; nobody should wait for it
+        raise message.error  # on the UI thread: Textual's crash handling; run_app keeps the log
+
+    async def _press_keys(self, keys: Iterable[str]) -> None:
+        # Pilot (tests, snapshots) presses keys through here; a real terminal never does. Waiting for
+        # the turns the keys started keeps Pilot tests deterministic without sleeps.
+        await super()._press_keys(keys)
+        if self.pilot_waits_for_turns:
+            await self.turns_settled()
+
+    def _show(self, events: list[Event], view: object, finished: bool) -> None:
+        self.events.extend(events)
+        self.finished = finished
         for event in events:
             text = event_line(event)
             if text is not None:
-                self.chat.write(text)
-        self.world.refresh_view()
+                self.chat.add(text)
+        self.world.refresh_view(view)
         if self.inspector.display:
-            self.inspector.update_from(self.runner.events)
+            self.inspector.update_from(self.events)
         self._update_status()
 
     def note(self, text: str) -> None:
         """A line of the TUI's own (not part of the session or its log)."""
-        self.chat.write(Text(text, style=NOTE_STYLE))
+        self.chat.add(Text(text, style=NOTE_STYLE))
 
     def _update_status(self) -> None:
         step, score = 0, 0.0
-        for event in self.runner.events:
+        for event in self.events:
             if event.kind == "world_step":
                 step = int(event.data.get("step", step + 1))
                 score += float(event.data.get("reward", 0.0))
         if self.playing:
             state = line("state_playing")
-        elif self.runner.finished:
+        elif self.finished:
             state = line("state_over")
         else:
             state = line("state_paused")
         parts = [line("status_step", step=step), line("status_score", score=f"{score:g}"), state,
                  line("status_speed", speed=f"{self.speed:g}")]
+        if self._quitting:
+            parts.insert(0, line("state_finishing"))
+        elif self._pending:
+            parts.insert(0, line("state_thinking") if self._pending == 1
+                         else line("state_thinking_queued", waiting=self._pending - 1))
         if self.runner.log_path is not None:
             parts.append(line("status_log", log=self.runner.log_path.name))
         self.status.set_parts(parts)
@@ -231,18 +333,18 @@ class CoachApp(App[Path | None]):
         self._update_status()
 
     def _autoplay_tick(self) -> None:
-        if self.runner.finished or self._closed:
+        if self.finished or self._closed:
             self._pause()
             return
+        if self._pending:  # the last step is still being played: don't pile ticks up behind it
+            return
         self.play_turn(UserTurn.tick())
-        if self.runner.finished:
-            self._pause()
 
     # ------------------------------------------------------------------ actions
     def action_toggle_play(self) -> None:
         if self.playing:
             self._pause()
-        elif self.runner.finished:
+        elif self.finished:
             self.note(line("already_over"))
         else:
             self._start_autoplay()
@@ -267,7 +369,7 @@ class CoachApp(App[Path | None]):
             self._update_status()
 
     def action_talk(self) -> None:
-        self.query_one("#say", ChatInput).focus()
+        self.say.focus()
 
     def action_focus_world(self) -> None:
         self.world.focus()
@@ -285,7 +387,7 @@ class CoachApp(App[Path | None]):
         panel = self.inspector
         panel.display = not panel.display
         if panel.display:
-            panel.update_from(self.runner.events)
+            panel.update_from(self.events)
 
     def action_toggle_theme(self) -> None:
         """Switch between the dark and the light theme."""
@@ -309,14 +411,26 @@ class CoachApp(App[Path | None]):
         self.quit_session()
 
     def quit_session(self) -> None:
-        """Stop autoplay, finish the log and exit with its path."""
+        """Stop autoplay, drop the turns still waiting, finish the log and exit with its path.
+
+        A turn being played is finished first (without blocking the UI), so its events are logged.
+        """
         self._pause()
+        self._set_pending(self._pending - self.turns.drop_waiting())
+        if self._pending:
+            self._quitting = True
+            self._update_status()
+            return
+        self._finish()
+
+    def _finish(self) -> None:
         path = self.close_runner()
         self.exit(path, message=Text(line("quit_confirmation"), style="dim"))
 
     def close_runner(self) -> Path | None:
-        """Finish the log (idempotent)."""
+        """Finish the log (idempotent): wait for the turn being played, drop the others, close."""
         self._closed = True
+        self.turns.close()
         return self.runner.close()
 
     # ------------------------------------------------------------------ input
@@ -324,9 +438,7 @@ class CoachApp(App[Path | None]):
         text = message.value.strip()  # ChatInput has already cleared itself
         if not text:
             return
-        events = self.play_turn(UserTurn.say(text))
-        if _asked_to_quit(events):
-            self.quit_session()
+        self.play_turn(UserTurn.say(text))
 
 
 def _asked_to_quit(events: list[Event]) -> bool:

@@ -70,10 +70,10 @@ def render_cleaning(view, session, *, max_width: int, max_height: int) -> Text:
 
 
 class CleaningWorldView(WorldView):
-    """The tabletop widget: redraws from ``session.view()`` after every turn."""
+    """The tabletop widget: redraws from the ``view()`` snapshot after every turn."""
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_cleaning(self.session.view(), self.session, max_width=width, max_height=height)
+        return render_cleaning(self.snapshot, self.session, max_width=width, max_height=height)
 
     def get_content_width(self, container, viewport) -> int:
         d = self.session.domain

@@ -5,8 +5,8 @@
 knows them all), exits (those the evacuee knows bright, the others dim), the evacuee ``@``, its
 believed plan, its trail, and the cells of the coach's last warning on a red background.
 
-Small maps draw each cell two characters wide so they look square. A map taller or wider than the
-space shows a viewport centred on the evacuee (clamped to the map's edges), so the evacuee and
+Small maps draw each cell two characters wide so they look square, or four wide and two tall
+when the whole map fits so (:mod:`coachbot.tui.zoom`). A map taller or wider than the space shows a viewport centred on the evacuee (clamped to the map's edges), so the evacuee and
 the cells around it are always on screen. Under the map is a legend, wrapped to the width.
 """
 
@@ -19,6 +19,7 @@ from coachbot.session.evacuation import EvacuationView
 from coachbot.sim.evacuation.building import WALL
 from coachbot.tui.lines import line
 from coachbot.tui.world import WorldView
+from coachbot.tui.zoom import cell_rows, cell_size, natural_width
 
 Cell = tuple[int, int]
 
@@ -107,9 +108,9 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
     if max_width < 1 or max_height < 1:
         return Text("")
     b = view.building
-    cell_width = 2 if b.width * 2 <= max_width else 1
-    cols = min(b.width, max_width // cell_width)
     legend = legend_lines(max_width)
+    cell_width, cell_height = cell_size(b.width, b.height, max_width, max_height, lambda _: 1 + len(legend))
+    cols = min(b.width, max_width // cell_width)
     want = min(b.height, MIN_MAP_ROWS)
     title = True
     rows = min(b.height, max_height - 1 - len(legend))
@@ -130,18 +131,20 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
     lines: list[Text] = []
     if title:
         lines.append(Text(b.name[:max_width], style=TITLE_STYLE))
-    for r in range(r0, r0 + rows):
-        row = Text()
+    for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
+        texts = [Text() for _ in range(cell_height)]
         for c in range(c0, c0 + cols):
             cell = (r, c)
             if b.terrain[r][c] == WALL:
-                row.append(WALL_GLYPH * cell_width, WALL_STYLE)
-                continue
-            glyph, style = _cell_glyph(view, cell, exits_by_cell, fires, plan, trail)
-            if cell in view.highlight:
-                style = f"{style} {WARNED_BG}".strip()
-            row.append(glyph.ljust(cell_width), style)
-        lines.append(row)
+                parts, style = cell_rows(WALL_GLYPH, cell_width, cell_height, fill=True), WALL_STYLE
+            else:
+                glyph, style = _cell_glyph(view, cell, exits_by_cell, fires, plan, trail)
+                if cell in view.highlight:
+                    style = f"{style} {WARNED_BG}".strip()
+                parts = cell_rows(glyph, cell_width, cell_height)
+            for text, part in zip(texts, parts):
+                text.append(part, style)
+        lines.extend(texts)
     lines.extend(legend)
     for i, text in enumerate(lines):
         if i:
@@ -151,14 +154,14 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
 
 
 class EvacuationWorldView(WorldView):
-    """The evacuation map widget: redraws from ``session.view()`` after every turn."""
+    """The evacuation map widget: redraws from the ``view()`` snapshot after every turn."""
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_evacuation(self.session.view(), max_width=width, max_height=height)
+        return render_evacuation(self.snapshot, max_width=width, max_height=height)
 
     def get_content_width(self, container, viewport) -> int:
-        """Two columns per cell if that fits in half the screen, else one; never more than half."""
-        limit = max(16, viewport.width // 2)
-        width = self.session.building.width
-        natural = width * 2 if width * 2 <= limit else min(width, limit)
+        """Four, two or one column per cell, whatever fits in half the screen (:mod:`coachbot.tui.zoom`)."""
+        b = self.session.building
+        natural = natural_width(b.width, b.height, viewport.width, container.height,
+                                lambda width: 1 + len(legend_lines(width)))
         return max(natural, 16)

@@ -3,7 +3,8 @@
 :func:`render_grid` is a pure function from a base map (a glyph and style per cell) plus the agent,
 its plan, its trail and the cells the coach last named to a Rich :class:`~rich.text.Text` no larger
 than the size given: a title, optional labels above the map (the floors' names), the map (a viewport
-centred on the agent when it doesn't fit; two characters per cell when there is room), and a legend
+centred on the agent when it doesn't fit; two characters per cell when there is room, four by two
+rows when the whole map fits so, see :mod:`coachbot.tui.zoom`), and a legend
 wrapped to the width. The words come from the scenario's dialogue file (``view_*`` keys).
 """
 
@@ -16,6 +17,7 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.tui.world import WorldView
+from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
 
 Cell = tuple[int, int]
 Glyph = tuple[str, str]
@@ -90,10 +92,10 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
     """
     if max_width < 1 or max_height < 1:
         return Text("")
-    cell_width = 2 if width * 2 <= max_width else 1
-    cols = min(width, max_width // cell_width)
     legend_rows = wrap_legend(legend, max_width)
     extra = [bool(title), bool(labels)]
+    cell_width, cell_height = cell_size(width, height, max_width, max_height, lambda _: sum(extra) + len(legend_rows))
+    cols = min(width, max_width // cell_width)
     want = min(height, MIN_MAP_ROWS)
     while min(height, max_height - sum(extra) - len(legend_rows)) < want and (any(extra) or legend_rows):
         if extra[0]:
@@ -102,7 +104,7 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
             extra[1] = False
         else:
             legend_rows = []
-    rows = max(1, min(height, max_height - sum(extra) - len(legend_rows)))
+    rows = max(1, min(height, (max_height - sum(extra) - len(legend_rows)) // cell_height))
     r0, c0 = _window(height, rows, position[0]), _window(width, cols, position[1])
     plan_set, trail_set = frozenset(plan), frozenset(trail)
     lines: list[Text] = []
@@ -116,13 +118,14 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
                 row.append(" " * (x - row.cell_len))
                 row.append(label[: max_width - x], style="bold")
         lines.append(row)
-    for r in range(r0, r0 + rows):
-        row = Text()
+    for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
+        texts = [Text() for _ in range(cell_height)]
         for c in range(c0, c0 + cols):
             cell = (r, c)
             glyph = base(cell)
             if glyph is None:
-                row.append(WALL[0] * cell_width, WALL[1])
+                for text, part in zip(texts, cell_rows(WALL[0], cell_width, cell_height, fill=True)):
+                    text.append(part, WALL[1])
                 continue
             ch, style = glyph
             if cell == position:
@@ -134,8 +137,9 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
                 ch, style = PLAN[0], f"{PLAN[1]} {style}".strip()
             elif cell in trail_set and ch == " ":
                 ch, style = TRAIL[0], f"{TRAIL[1]} {style}".strip()
-            row.append(ch.ljust(cell_width), style)
-        lines.append(row)
+            for text, part in zip(texts, cell_rows(ch, cell_width, cell_height)):
+                text.append(part, style)
+        lines.extend(texts)
     lines.extend(legend_rows)
     out = Text(no_wrap=True, overflow="crop", end="")
     for i, text in enumerate(lines):
@@ -206,13 +210,19 @@ class _GridTaskWorldView(WorldView):
     render_fn: Callable = staticmethod(render_navigation)
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return type(self).render_fn(self.session.view(), self.session, max_width=width, max_height=height)
+        return type(self).render_fn(self.snapshot, self.session, max_width=width, max_height=height)
 
     def get_content_width(self, container, viewport) -> int:
-        """Two columns per cell if that fits in half the screen, else one; never more than half."""
-        limit = max(16, viewport.width // 2)
-        width = self.session.domain.width
-        return max(width * 2 if width * 2 <= limit else min(width, limit), 16)
+        """Four, two or one column per cell, whatever fits in half the screen (:mod:`coachbot.tui.zoom`)."""
+        d = self.session.domain
+
+        def other_rows(width: int) -> int:  # title, labels and legend, as drawn at that width
+            if self.snapshot is None:
+                return container.height  # not started yet: no zoom until the first snapshot
+            drawn = type(self).render_fn(self.snapshot, self.session, max_width=width, max_height=container.height * 4)
+            return drawn.plain.count("\n") + 1 - ZOOMED[1] * d.height + 1  # + 1: room for the legend to grow
+
+        return max(natural_width(d.width, d.height, viewport.width, container.height, other_rows), 16)
 
 
 class NavigationWorldView(_GridTaskWorldView):

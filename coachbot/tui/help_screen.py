@@ -16,7 +16,7 @@ from textual.containers import VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
-from coachbot.tui.lines import line
+from coachbot.tui.lines import line, tui_templates
 
 #: How many grounded names the help lists at most (a big building has dozens of regions).
 MAX_NAMES = 16
@@ -50,8 +50,10 @@ def help_lines(session: Any, keys: dict[str, str]) -> list[str]:
     grammar = "none"
     if vocab is not None:
         grammar = vocab.moves or ("explain" if vocab.free_text == "explain" else "none")
-    out = [line("help_title", scenario=getattr(session, "scenario", "?")), line("help_shared"),
-           line("help_questions"), line(f"help_moves_{grammar}")]
+    scenario = getattr(session, "scenario", "?")
+    questions = f"help_questions_{scenario}"  # a scenario's own questions, where it lists them
+    out = [line("help_title", scenario=scenario), line("help_shared"),
+           line(questions if tui_templates().has(questions) else "help_questions"), line(f"help_moves_{grammar}")]
     if vocab is not None:
         names = sorted({e.phrases[0] if e.phrases else e.id for e in vocab.entities if e.kind != "direction"})
         if names:

@@ -216,7 +216,7 @@ class SudokuWorldView(_RareView):
     ]
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_sudoku(self.session.view(), max_width=width, max_height=height)
+        return render_sudoku(self.snapshot, max_width=width, max_height=height)
 
     def action_stage(self, colour: int) -> None:
         self.app.play_turn(UserTurn.say(f"stage {self.session.domain.colours[colour]}"))
@@ -234,7 +234,7 @@ class TwoRewardsWorldView(_RareView):
     ]
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_grid(self.session.view(), max_width=width, max_height=height)
+        return render_grid(self.snapshot, max_width=width, max_height=height)
 
     def action_go(self, direction: str) -> None:
         self.app.play_turn(UserTurn.say(direction))

@@ -30,6 +30,7 @@ from rich.text import Text
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.session.search_game import SearchView
 from coachbot.tui.world import WorldView
+from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
 
 #: viridis at 0, 1/4, 1/2, 3/4, 1: dark purple -> blue -> teal -> green -> bright yellow.
 VIRIDIS = ((68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37))
@@ -101,8 +102,6 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
     heat = view.pmf
     if just is not None and just.show_heatmaps and phase == 0 and view.old_pmf is not None:
         heat = view.old_pmf
-    cw = 2 if w * 2 <= max_width else 1
-    cols = min(w, max_width // cw)
     extra: list[Text] = []
     title = Text(_w("view_title", name=view.name, turn=view.turn, turns=view.max_turns, found=view.found,
                     lost_part=f" · lost {view.lost}" if view.scenario == "minesweeper" else ""), style="bold")
@@ -117,7 +116,9 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
         extra.append(Text(_w("view_goals", old_then=_pct(n["old_then"]), old_now=_pct(n["old_now"]),
                              new_now=_pct(n["new_now"]))))
     extra += _legend(view, show_heat, just is not None, max_width)
-    rows = min(h, max_height - 1 - len(extra))
+    cw, ch = cell_size(w, h, max_width, max_height, lambda _: 1 + len(extra))
+    cols = min(w, max_width // cw)
+    rows = min(h, (max_height - 1 - len(extra)) // ch)
     show_title = True
     if rows < min(h, 3):
         extra, rows = [], min(h, max_height - 1)
@@ -131,11 +132,12 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
     lines: list[Text] = [title.copy()] if show_title else []
     if show_title:
         lines[0].truncate(max_width)
-    for r in range(r0, r0 + rows):
-        row = Text()
+    for r in range(r0, r0 + rows):  # with zoomed cells (ch 2) every map row is 2 text rows
+        texts = [Text() for _ in range(ch)]
         for c in range(c0, c0 + cols):
             if not view.passable[r, c]:
-                row.append(WALL[0] * cw, WALL[1])
+                for text, part in zip(texts, cell_rows(WALL[0], cw, ch, fill=True)):
+                    text.append(part, WALL[1])
                 continue
             cell = (r, c)
             glyph, style = (" ", "") if show_heat else FLOOR
@@ -154,8 +156,9 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
                 glyph, style = HUMAN
             if show_heat:
                 style = f"{style} on {heat_colour(float(heat[r, c]))}".strip()
-            row.append(glyph.ljust(cw), style)
-        lines.append(row)
+            for text, part in zip(texts, cell_rows(glyph, cw, ch)):
+                text.append(part, style)
+        lines.extend(texts)
     lines += extra[: max(0, max_height - len(lines))]
     out = Text(no_wrap=True, overflow="crop", end="")
     for i, t in enumerate(lines):
@@ -216,7 +219,7 @@ class SearchWorldView(WorldView):
     def _flip(self) -> None:
         if not self.ready:
             return
-        view = self.session.view()
+        view = self.snapshot
         if view.justification is not None and view.justification.show_heatmaps:
             self.phase = 1 - self.phase
             self.refresh()
@@ -225,13 +228,19 @@ class SearchWorldView(WorldView):
             self.refresh()
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_search(self.session.view(), max_width=width, max_height=height, phase=self.phase)
+        return render_search(self.snapshot, max_width=width, max_height=height, phase=self.phase)
 
     def get_content_width(self, container, viewport) -> int:
-        limit = max(16, viewport.width // 2)
-        width = int(self.session.domain.width)
-        natural = width * 2 if width * 2 <= limit else min(width, limit)
-        return max(natural, 24)
+        """Four, two or one column per cell, whatever fits in half the screen (:mod:`coachbot.tui.zoom`)."""
+        width, height = int(self.session.domain.width), int(self.session.domain.height)
+
+        def other_rows(cols: int) -> int:  # title and legend as drawn at that width, + 1 for a justification line
+            if self.snapshot is None:
+                return container.height  # not started yet: no zoom until the first snapshot
+            drawn = render_search(self.snapshot, max_width=cols, max_height=container.height * 4)
+            return drawn.plain.count("\n") + 1 - ZOOMED[1] * height + 1
+
+        return max(natural_width(width, height, viewport.width, container.height, other_rows), 24)
 
 
 __all__ = ["SearchWorldView", "heat_colour", "render_search", "np"]

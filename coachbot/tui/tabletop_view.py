@@ -7,7 +7,8 @@ drawn from above, the user's side at the top: the path so far (``*``), the rest 
 the bowl ``B`` (``b`` where it stood during training), the laptop ``L`` and you ``U``. Under the
 table, gauges show the cup's height, its tilt against the spill angle, and its distance to you;
 then the run's state and the constraints in force. With little room the legend goes first, then
-the gauges; the table always stays.
+the gauges; the table always stays. With much room (the whole view fits with 4x2 characters per
+table cell, :mod:`coachbot.tui.zoom`) the table is drawn that big.
 
 The widget pauses autoplay and opens the input line whenever the coach asks a question, and
 resumes autoplay when a repaired run starts, so a user only has to answer.
@@ -24,6 +25,7 @@ from rich.text import Text
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.session.tabletop import TabletopView
 from coachbot.tui.world import WorldView
+from coachbot.tui.zoom import ZOOMED, cell_rows, zoomed
 
 CUP_OK, CUP_TILTED, CUP_SPILLING = "bold bright_green", "bold yellow", "bold bright_white on red"
 TRAIL = ("*", "yellow")
@@ -33,6 +35,9 @@ BORDER = "grey50"
 GLYPHS = {"disc": ("B", "bold bright_blue"), "box": ("L", "bold magenta"), "person": ("U", "bold bright_cyan")}
 GHOST = ("b", "blue")
 BAR = 10
+#: Rows of text besides the table cells: title, the person's row, two borders, state (2), gauges
+#: (3), legend (2) at most; what the widget allows for when it asks for the zoomed width.
+OTHER_ROWS = 11
 
 
 @lru_cache(maxsize=1)
@@ -64,8 +69,9 @@ def _cup_style(view: TabletopView, tilt: float) -> str:
     return CUP_OK if tilt <= w.upright_tolerance else CUP_TILTED
 
 
-def _table(view: TabletopView) -> list[Text]:
+def _table(view: TabletopView, zoom: bool = False) -> list[Text]:
     w = view.domain.world
+    cw, ch = ZOOMED if zoom else (2, 1)
     cols, rows = _cells(view)
     grid = [[EMPTY for _ in range(cols)] for _ in range(rows)]
     marks: dict[tuple[int, int], tuple[str, str]] = {}
@@ -83,19 +89,21 @@ def _table(view: TabletopView) -> list[Text]:
         x, y, _, tilt = view.poses[view.frame]
         c, r = _cell_of(view, x, y)
         grid[r][c] = ("c", _cup_style(view, tilt))
-    top = Text(" " * (2 * cols + 2))
+    top = Text(" " * (cw * cols + 2))
     for thing in w.things.values():  # people sit beyond the far edge
         if thing.kind == "person":
-            col = 1 + 2 * _cell_of(view, thing.at[0], min(thing.at[1], w.depth - 1))[0]
-            top = Text.assemble(" " * col, GLYPHS["person"], " " * (2 * cols + 1 - col))
-    out = [top, Text("┌" + "─" * (2 * cols) + "┐", style=BORDER)]
+            col = 1 + cw * _cell_of(view, thing.at[0], min(thing.at[1], w.depth - 1))[0] + (cw == ZOOMED[0])
+            top = Text.assemble(" " * col, GLYPHS["person"], " " * (cw * cols + 1 - col))
+    out = [top, Text("┌" + "─" * (cw * cols) + "┐", style=BORDER)]
     for row in grid:
-        t = Text("│", style=BORDER)
+        texts = [Text("│", style=BORDER) for _ in range(ch)]
         for glyph, style in row:
-            t.append(glyph + " ", style)
-        t.append("│", style=BORDER)
-        out.append(t)
-    out.append(Text("└" + "─" * (2 * cols) + "┘", style=BORDER))
+            for t, part in zip(texts, cell_rows(glyph, cw, ch)):
+                t.append(part, style)
+        for t in texts:
+            t.append("│", style=BORDER)
+        out.extend(texts)
+    out.append(Text("└" + "─" * (cw * cols) + "┘", style=BORDER))
     return out
 
 
@@ -158,8 +166,9 @@ def render_tabletop(view: TabletopView, *, max_width: int, max_height: int) -> T
     if max_width < 1 or max_height < 1:
         return Text("")
     title = Text(f"{view.domain.name}", style="bold")
-    table = _table(view)
     extras = [_state(view), _gauges(view), _legend(view, max_width)]
+    cols, rows = _cells(view)
+    table = _table(view, zoom=zoomed(cols, rows, max_width - 2, max_height, lambda _: 4 + sum(map(len, extras))))
     lines = [title] + table
     for block in extras:
         if len(lines) + len(block) <= max_height:
@@ -183,11 +192,11 @@ class TabletopWorldView(WorldView):
         self._phase = None
 
     def render_world(self, width: int, height: int) -> RenderableType:
-        return render_tabletop(self.session.view(), max_width=width, max_height=height)
+        return render_tabletop(self.snapshot, max_width=width, max_height=height)
 
-    def refresh_view(self) -> None:
-        super().refresh_view()
-        phase, before = self.session.phase, self._phase
+    def refresh_view(self, snapshot: TabletopView) -> None:
+        super().refresh_view(snapshot)
+        phase, before = snapshot.phase, self._phase
         self._phase = phase
         app = self.app
         if phase == "asking" and before != "asking":
@@ -199,5 +208,8 @@ class TabletopWorldView(WorldView):
             app.call_after_refresh(app.action_focus_world)
 
     def get_content_width(self, container, viewport) -> int:
-        cols, _ = _cells(self.session.view())
+        w = self.session.domain.world  # the table's fixed size (the snapshot may not exist yet)
+        cols, rows = int(w.width // w.cell), int(w.depth // w.cell)
+        if zoomed(cols, rows, viewport.width * 2 // 5 - 2, container.height, lambda _: OTHER_ROWS):
+            return ZOOMED[0] * cols + 2
         return max(2 * cols + 2, 36)

@@ -2,7 +2,10 @@
 
 A world view is a focusable widget that draws the session's world and carries the map-mode key
 bindings (play, step, speed, talk, quit); it has focus by default. The app calls
-:meth:`WorldView.refresh_view` after every turn. Scenarios register theirs in :data:`WORLD_VIEWS`
+:meth:`WorldView.refresh_view` after every turn with the session's ``view()`` snapshot, taken on
+the thread that played the turn: a world view draws from :attr:`WorldView.snapshot` and never calls
+``session.view()`` itself, since the next turn may be being played on that thread meanwhile (it
+may read the session's fixed parts: its domain, building or templates). Scenarios register theirs in :data:`WORLD_VIEWS`
 as ``module:Class`` strings (imported only when used), like :mod:`coachbot.scenarios` does; a
 scenario without one gets :class:`PlaceholderView`.
 """
@@ -57,7 +60,8 @@ def world_view_for(session: Any, **kwargs: Any) -> "WorldView":
 class WorldView(Widget, can_focus=True):
     """Base class of world views: the session, the map-mode bindings and a redraw hook.
 
-    Subclasses override :meth:`render_world` (and may override ``get_content_width``).
+    Subclasses override :meth:`render_world`, drawing :attr:`snapshot` (and may override
+    ``get_content_width``).
     """
 
     BINDINGS = [
@@ -76,11 +80,15 @@ class WorldView(Widget, can_focus=True):
         super().__init__(**kwargs)
         self.session = session
         self.ready = False  # set by the first refresh_view(), once the session has started
+        #: The session's ``view()`` after the last turn shown (None before the first).
+        self.snapshot: Any = None
 
-    def refresh_view(self) -> None:
-        """Redraw from the session's current state (called by the app after every turn)."""
+    def refresh_view(self, snapshot: Any) -> None:
+        """Redraw from ``snapshot``, the session's view after a turn (called by the app after every turn)."""
+        first = not self.ready
         self.ready = True
-        self.refresh()
+        self.snapshot = snapshot
+        self.refresh(layout=first)  # the first snapshot may change the width the view asks for
 
     def render(self) -> RenderableType:
         if not self.ready:
