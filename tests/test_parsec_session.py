@@ -202,7 +202,8 @@ def test_quit_and_typing_during_the_run():
     events = s.step(UserTurn.say("you spilled it"))  # typed while the run plays: the run is shown to its end
     assert templates(events)[0] == "watching" and s.phase == "asking"
     events = s.step(UserTurn.say("quit"))
-    assert s.finished and events[-1].data.get("intent") == "quit"
+    said = [e for e in events if e.kind == "coach_utterance"]
+    assert s.finished and said[-1].data.get("intent") == "quit"
     assert next(e for e in events if e.kind == "repair_end").data["outcome"] == "quit"
 
 

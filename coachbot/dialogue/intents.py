@@ -189,15 +189,17 @@ class Parser:
     # ------------------------------------------------------------------ slots
     def _slots(self, name: str, text: str, canon: str) -> dict[str, str]:
         v = self.vocabulary
+        canon = _without_cells(canon)  # "row 2, column 3": its numbers name a cell, not a digit or a reward
         if name == "why_not":
             span = alternative_span(canon)
-            ent = v.ground(span, wordnet=False) or v.ground(canon, wordnet=False) or v.ground(span)
+            kinds = tuple({e.kind for e in v.entities} - {"action"})  # a domain's verbs go in their own slot
+            ent = v.ground(span, kinds, wordnet=False) or v.ground(canon, kinds, wordnet=False) or v.ground(span, kinds)
             slots = {"alternative": ent.id, "kind": ent.kind} if ent else {}
-            return slots | self._cell(text, "alternative" not in slots)
+            return slots | self._cell(text, "alternative" not in slots) | self._action(canon)
         if name in ("what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you"):
             span = condition_span(canon) if name == "what_do_you_do_when" else canon
             slots: dict[str, str] = {}
-            places = ("region", "exit", "colour", "object")
+            places = ("region", "exit", "colour", "object", "reward")
             if name in ("when_do_you", "why_didnt_you"):
                 d = v.ground(span, ("direction",), wordnet=False)
                 place = v.ground(span, places, wordnet=False)
@@ -206,6 +208,8 @@ class Parser:
                     len(p.split()) > 1 and f" {p} " in padded for p in place.phrases)  # "the west exit"
                 if d is not None and not named_place:
                     slots["action"] = d.id
+            if "action" not in slots:
+                slots |= self._action(canon)
             # Exact and fuzzy matches of any kind first; WordNet (slow to load, loose) only when
             # nothing at all was named, and not for "why didn't you warn them" (about the coach).
             ent = v.ground(span, places, wordnet=False)
@@ -221,6 +225,11 @@ class Parser:
             return slots | self._cell(text, True)
         return {}
 
+    def _action(self, canon: str) -> dict[str, str]:
+        # A domain's own verbs (cleaning: "throw away", "leave"), named alongside the thing they act on.
+        ent = self.vocabulary.ground(canon, ("action",), wordnet=False)
+        return {"action": ent.id} if ent is not None else {}
+
     @staticmethod
     def _cell(text: str, wanted: bool) -> dict[str, str]:
         if not wanted:
@@ -230,3 +239,9 @@ class Parser:
             if m:
                 return {"cell": f"{int(m.group(1))},{int(m.group(2))}"}
         return {}
+
+
+def _without_cells(canon: str) -> str:
+    for pattern in CELL_PATTERNS:
+        canon = pattern.sub(" ", canon)
+    return " ".join(canon.split())

@@ -71,3 +71,39 @@ def looks_like_move(text: str) -> bool:
     """True for a line that starts like a move ("go banana") but is not one, to answer it as such."""
     words = re.findall(r"[a-z]+", text.lower())
     return bool(words) and words[0] in MOVE_VERBS
+
+
+_PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*(%|percent|per cent)")
+_ABOVE = re.compile(r"\b(above|over|more than|at least|greater than|higher than|bigger than|or more|hot|likely)\b")
+_BELOW = re.compile(r"\b(below|under|less than|lower than|at most|or less)\b")
+
+
+def parse_situation(text: str) -> tuple[str, float] | None:
+    """The search-state situation a "what do you do when ...?" line describes, or None.
+
+    Returns ``(kind, level)``: ``at_least`` / ``under`` with a probability ("a square is above 50%"),
+    ``near_found`` ("next to a found mine"), ``unscanned``, ``scanned``, ``settled``, ``hot``
+    ("on a likely square") or ``here`` ("where I am now"); ``level`` is 0 where it means nothing.
+
+    Example:
+        >>> parse_situation("what do you do when a square is above 50%?"), parse_situation("when I'm next to a mine")
+        (('at_least', 0.5), ('near_found', 0.0))
+    """
+    t = text.lower()
+    m = _PERCENT.search(t)
+    if m:
+        level = float(m.group(1)) / 100
+        return ("under", level) if _BELOW.search(t) else ("at_least", level)
+    if re.search(r"\b(next to|beside|near|by|around|adjacent to)\b.*\b(found|defused|dug|a|the)\b", t):
+        return "near_found", 0.0
+    if re.search(r"\b(unscanned|unsearched|unexplored|not (been )?(scanned|searched)|no drone)\b", t):
+        return "unscanned", 0.0
+    if re.search(r"\b(already (defused|dug|searched)|defused|dug|settled|cleared)\b", t):
+        return "settled", 0.0
+    if re.search(r"\b(scanned|searched|explored)\b", t):
+        return "scanned", 0.0
+    if re.search(r"\b(hot|likely|probable|promising)\b", t):
+        return "hot", 0.0
+    if re.search(r"\b(here|where i am|where i stand|right now|now)\b", t):
+        return "here", 0.0
+    return None

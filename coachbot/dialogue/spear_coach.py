@@ -39,8 +39,8 @@ class SpearDecision:
             plan never falls to R_L), ``nothing_to_say`` (it does, but no update would help) or
             ``condition_silent``.
         sign: -1 negative update, +1 positive, 0 none.
-        numbers: The figures behind it (plan return, R_L, SPEAR's case and cover, over- and
-            understatement, the plan's return after the update, the best possible).
+        numbers: The figures behind it (plan return, its lowest running score, R_L, SPEAR's case and
+            cover, over- and understatement, the plan's return after the update, the best possible).
         plan: The agent's believed plan rolled out in the true world (states).
         targets: S-bar.
         claimed: The states the update names.
@@ -108,8 +108,9 @@ def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, s
     state = int(state)
     plan = world.rollout_in_truth(belief, state, max_steps)
     cross = crossing_step(plan.rewards, threshold)
+    lowest = float(np.min(np.cumsum(plan.rewards))) if len(plan.rewards) else 0.0
     numbers: dict[str, Any] = {"plan_return": round(plan.total, 3), "plan_steps": len(plan.actions),
-                               "threshold": threshold, "crossing_step": cross}
+                               "threshold": threshold, "crossing_step": cross, "lowest": round(lowest, 3)}
     for sign in signs:
         result = spear(world, belief, state, predicates, predicates.costs, threshold=threshold, k=k, rng=rng,
                        max_steps=max_steps, sign=sign, retrain=retrain)

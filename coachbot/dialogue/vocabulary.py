@@ -42,7 +42,7 @@ _GENERIC = frozenset(("room", "door", "exit", "area", "hallway", "office", "wing
 
 @dataclass(frozen=True)
 class Entity:
-    """A nameable thing: ``kind`` is ``region``, ``exit``, ``colour``, ``object`` or ``direction``."""
+    """A nameable thing: ``kind`` is ``region``, ``exit``, ``colour``, ``object``, ``reward`` or ``direction``."""
 
     kind: str
     id: str
@@ -186,14 +186,68 @@ def evacuation_vocabulary(building: Any) -> Vocabulary:
 
 
 def sudoku_vocabulary(domain: Any) -> Vocabulary:
+    """Colours by name and by number: "5" is the fifth colour (its key in the TUI)."""
     colours = tuple(domain.colours)
-    ents = tuple(Entity("colour", c.lower(), (c.lower(),)) for c in colours)
+    ents = tuple(Entity("colour", c.lower(), (c.lower(), str(i + 1))) for i, c in enumerate(colours))
     return Vocabulary("sudoku", ents, moves="sudoku", colours=colours, letters=domain.letters)
 
 
+def two_rewards_vocabulary(domain: Any) -> Vocabulary:
+    """The reward factors ("the +10", "the top-left corner", "r1"), plus directions."""
+    ents = []
+    for f in domain.factors:
+        value = f"{f.reward:g}".lstrip("+-")
+        ents.append(Entity("reward", f.factor.id, _phrases(f.factor.id, f.factor.name, f.place, value,
+                                                           f"{value} points", f"{value} reward")))
+    return Vocabulary("two-rewards", tuple(ents) + direction_entities(), moves="grid")
+
+
 def tabletop_vocabulary(domain: Any) -> Vocabulary:
-    ents = tuple(Entity("object", name, _phrases(name, name)) for name in sorted(domain.world.things))
-    return Vocabulary("tabletop", ents, free_text="explain")
+    """The things on and at the table, by name, by the coach's phrase and by PARSEC's exact words
+    ("mug" for the cup, "bowl" for the receptacle), pronouns and stop words left out."""
+    ents = []
+    for name in sorted(domain.world.things):
+        try:
+            value = domain.vocabulary.value(name)
+            extra = (value.phrase, *(w for w in value.entry.exact if w not in STOPWORDS and len(w) > 2))
+        except (StopIteration, AttributeError):  # a thing the PARSEC vocabulary does not name
+            extra = ()
+        ents.append(Entity("object", name, _phrases(name, name, *extra)))
+    return Vocabulary("tabletop", tuple(ents), free_text="explain")
+
+
+#: The search games' named areas (ids as :data:`coachbot.search.alternatives.AREAS`) and their phrases.
+SEARCH_AREAS: dict[str, tuple[str, ...]] = {
+    "north_half": ("north half", "northern half", "top half", "upper half"),
+    "south_half": ("south half", "southern half", "bottom half", "lower half"),
+    "east_half": ("east half", "eastern half", "right half", "right hand side", "right side"),
+    "west_half": ("west half", "western half", "left half", "left hand side", "left side"),
+    "north_east": ("north east", "northeast", "top right", "upper right", "north east corner", "top right corner",
+                   "north east quarter"),
+    "north_west": ("north west", "northwest", "top left", "upper left", "north west corner", "top left corner",
+                   "north west quarter"),
+    "south_east": ("south east", "southeast", "bottom right", "lower right", "south east corner",
+                   "bottom right corner", "south east quarter"),
+    "south_west": ("south west", "southwest", "bottom left", "lower left", "south west corner", "bottom left corner",
+                   "south west quarter"),
+    "centre": ("centre", "center", "middle", "the middle of the map"),
+}
+#: The search games' goal action and target words, by scenario.
+_SEARCH_WORDS = {"minesweeper": ("defuse", ("defuse", "defusing", "disarm", "disarming"),
+                                 "mine", ("mine", "mines", "bomb", "bombs")),
+                 "treasure": ("dig", ("dig", "digging", "dig up"), "treasure", ("treasure", "treasures", "gold"))}
+
+
+def search_vocabulary(scenario: str) -> Vocabulary:
+    """Minesweeper / treasure: directions, the goal action (kind ``action``), the
+    map's named areas (halves, quarters, centre) and the target ("the mine", "the treasure").
+
+    No WordNet fallback: the names are compass words and squares, which string matching covers,
+    and loading WordNet would stall the first question by seconds."""
+    goal, goal_words, target, target_words = _SEARCH_WORDS[scenario]
+    ents = [*direction_entities(), Entity("action", goal, goal_words), Entity("object", target, target_words)]
+    ents += [Entity("region", area, phrases) for area, phrases in SEARCH_AREAS.items()]
+    return Vocabulary(scenario, tuple(ents), moves="search", wordnet=False)
 
 
 def vocabulary_for(scenario: str, domain: Any = None) -> Vocabulary:
@@ -207,8 +261,16 @@ def vocabulary_for(scenario: str, domain: Any = None) -> Vocabulary:
         return evacuation_vocabulary(domain)
     if scenario == "sudoku" and domain is not None:
         return sudoku_vocabulary(domain)
+    if scenario == "two-rewards" and domain is not None:
+        return two_rewards_vocabulary(domain)
     if scenario == "tabletop" and domain is not None:
         return tabletop_vocabulary(domain)
+    if scenario in _SEARCH_WORDS:
+        return search_vocabulary(scenario)
+    if scenario in ("navigation", "fire-rescue", "cleaning") and domain is not None:
+        from coachbot.dialogue.spear_vocabulary import spear_vocabulary  # noqa: PLC0415  (imports this module)
+
+        return spear_vocabulary(scenario, domain)
     moves = {"two-rewards": "grid", "minesweeper": "search", "treasure": "search", "sudoku": "sudoku"}.get(scenario, "")
     free = "explain" if scenario == "tabletop" else "unknown"
     return Vocabulary(scenario, direction_entities(), moves=moves, free_text=free)

@@ -10,11 +10,14 @@ The shared logic is :class:`~coachbot.session.spear_session.SpearTaskSession`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from coachbot.dialogue.templates import Utterance
+from coachbot.explain import policy_queries as pq
+from coachbot.explain.describe import Update
 from coachbot.explain.phrasing import dedupe_words, join_list
+from coachbot.session.spear_questions import Target
 from coachbot.session.spear_session import Agent, SpearDecision, SpearTaskSession
 from coachbot.sim.cleaning import (
     REACH,
@@ -24,6 +27,7 @@ from coachbot.sim.cleaning import (
     CleaningWorld,
     Things,
     cleaning_predicates,
+    state_of,
 )
 
 #: Object status words in the view.
@@ -84,11 +88,11 @@ class CleaningSession(SpearTaskSession):
         return super().action_name(state, action) if self.world.pair(state)[1] == REACH else NEXT_OBJECT
 
     # ----------------------------------------------------------------- words
-    def _things(self, decision: SpearDecision) -> tuple[str, bool]:
+    def _things(self, decision: SpearDecision, joiner: str = "cleaning_or") -> tuple[str, bool]:
         """The update's objects joined with "or" ("the red cereal or the purple cereal"), and if plural."""
         assert decision.update is not None
         terms: list[Things] = [self.things[j] for j in decision.update.predicates]
-        text = dedupe_words(join_list([t.phrase for t in terms], self._line("cleaning_or")))
+        text = dedupe_words(join_list([t.phrase for t in terms], self._line(joiner)))
         return text, terms[-1].plural
 
     def _raw(self, decision: SpearDecision) -> tuple[str, str, bool]:
@@ -124,6 +128,70 @@ class CleaningSession(SpearTaskSession):
         return self.templates.render("cleaning_negative", self._rng_talk, things=things,
                                      it_them=self._line("cleaning_them" if many else "cleaning_it"),
                                      is_are=self._line("cleaning_are" if many else "cleaning_is"))
+
+    # ----------------------------------------------------------------- what its names mean
+    def _members(self, ident: str) -> list[int]:
+        objects = self.domain.objects
+        if ident.startswith("type:"):
+            return [i for i, o in enumerate(objects) if o.type == ident[5:]]
+        if ident.startswith("colour:"):
+            return [i for i, o in enumerate(objects) if o.colour == ident[7:]]
+        return [i for i, o in enumerate(objects) if o.id == ident]
+
+    def entity_target(self, kind: str, ident: str) -> Target | None:
+        members = self._members(ident)
+        if not members:
+            return None
+        if ident.startswith("type:"):
+            place = self._line("cleaning_type", plural=self.domain.types[ident[5:]])
+        elif ident.startswith("colour:"):
+            place = self._line("cleaning_colour", colour=ident[7:])
+        else:
+            place = self.domain.objects[members[0]].phrase
+        return Target(kind, ident, place, tuple(state_of(i, TRASH) for i in members),
+                      tuple(state_of(i, REACH) for i in members))
+
+    def in_place(self, target: Target) -> str:
+        return target.place  # "what do you do with the cereals?": the lines say "with", "of"
+
+    def decision_states(self) -> list[int]:
+        """Reaching for an object not already in the trash: the only states where the robot chooses."""
+        reach = [state_of(i, REACH) for i, o in enumerate(self.domain.objects) if not o.in_trash]
+        return pq.decision_states(self.world.mdp, candidates=reach)
+
+    def alternative(self, target: Target) -> tuple[list[pq.Phase], str]:
+        best = self.world.policy(self.world.true_belief)
+        if target.action is not None and not target.where:  # "what if you throw everything away?"
+            rest = [s for s in self.decision_states() if s >= self.agent.state]
+            return ([pq.Phase(pq.overridden(best, {s: target.action for s in rest}))],
+                    self.fixed("alt_label_all", action=self.action_word(target.action)))
+        if target.action is not None:
+            return super().alternative(target)
+        # An object named alone: the other choice from the recommendation's, for each of its objects.
+        flipped = {s: 1 - int(best[s]) for s in target.where}
+        acts = set(flipped.values())
+        label = (self.fixed("alt_label_act", action=self.action_word(acts.pop()), place=target.place)
+                 if len(acts) == 1 else self.fixed("alt_label_flip", place=target.place))
+        return [pq.Phase(pq.overridden(best, flipped))], label
+
+    def route_end(self, stats: pq.RouteStats) -> str:
+        if stats.first_bad is None:
+            return self.fixed("end_clean")
+        first = self.domain.objects[self.world.pair(stats.first_bad)[0]].phrase
+        n = int(stats.bad_entered)
+        return self.fixed("end_bad_one" if n == 1 else "end_bad", object=first, n=n - 1)
+
+    def describe(self, targets, avoid) -> Update:
+        # The predicates are about objects in the trash; a choice (reaching for i) is said by i's trash state.
+        update = pq.describe_states(self.predicates, [s + TRASH for s in targets], [s + TRASH for s in avoid],
+                                    templates=self.templates)
+        return replace(update, states=tuple(s - TRASH for s in update.states))
+
+    def cover_text(self, update: Update) -> str:
+        if update.style == "C1":
+            return self._list(sorted({self.world.pair(s)[0] for s in update.states}))
+        terms = [self.things[j].phrase for j in update.predicates]
+        return dedupe_words(join_list(terms, self._line("spear_and")))
 
     # ----------------------------------------------------------------- the table
     def _status(self) -> list[str]:

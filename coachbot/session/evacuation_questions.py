@@ -15,6 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 from coachbot.dialogue.intents import Intent, Parser
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
+from coachbot.session.answers import cover_numbers as _cover_numbers
+from coachbot.session.answers import dnf as _dnf
+from coachbot.session.answers import fixed as _fixed
+from coachbot.session.answers import join as _join
+from coachbot.session.answers import over as _over
+from coachbot.session.answers import record as _record
 from coachbot.sim.evacuation import alternatives as alt
 from coachbot.sim.evacuation import policy_questions as pq
 
@@ -210,11 +216,6 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
 
 
 # ---------------------------------------------------------------------- the record behind an answer
-def _record(s, intent: str, slots: dict[str, str], **numbers: Any) -> None:
-    """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
-    s._emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})
-
-
 def _target_id(kind: str, what: Any) -> str:
     if kind in ("exit", "region"):
         return what.id
@@ -227,38 +228,7 @@ def _stats(r: alt.RouteStats) -> dict[str, Any]:
             "samples": r.samples}
 
 
-def _cover_numbers(update, targets: list[int], others: list[int]) -> dict[str, Any]:
-    return {"targets": len(targets), "others": len(others), "style": update.style, "dnf": update.dnf,
-            "predicates": list(update.predicates), "claimed_others": len(set(update.states) & set(others)),
-            "understatement": update.understatement}
-
-
 # ---------------------------------------------------------------------- phrasing helpers
-def _fixed(s, key: str, **fields: Any) -> str:
-    """A fixed phrase from the dialogue files, filled (no randomness spent: it goes inside a varied line)."""
-    from coachbot.dialogue.templates import _FORMATTER  # noqa: PLC0415  (the capitalising formatter)
-
-    return _FORMATTER.format(s.templates.variants[key][0], **fields)
-
-
-def _over(s, update, others, key: str = "desc_over") -> str:
-    """How many states the description claims where the policy does something else (0: say nothing)."""
-    n = len(set(update.states) & set(others))
-    return _fixed(s, key, n=n) if n else ""
-
-
-def _dnf(s, update) -> str:
-    if update.style != "C1":
-        return update.dnf
-    return _fixed(s, "cells_phrase_one" if len(update.states) == 1 else "cells_phrase", cells=update.dnf)
-
-
-def _join(s, items: list[str]) -> str:
-    if len(items) <= 1:
-        return "".join(items)
-    return ", ".join(items[:-1]) + _fixed(s, "list_and") + items[-1]
-
-
 def _known(s) -> str:
     b = s.building
     names = [e.phrase for e in b.exits] + [r.phrase for r in b.regions]

@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 
 from coachbot.explain.phrasing import join_list
+from coachbot.explain.policy_queries import RouteStats
+from coachbot.session.spear_questions import Target
 from coachbot.session.spear_session import Agent, SpearTaskSession
 from coachbot.sim.fire_rescue import (
     FireRescueDomain,
@@ -91,6 +93,28 @@ class FireRescueSession(SpearTaskSession):
         return ("where_done" if agent.finished else "where"), {
             "place": self._place(agent.state), "row": r, "col": c, "steps": self.steps(agent.steps),
             "score": f"{agent.total:g}"}
+
+    # ----------------------------------------------------------------- what its names mean
+    def entity_target(self, kind: str, ident: str) -> Target | None:
+        d, w = self.domain, self.world
+        if ident == "fire":
+            return Target(kind, ident, self._line("fire_word"), tuple(w.state(c) for c in d.fires))
+        if ident == "victims":
+            rooms = [floor_room_phrase(d, d.room(room), floor, self.templates) for room, floor in d.victims]
+            cells = [c for room, floor in d.victims for c in d.room_cells(room, floor)]
+            return Target(kind, ident, self._line("victims_in", rooms=join_list(rooms, self._line("spear_and"))),
+                          tuple(w.state(c) for c in cells))
+        return super().entity_target(kind, ident)  # floors, rooms, stairs: the predicates' own ids
+
+    def in_place(self, target: Target) -> str:
+        key = "on_place" if target.id.startswith("floor:") else "in_place"
+        return self.fixed(key, place=target.place)
+
+    def route_end(self, stats: RouteStats) -> str:
+        if self.world.mdp.terminal[stats.end]:
+            key = "end_rescued" if self.world.is_goal(stats.end) else "end_fire"
+            return self.fixed(key, place=self._place(stats.end))
+        return self.fixed("end_none")
 
     def view(self) -> FireRescueView:
         agent = self.agent

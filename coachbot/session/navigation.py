@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from coachbot.explain.policy_queries import RouteStats
+from coachbot.session.spear_questions import Target
 from coachbot.session.spear_session import Agent, SpearTaskSession
 from coachbot.sim.navigation import (
     NavigationDomain,
@@ -86,6 +88,35 @@ class NavigationSession(SpearTaskSession):
         key = "where_done" if agent.finished else "where"
         return key, {"row": r, "col": c, "place": self._place((r, c)), "steps": self.steps(agent.steps),
                      "score": f"{agent.total:g}"}
+
+    # ----------------------------------------------------------------- what its names mean
+    def entity_target(self, kind: str, ident: str) -> Target | None:
+        d = self.domain
+        if kind == "colour":
+            return self.predicate_target(kind, ident, f"colour:{ident}")
+        if ident == "goal":
+            return Target(kind, ident, self._line("goal_word"), tuple(self.world.state(c) for c in d.goals))
+        if ident.startswith("next_to_"):
+            colour = next((c for c in d.colours if c.name.lower() == ident[len("next_to_"):]), None)
+            if colour is None:
+                return None
+            own = set(colour.cells)
+            near = sorted({(r + dr, c + dc) for r, c in own for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))} - own)
+            states = tuple(self.world.state(x) for x in near if self.world.passable[x])
+            return Target(kind, ident, self._line("navigation_next_to", colour=colour.name), states)
+        return super().entity_target(kind, ident)
+
+    def route_end(self, stats: RouteStats) -> str:
+        crossed = ""
+        if stats.first_bad is not None:
+            colour = self.domain.colour_at(self.world.cell(stats.first_bad))
+            crossed = self.fixed("end_crossing_one" if stats.bad_entered == 1 else "end_crossing",
+                                 n=int(stats.bad_entered), colour=colour.name if colour else "")
+        if not self.world.is_goal(stats.end):
+            return self.fixed("end_none", crossed=crossed)
+        colour = self.domain.colour_at(self.world.cell(stats.end))
+        place = self._line("colour_goal", colour=colour.name) if colour else self._line("goal_word")
+        return self.fixed("end_goal", place=place, crossed=crossed)
 
     def view(self) -> NavigationView:
         agent = self.agent

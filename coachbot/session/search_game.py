@@ -21,7 +21,6 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.intents import parse
 from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
@@ -40,12 +39,14 @@ from coachbot.search.mars import FlatMARS, Recommendation, rollout_to_goal
 from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
+from coachbot.session import search_questions as questions
 from coachbot.session.events import Event
+from coachbot.session.search_questions import pct as _pct
 from coachbot.session.stream import EventStream
 from coachbot.sim.search_domain import SearchDomain
 
 Cell = tuple[int, int]
-HOT_LEVEL = 0.3  # "hot" squares in the heatmap line: at least 30%
+HOT_LEVEL = 0.3  # "hot" squares in the heatmap line (and, in Minesweeper, leaving one undefused asks first): 30%
 
 
 @dataclass(frozen=True)
@@ -73,15 +74,11 @@ class SearchView:
     revealed: tuple[Cell, ...]  # where targets were left, shown once the game is over
 
 
-def _pct(p: float) -> str:
-    v = 100.0 * float(p)
-    return "<1" if 0 < v < 0.5 else f"{v:.0f}"
-
-
 class SearchGameSession(EventStream):
     """One search game with a coach. See the module docstring."""
 
     scenario = "search"
+    capability = "voi"
     CONDITIONS: tuple[str, ...] = ()
     target_word = "target"
     targets_word = "targets"
@@ -94,7 +91,8 @@ class SearchGameSession(EventStream):
         self.domain = domain
         self.seed = int(seed)
         self.condition = condition
-        self.templates = templates or load_templates("common", "search")
+        self.templates = templates or load_templates("common", "spear", "search")
+        self.parser = questions.parser_for(self.scenario)
         self.goal = domain.planner.goal_action
         voi = domain.voi
         if timing is not None:
@@ -116,6 +114,9 @@ class SearchGameSession(EventStream):
         self.kind_reason = ""
         self.competence_ratio = math.inf
         self.settled: dict[Cell, str] = {}
+        self.scanned = np.zeros(self.world.map.n_states, dtype=bool)  # squares a drone has read
+        self.decision_count = self.justified_count = self.voi_count = 0  # changes assessed / justified / VOI > C
+        self.pending: str | None = None  # the move the coach asked the human to confirm (yes / no)
         self.outcome: str | None = None
         self.score = 0.0
         self.last_line: str | None = None
@@ -164,6 +165,7 @@ class SearchGameSession(EventStream):
         return self._flush()
 
     def _on_tick(self) -> None:
+        self.pending = None  # a question the coach asked lapses when the game moves on
         self._follow()
 
     def _on_say(self, text: str) -> None:
@@ -181,6 +183,7 @@ class SearchGameSession(EventStream):
         self._act(action)
 
     def _answer(self, text: str) -> None:
+        pending, self.pending = self.pending, None
         move = parse_move(text)
         if move is not None:
             if self.finished:
@@ -193,10 +196,13 @@ class SearchGameSession(EventStream):
                 else:
                     self._act(self.goal)
             else:
-                self._try_move(move.direction)
+                self._try_move(move.direction, confirmed=move.direction == pending)  # the same move again: yes
             return
-        name = parse(text).name
-        if name == "why":
+        intent = self.parser.parse(text)
+        name = intent.name
+        if name in questions.HANDLED:
+            questions.answer(self, intent)
+        elif name == "why":
             self._why()
         elif name == "where_are_you":
             self._where()
@@ -206,21 +212,25 @@ class SearchGameSession(EventStream):
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=self._line("search_suggestions", goal=self.goal),
-                      keys=self._line("search_keys"))
+            self._say("help", intent="help", suggestions=self._suggestions(), keys=self._line("search_keys"))
         elif name == "quit":
             if not self.finished:
                 self.outcome = "quit"
                 self._end_event()
             self._say("goodbye", intent="quit")
+        elif name in ("yes", "no") and pending is not None and not self.finished:
+            if name == "yes":
+                self._try_move(pending, confirmed=True)
+            else:
+                self._say("confirm_stay", intent="no", **self._spoken(self.world.human))
         elif name in ("yes", "no"):
             self._say("yes_no_nothing", intent=name)
         elif looks_like_move(text):
             self._say("unknown_move", intent="unknown", goal=self.goal)
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=self._line("search_suggestions", goal=self.goal))
+            self._say("didnt_catch", intent="unknown", suggestions=self._suggestions())
 
-    def _try_move(self, direction: str) -> None:
+    def _try_move(self, direction: str, confirmed: bool = False) -> None:
         w = self.world
         a = MOVE_NAMES.index(direction)
         if int(w.map.succ[a, w.human]) == w.human:
@@ -229,6 +239,14 @@ class SearchGameSession(EventStream):
             h, wd = w.map.shape
             edge = not (0 <= r + dr < h and 0 <= c + dc < wd)
             self._say("bump_edge" if edge else "bump_wall", direction=direction, **self._spoken(w.human))
+            return
+        p = float(w.pmf[w.human])
+        if not confirmed and w.detonate_on_leave and p >= HOT_LEVEL:
+            # Leaving a likely mine undefused sets it off if it is there: ask first (answered by yes / no).
+            self.pending = direction
+            self._emit("question", {"intent": "confirm_leave", "slots": {"direction": direction},
+                                    "numbers": {"p_mine": round(p, 4), "level": HOT_LEVEL}})
+            self._say("confirm_leave", p=_pct(p), direction=direction, **self._spoken(w.human))
             return
         self._act(direction)
 
@@ -268,6 +286,7 @@ class SearchGameSession(EventStream):
             self._finish()
             return
         scans = drones_act(w, self.planner, self.domain.speed, self._rng_sensor)
+        self.scanned[[sc.state for sc in scans]] = True
         self._emit("observation", {"what": "drone_scan", "cells": [list(w.map.cell_of(s.state)) for s in scans],
                                    "drones": [s.drone for s in scans], "readings": [s.reading for s in scans]})
         self._emit_pmf()
@@ -330,6 +349,9 @@ class SearchGameSession(EventStream):
                 kind = mode
                 self.kind_reason = "condition"
         self.assessment = a
+        self.decision_count += 1
+        self.justified_count += bool(speak and kind is not None)
+        self.voi_count += bool(a.voi)
         numbers = a.to_data()
         numbers.update(kind=kind, competence=round(self.competence_ratio, 4) if math.isfinite(self.competence_ratio)
                        else None, hit_rate=round(self.competence.hit_rate(self.domain.chooser), 4))
@@ -398,30 +420,37 @@ class SearchGameSession(EventStream):
                       target=self.target_word)
         elif not self.finished:
             self._say("why_recommend_none", intent="why")
+        self._why_justification()
+
+    def _why_justification(self, intent: str = "why", didnt: bool = False) -> None:
+        """Why the last change of suggestion was (or was not) justified, from the decision's V(J), C(J)."""
         a = self.assessment
         if a is None:
-            self._say("why_start", intent="why")
+            self._say("why_start", intent=intent)
             return
         nums = dict(V=f"{a.v:.2f}", C=f"{a.cost:.2f}", D=f"{a.d:.2f}", T=f"{a.t:.2f}")
         mode = self.justification_mode()
         schedule = {"always": "every turn", "every": f"every {self.voi.every} turns", "voi": "by value of information"}
         if mode == "none":
-            self._say("why_condition_none", intent="why", **nums)
+            self._say("why_condition_none", intent=intent, **nums)
         elif a.justify and self.justification_turn >= 0 and self.justification is not None:
             kind = self.justification.kind.replace("_", " ")
-            if self.kind_reason == "condition":
-                self._say("why_justified_fixed", intent="why", kind=kind, **nums)
+            if didnt:
+                self._say("why_didnt_already", intent=intent, kind=kind, **nums)
+            elif self.kind_reason == "condition":
+                self._say("why_justified_fixed", intent=intent, kind=kind, **nums)
             elif a.strategy != "voi":
-                self._say("why_strategy", intent="why", schedule=schedule[a.strategy], **nums)
+                self._say("why_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
             else:
                 ratio = self.competence_ratio
                 level = "high" if self.justification.kind in POLICY_TYPES else "low"
-                self._say("why_justified", intent="why", kind=kind, level=level,
+                self._say("why_justified", intent=intent, kind=kind, level=level,
                           competence="unbounded" if not math.isfinite(ratio) else f"{ratio:.1f}", **nums)
         elif a.strategy == "voi":
-            self._say("why_not_justified", intent="why", **nums)
+            # T = 0: the new path is the one the human already expected; there was no change to explain.
+            self._say("why_not_justified_same" if a.t == 0 else "why_not_justified", intent=intent, **nums)
         else:
-            self._say("why_not_strategy", intent="why", schedule=schedule[a.strategy], **nums)
+            self._say("why_not_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
 
     def _where(self) -> None:
         w = self.world
@@ -463,6 +492,17 @@ class SearchGameSession(EventStream):
         (events and the view keep the 0-based cell)."""
         r, c = self.world.map.cell_of(state)
         return {"row": r + 1, "col": c + 1}
+
+    def example_square(self) -> dict[str, int]:
+        """``row``/``col`` (1-based) of a real square of this map, two moves from the start, for examples."""
+        m = self.world.map
+        start = m.state_of(self.domain.human_start)
+        near = np.flatnonzero(m.hops(start) == 2)
+        return self._spoken(int(near[0]) if len(near) else start)
+
+    def _suggestions(self) -> str:
+        """What can be asked, with a real square of this map in the example."""
+        return self._line("search_suggestions", goal=self.goal, **self.example_square())
 
     def _line(self, key: str, **fields: Any) -> str:
         return self.templates.variants[key][0].format(**fields)

@@ -4,12 +4,16 @@ A simulated agent acts in a :class:`~coachbot.sim.reward_belief.BeliefWorld` on 
 belief about the rewards; each ``tick`` moves it one step under the true dynamics, after which the
 coach decides with SPEAR (:func:`coachbot.dialogue.spear_coach.decide`) whether to tell it about a
 reward it has wrong. When the coach speaks, the agent (and the coach's estimate of its belief) take
-in the update and the agent re-plans. "why?" is answered from the decision's recorded numbers; help,
-repeat, where and quit are the shared intents. Everything is an :class:`Event`, and the same seed and
-turns give the same events.
+in the update and the agent re-plans. "why?" is answered from the decision's recorded numbers (the
+cover, R_L, the returns; for a silence, the plan against R_L); help, repeat, where and quit are the
+shared intents; why not / what if / what do you do when / when do you / why didn't you are answered in
+:mod:`coachbot.session.spear_questions`. Everything is an :class:`Event`, and the same seed and turns
+give the same events.
 
 A scenario subclasses :class:`SpearTaskSession` and fills in the hooks (its world, predicates, how a
-state is written in events, its sentences); its words live in ``dialogues/<scenario>.toml``.
+state is written in events, what its names mean, its sentences); its words live in
+``dialogues/<scenario>.toml``. The question hooks' defaults suit the grid worlds (navigation, fire
+rescue); cleaning overrides them.
 
 Conditions: ``coach`` (relaxed cover, C3, natural words), ``baseline`` (the same cover in the
 thesis's template), ``exact`` (C2), ``raw`` (C1) and ``silent`` (never interrupts).
@@ -24,14 +28,15 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.intents import parse
 from coachbot.dialogue.spear_coach import STYLES, SpearDecision, decide
-from coachbot.dialogue.templates import Templates, Utterance, load_templates
+from coachbot.dialogue.templates import _FORMATTER, Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
+from coachbot.session import spear_questions as questions
 from coachbot.session.events import Event
+from coachbot.session.spear_questions import QuestionHooks
 from coachbot.session.stream import EventStream
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 
@@ -53,7 +58,7 @@ class Agent:
         return self.outcome is not None
 
 
-class SpearTaskSession(EventStream):
+class SpearTaskSession(QuestionHooks, EventStream):
     """One episode of a SPEAR study scenario with a coach. Subclasses set the class attributes and hooks.
 
     Attributes (class):
@@ -63,6 +68,7 @@ class SpearTaskSession(EventStream):
     """
 
     scenario = ""
+    capability = "spear"
     dialogue = ""
     prefix = ""
 
@@ -74,7 +80,8 @@ class SpearTaskSession(EventStream):
         self.templates = templates or load_templates("common", "spear", self.dialogue)
         self.world: BeliefWorld = self.make_world()
         self.predicates: PredicateSet = self.make_predicates()
-        self._rng_world, self._rng_talk, self._rng_coach = np.random.default_rng(self.seed).spawn(3)
+        # The fourth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
+        self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = np.random.default_rng(self.seed).spawn(4)
         self.turn = 0
         self._out: list[Event] = []
         self._started = False
@@ -272,11 +279,13 @@ class SpearTaskSession(EventStream):
 
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
-        intent = parse(text)
+        intent = self.parser.parse(text)
         name = intent.name
         agent = self.agent
         assert agent is not None
-        if name == "why":
+        if name in questions.HANDLED:
+            questions.answer(self, intent)
+        elif name == "why":
             self._why()
         elif name == "where_are_you":
             key, fields = self.where_line(agent)
@@ -287,7 +296,7 @@ class SpearTaskSession(EventStream):
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=self._line("suggestions"), keys=self._line("keys"))
+            self._say("help", intent="help", suggestions=self.suggestions(), keys=self._line("keys"))
         elif name == "quit":
             if not agent.finished:
                 self.agent = replace(agent, outcome="quit")
@@ -296,9 +305,9 @@ class SpearTaskSession(EventStream):
         elif name in ("yes", "no"):
             self._say("yes_no_nothing", intent=name)
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=self._line("suggestions"))
+            self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
-    def _why(self) -> None:
+    def _why(self, intent: str = "why") -> None:
         last = self.last_update
         if last is not None and last.update is not None:
             n = last.numbers
@@ -310,25 +319,40 @@ class SpearTaskSession(EventStream):
             else:
                 key = f"why_{n['sign']}"
             cross = n["crossing_step"]
-            self._say(key, intent="why", crossing_step=cross, crossing_steps=self.steps(cross or 0),
+            self._say(key, intent=intent, crossing_step=cross, crossing_steps=self.steps(cross or 0),
                       threshold=f"{n['threshold']:g}",
                       crossing_return=f"{returns[0]:g}", worst=f"{min(returns):g}", rollouts=len(returns),
                       risky=n["risky_rollouts"], dnf=self.said_dnf(last), plan_return=f"{n['plan_return']:g}",
                       after_return=f"{n['after_return']:g}", best_return=f"{n['best_return']:g}",
-                      targets=n["targets"], claimed=n["claimed"])
+                      targets=n["targets"], claimed=n["claimed"], cover=self._cover_clause(last))
             return
         decision = self.withheld or self.decision
         if decision is None:
-            self._say("why_quiet_stuck", intent="why", plan_return="?")
+            self._say("why_quiet_stuck", intent=intent, plan_return="?", threshold="?", crossing_steps="?")
             return
         n = decision.numbers
+        fields = dict(plan_return=f"{n['plan_return']:g}", steps=self.steps(n["plan_steps"]),
+                      threshold=f"{n['threshold']:g}", lowest=f"{n.get('lowest', n['plan_return']):g}",
+                      crossing_steps=self.steps(n["crossing_step"] or 0))
         if decision is self.withheld:
-            self._say("why_silent", intent="why", plan_return=f"{n['plan_return']:g}",
-                      steps=self.steps(n["plan_steps"]))
+            self._say("why_silent", intent=intent, dnf=self.said_dnf(decision), **fields)
         elif decision.reason == "plan_ok":
-            self._say("why_quiet", intent="why", plan_return=f"{n['plan_return']:g}", steps=self.steps(n["plan_steps"]))
+            self._say("why_quiet", intent=intent, **fields)
         else:
-            self._say("why_quiet_stuck", intent="why", plan_return=f"{n['plan_return']:g}")
+            self._say("why_quiet_stuck", intent=intent, **fields)
+
+    def _cover_clause(self, decision: SpearDecision) -> str:
+        """The SPEAR cover behind an update, in figures: its style, case, predicates, objective, errors."""
+        n, update = decision.numbers, decision.update
+        assert update is not None
+        objective = n.get("objective")
+        return self.fixed("why_cover", style=update.style, case=n["case"], k=len(update.predicates),
+                          objective="?" if objective is None else f"{objective:g}", over=update.overstatement,
+                          under=update.understatement)
+
+    def suggestions(self) -> str:
+        """What can be asked, with this domain's own names in the examples."""
+        return self.fixed("suggestions", example=self.example())
 
     # ----------------------------------------------------------------- helpers
     def steps(self, n: int) -> str:
@@ -338,6 +362,16 @@ class SpearTaskSession(EventStream):
     def _line(self, key: str, **fields: Any) -> str:
         """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
         return self.templates.variants[key][0].format(**fields)
+
+    def fixed(self, key: str, **fields: Any) -> str:
+        """A fixed phrase, filled with the capitalising formatter (it goes inside a varied line)."""
+        return _FORMATTER.format(self.templates.variants[key][0], **fields)
+
+    def _join(self, items: list[str]) -> str:
+        """"a", "a and b", "a, b and c"."""
+        if len(items) <= 1:
+            return "".join(items)
+        return ", ".join(items[:-1]) + " " + self._line("spear_and") + " " + items[-1]
 
     def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True,
              **fields: Any) -> Utterance:

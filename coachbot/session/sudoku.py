@@ -28,6 +28,7 @@ from coachbot.dialogue.moves import (
 )
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
+from coachbot.session import sudoku_questions as questions
 from coachbot.session.events import Event
 from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
@@ -76,6 +77,7 @@ class SudokuSession(EventStream):
     """One colour-Sudoku game with a RARE coach. See the module docstring."""
 
     scenario = "sudoku"
+    capability = "rare"
 
     def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
@@ -97,6 +99,10 @@ class SudokuSession(EventStream):
         self.last_warning: StagingDecision | None = None
         self.halt: Breakage | None = None
         self.last_said = "none"  # "warning" or "halt": what "why?" is about
+        self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
+        self.decisions = 0  # staged blocks the coach decided about
+        self.doomed_seen = 0  # of them, blocks that would have made the board unfinishable
+        self._completions = None  # (board, its completions), for "what if" (see sudoku_questions)
         self.interruptions = 0
         self.last_line: str | None = None
         self._out: list[Event] = []
@@ -275,6 +281,10 @@ class SudokuSession(EventStream):
         if d.breakage is not None:
             data["breakage"] = d.breakage.to_data()
         self._emit("decision", data)
+        self.decisions += 1
+        self.doomed_seen += bool(d.doomed)
+        self.last_decision = {"decision": d, "speak": speak, "reason": reason, "posterior": self.mind.posterior(),
+                              "colour": self._colour(staged), "cell": index}
         if not speak:
             return
         self.interruptions += 1
@@ -334,6 +344,10 @@ class SudokuSession(EventStream):
         if move is not None:
             self._typed_move(move)
             return
+        intent = questions.parser_for(self.domain).parse(text)
+        if intent.name in questions.HANDLED:
+            questions.answer(self, intent)
+            return
         name = parse(text).name
         if name == "why":
             self._why()
@@ -371,7 +385,7 @@ class SudokuSession(EventStream):
             # A new player: what the coach learned about the simulated one does not carry over.
             self.mind = SudokuMind(self.domain, self.solver, backend=self.mind.filter.backend)
             self.excluded.clear()
-            self.last_warning, self.last_said = None, "none"
+            self.last_warning, self.last_said, self.last_decision = None, "none", None
             nxt = self._cell(game.human_cell) if game.human_cell is not None else phrase(self.templates, "row_6")
             if game.staged is not None:  # the simulated player's block goes back; it is not a move of yours
                 colour = game.staged
@@ -416,7 +430,7 @@ class SudokuSession(EventStream):
                       p_missing=percent(inter.p_missing), reason=self._reason(w.breakage),
                       failure=f"{self.domain.costs.failure:g}", cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
             return
-        self._say("why_quiet", intent="why", guess=self._guess())
+        questions.why_silent(self)
 
     def _guess(self) -> str:
         return guess_line(self.templates, self.mind.space, self.mind.posterior(), self.mind.filter.moves,

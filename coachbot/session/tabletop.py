@@ -36,10 +36,12 @@ from coachbot.parsec.loop import (
     parsec,
 )
 from coachbot.parsec.search import NO, UNSURE
+from coachbot.session import tabletop_questions as questions
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
 from coachbot.session.tabletop_words import (
     action,
+    fixed,
     joined,
     outcome_line,
     question,
@@ -78,6 +80,7 @@ class TabletopSession(EventStream):
     """One repair session on a tabletop task. See the module docstring."""
 
     scenario = "tabletop"
+    capability = "parsec"
 
     def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
                  templates: Templates | None = None):
@@ -100,6 +103,8 @@ class TabletopSession(EventStream):
         self.ranking: Ranked | None = None
         self.result: ParsecResult | None = None
         self.asked = 0
+        self.answered: dict[str, str] = {}  # node id -> "yes" / "no" / "unsure", for "why not ...?"
+        self._parser = None  # the full intent parser (tabletop_questions.parser_for)
         self.last_line: str | None = None
 
     # ----------------------------------------------------------------- driver interface
@@ -262,7 +267,9 @@ class TabletopSession(EventStream):
                                   "constraints": [self._describe(c) for c in result.constraints]})
         if result.reason == "repaired":
             actions = joined([action(self.templates, self.domain, c) for c in result.constraints])
-            self._say("repaired", actions=actions, questions=result.questions)
+            n = result.questions
+            self._say("repaired", actions=actions,
+                      questions=fixed(self.templates, "n_questions_one" if n == 1 else "n_questions", n=n))
         elif result.reason == "already_fine":
             self._say("already_fine")
 
@@ -282,6 +289,10 @@ class TabletopSession(EventStream):
             self._say("session_over")
 
     def _hear(self, text: str) -> None:
+        full = questions.parser_for(self).parse(text)
+        if questions.handles(self, full):
+            questions.answer(self, full)
+            return
         intent = parse(text).name
         if intent == "quit":
             self._quit()
@@ -328,6 +339,8 @@ class TabletopSession(EventStream):
         else:
             answer = text
         self._emit("parsec_answer", {"number": self.asked, "answer": answer, "by": by})
+        if isinstance(item, Confirm):
+            self.answered[item.node.id] = str(answer)
         if isinstance(item, Confirm) and answer == UNSURE:
             self._say("unsure_leaf" if item.node.is_leaf else "unsure_node")
         self.pending = None
@@ -347,10 +360,10 @@ class TabletopSession(EventStream):
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif intent == "why":
             self._why()
-        elif intent == "where_are_you" and self.run is not None and self.run.outcome.poses:
-            x, y, z, tilt = self.run.outcome.poses[self.frame]
-            self._say("where_cup", intent="where_are_you", x=f"{x:g}", y=f"{y:g}", z=f"{z:g}", tilt=f"{tilt:g}",
-                      distance=f"{self.run.outcome.distances[self.frame]:.0f}")
+        elif intent == "where_are_you":
+            self._where()
+        elif intent in ("yes", "no") and self.phase != "done":
+            self._say("yes_no_nothing", intent=intent)
         elif self.phase == "done":
             self._say("session_over")
         else:
@@ -377,9 +390,34 @@ class TabletopSession(EventStream):
             if not hits:
                 self._say("why_low_score", intent="why", score=f"{score:.2f}")
                 return
+            # a leaf's function word ("level" for upright) counts too (PARSEC's function entries)
+            fn = node.constraint.function if node.constraint is not None else None
+            said = ev.functions.get(f"function:{fn}") if fn is not None else None
+            if said is not None and said.value > 0 and self.templates.has(f"tt_fn_{fn}"):
+                hits.append((f"function:{fn}", said))
             words = joined([f"“{m.word}”" for _, m in hits])
             things = joined([self._entry_phrase(k) for k, _ in hits])
             self._say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
+
+    def _where(self) -> None:
+        """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""
+        run = self.run
+        cup = ""
+        if run is not None and run.outcome.poses:
+            x, y, z, tilt = run.outcome.poses[self.frame]
+            cup = fixed(self.templates, "where_cup", x=f"{x:g}", y=f"{y:g}", z=f"{z:g}", tilt=f"{tilt:g}",
+                        distance=f"{run.outcome.distances[self.frame]:.0f}")
+        constraints = tuple(self.result.constraints) if self.result is not None else (run.constraints if run else ())
+        trying = (joined([action(self.templates, self.domain, c) for c in constraints]) if constraints
+                  else fixed(self.templates, "where_no_constraints"))
+        step = fixed(self.templates, f"where_phase_{self.phase}" if self.phase != "asking" else
+                     ("where_phase_explain" if isinstance(self.pending, Explain) else "where_phase_asking"))
+        self._emit("question", {"intent": "where_are_you", "slots": {},
+                                "numbers": {"round": run.round if run else 0, "questions": self.asked,
+                                            "frame": self.frame, "phase": self.phase,
+                                            "constraints": [self._describe(c) for c in constraints]}})
+        self._say("where_repair", intent="where_are_you", run=run.round + 1 if run else 0, questions=self.asked,
+                  trying=trying, step=step, cup=cup)
 
     def _quit(self) -> None:
         if self.phase != "done":
@@ -391,6 +429,8 @@ class TabletopSession(EventStream):
     # ----------------------------------------------------------------- helpers
     def _entry_phrase(self, key: str) -> str:
         kind, _, name = key.partition(":")
+        if kind == "function":
+            return fixed(self.templates, f"tt_fn_{name}")
         vocab = self.domain.vocabulary
         return vocab.type(name).phrase if kind == "type" else thing(self.domain, name)
 

@@ -19,13 +19,16 @@ from coachbot.dialogue.intents import parse
 from coachbot.dialogue.moves import parse_grid_move, parse_question
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
+from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
+from coachbot.session import two_rewards_questions as questions
 from coachbot.session.events import Event
 from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain
+from coachbot.sim.gridworld.questions import grid_predicates
 from coachbot.sim.rare_params import (
     Compliance,
     load_compliance,
@@ -40,6 +43,7 @@ class TwoRewardsSession(EventStream):
     """One two-rewards episode with a RARE coach. See the module docstring."""
 
     scenario = "two-rewards"
+    capability = "rare"
 
     def __init__(self, domain: TwoRewardsDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
@@ -47,7 +51,9 @@ class TwoRewardsSession(EventStream):
         self.domain, self.seed, self.condition = domain, int(seed), condition
         self.compliance: Compliance = domain.compliance or load_compliance()
         self.templates = templates or load_templates("common", "rare")
-        self._rng_agent, self._rng_world, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
+        # The fourth generator samples "what if" rollouts on a slippery grid, so questions never
+        # change what the agent or the world do next.
+        self._rng_agent, self._rng_world, self._rng_talk, self._rng_questions = np.random.default_rng(self.seed).spawn(4)
         self.mind = GridMind(domain, backend=backend)
         # Modules a front end may import in the background before the first move needs them.
         self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
@@ -63,6 +69,8 @@ class TwoRewardsSession(EventStream):
         self.told: set[int] = set()
         self.pending: GridDecision | None = None
         self.last_warning: GridDecision | None = None
+        self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
+        self._predicates: PredicateSet | None = None
         self.last_action: str | None = None
         self.interruptions = 0
         self.last_line: str | None = None
@@ -196,6 +204,7 @@ class TwoRewardsSession(EventStream):
         if factor is not None:
             data["factor"] = self.domain.factors[factor].factor.id
         self._emit("decision", data)
+        self.last_decision = {"decision": d, "speak": speak, "reason": reason, "posterior": self.mind.posterior()}
         if not speak:
             return
         self.told.add(factor)
@@ -234,10 +243,14 @@ class TwoRewardsSession(EventStream):
                 self.pending = None
                 self.mind = GridMind(self.domain, backend=self.mind.filter.backend)  # a new player
                 self.told.clear()
-                self.last_warning = None
+                self.last_warning = self.last_decision = None
                 self._emit("observation", {"what": "mode", "mode": "play"})
                 self._say("grid_took_over", intent="move")
             self._move(action, reply=True)
+            return
+        intent = questions.parser_for(self.domain).parse(text)
+        if intent.name in questions.HANDLED:
+            questions.answer(self, intent)
             return
         name = parse(text).name
         if name == "why":
@@ -251,7 +264,7 @@ class TwoRewardsSession(EventStream):
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=phrase(self.templates, "grid_suggestions"),
+            self._say("help", intent="help", suggestions=self.suggestions(),
                       keys=phrase(self.templates, "grid_keys"))
         elif name == "quit":
             if not self.finished:
@@ -266,12 +279,12 @@ class TwoRewardsSession(EventStream):
             if words and words[0] in ("go", "move", "walk", "head"):
                 self._say("grid_unknown_move", intent="move")
             else:
-                self._say("didnt_catch", intent="unknown", suggestions=phrase(self.templates, "grid_suggestions"))
+                self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
     def _why(self) -> None:
         w = self.last_warning
         if w is None:
-            self._say("grid_why_quiet", intent="why", guess=self._guess())
+            questions.why_silent(self)
             return
         if self.condition == "control":
             self._say("grid_why_control", intent="why")
@@ -281,7 +294,18 @@ class TwoRewardsSession(EventStream):
         c = inter.correction
         self._say("grid_why_warning_watch" if self.mode == "watch" else "grid_why_warning", intent="why",
                   factor=f.factor.name, p_missing=percent(inter.p_missing), value_estimate=f"{c.value_estimate:g}",
-                  value_corrected=f"{c.value_corrected:g}", cost=f"{inter.cost:g}")
+                  value_corrected=f"{c.value_corrected:g}", cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
+
+    def suggestions(self) -> str:
+        """What can be asked, with this grid's own reward names in the examples."""
+        real = [f for f in self.domain.factors if not f.factor.imagined]
+        return phrase(self.templates, "grid_suggestions", reward=real[0].factor.name if real else "")
+
+    def question_predicates(self) -> PredicateSet:
+        """The predicates SPEAR-IP describes the policy's state regions with (built once)."""
+        if self._predicates is None:
+            self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f))
+        return self._predicates
 
     def _guess(self) -> str:
         return guess_line(self.templates, self.mind.space, self.mind.posterior(), self.mind.filter.moves,

@@ -5,7 +5,8 @@ when you're in the kitchen?" for the actions taken in a set of states, each with
 set where it is taken. Hayes and Shah minimised the state region's boolean description with
 Quine-McCluskey; here it is the SPEAR-IP integer program (``relaxed_update``): the cheapest
 predicate cover of the target states that keeps off the states where the policy does something
-else. Pure computation: the session phrases the result.
+else. The computations are the shared :mod:`coachbot.explain.policy_queries`; this module maps a
+building's cells to them. Pure computation: the session phrases the result.
 
 Example:
     >>> from coachbot.sim.evacuation.building import load_building, default_building_path
@@ -22,41 +23,32 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from coachbot.explain.describe import Update, raw_update, relaxed_update
-from coachbot.planning import most_likely_rollout
+from coachbot.explain import policy_queries as pq
+from coachbot.explain.describe import Update
 from coachbot.sim.evacuation.building import Cell
 from coachbot.sim.evacuation.world import EvacuationWorld
 
 #: Seconds SPEAR-IP may take for one answer before its best incumbent (or greedy cover) is used.
-TIME_LIMIT = 5.0
+TIME_LIMIT = pq.TIME_LIMIT
 
 
 def decision_states(world: EvacuationWorld, exclude: Iterable[int] = ()) -> list[int]:
     """States where the evacuee still chooses an action: passable, not an exit, not a fire, not in
     ``exclude`` (e.g. cells they believe are burning, where their believed policy means nothing)."""
-    skip = set(exclude)
-    return [s for s in range(world.grid.mdp.n_states) if not world.grid.mdp.terminal[s] and s not in skip]
+    return pq.decision_states(world.grid.mdp, exclude)
 
 
 def actions_in(world: EvacuationWorld, policy: np.ndarray, cells: Iterable[Cell],
                exclude: Iterable[int] = ()) -> dict[str, list[int]]:
     """The actions ``policy`` takes in ``cells`` (decision states only), each with its states, most used first."""
-    live = set(decision_states(world, exclude))
-    names = world.grid.mdp.action_names
-    out: dict[str, list[int]] = {}
-    for c in cells:
-        s = world.grid.state_of(c)
-        if s in live:
-            out.setdefault(names[int(policy[s])], []).append(s)
-    return dict(sorted(out.items(), key=lambda kv: (-len(kv[1]), kv[0])))
+    return pq.actions_in(world.grid.mdp, policy, [world.grid.state_of(c) for c in cells],
+                         decision_states(world, exclude))
 
 
 def states_taking(world: EvacuationWorld, policy: np.ndarray, action: str,
                   exclude: Iterable[int] = ()) -> tuple[list[int], list[int]]:
     """(states where ``policy`` takes ``action``, decision states where it does not)."""
-    a = world.grid.mdp.action_names.index(action)
-    live = decision_states(world, exclude)
-    return [s for s in live if int(policy[s]) == a], [s for s in live if int(policy[s]) != a]
+    return pq.states_taking(world.grid.mdp, policy, action, decision_states(world, exclude))
 
 
 def states_routing(world: EvacuationWorld, policy: np.ndarray, through: Iterable[Cell],
@@ -66,12 +58,8 @@ def states_routing(world: EvacuationWorld, policy: np.ndarray, through: Iterable
     ``through`` is an exit's cell ("when do you take the back door?") or a region's cells ("when
     do you go through the kitchen?"); a start inside ``through`` counts.
     """
-    goal = {world.grid.state_of(c) for c in through}
-    yes, no = [], []
-    for s in decision_states(world, exclude):
-        r = most_likely_rollout(world.grid.mdp, policy, s, max_steps=world.building.max_steps)
-        (yes if goal & set(r.states) else no).append(s)
-    return yes, no
+    return pq.states_routing(world.grid.mdp, policy, [world.grid.state_of(c) for c in through],
+                             decision_states(world, exclude), max_steps=world.building.max_steps)
 
 
 def describe_states(world: EvacuationWorld, predicates, targets: list[int], avoid: list[int],
@@ -81,10 +69,5 @@ def describe_states(world: EvacuationWorld, predicates, targets: list[int], avoi
     A cover that claims more wrong states than there are targets says more false than true, so
     the cells themselves are listed instead (thesis case 2's raw fallback).
     """
-    if not targets:
-        return None
-    update = relaxed_update(predicates, targets, avoid, coords=world.grid.cells, time_limit=TIME_LIMIT,
-                            templates=templates)
-    if update.overstatement > len(targets):
-        return raw_update(targets, world.grid.cells, max_runs=6, templates=templates)
-    return update
+    return pq.describe_states(predicates, targets, avoid, coords=world.grid.cells, templates=templates,
+                              time_limit=TIME_LIMIT)

@@ -1,0 +1,116 @@
+"""The named things of SPEAR's study scenarios, for the intent parser: colours, rooms, floors, objects, actions.
+
+Entity ids are the ones the sessions resolve (:mod:`coachbot.session.spear_questions`):
+
+* navigation: colours (``colour`` ``red``), the cells next to a colour (``region`` ``next_to_red``),
+  the goal (``region`` ``goal``), the halves of the grid (``region`` ``half:north``), directions;
+* fire rescue: floors (``region`` ``floor:2``), a room on a floor (``room:kitchen@2``), a kind of
+  room on every floor (``rooms:kitchen``), a flight of stairs (``flight:north_stairs@2``), the
+  fires and the victims (``region`` ``fire`` / ``victims``), directions;
+* cleaning: objects (``object`` ``red_cereal``), types and colours of objects (``object``
+  ``type:cereal``, ``colour:red``), and the robot's two actions (``action`` ``throw away`` /
+  ``leave``).
+
+Phrases are lower case; articles are dropped when matching, so "a red cell" matches "red cell".
+Pure: reads the loaded domain object only.
+
+Example:
+    >>> from coachbot.paths import domains_dir
+    >>> from coachbot.sim.navigation import load_navigation
+    >>> v = spear_vocabulary("navigation", load_navigation(domains_dir() / "navigation" / "red_cells.toml"))
+    >>> v.ground("you are next to a red cell").id, v.ground("the red ones").id
+    ('next_to_red', 'red')
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from coachbot.dialogue.vocabulary import Entity, Vocabulary, direction_entities
+
+#: The scenarios this module builds vocabularies for.
+SCENARIOS = ("navigation", "fire-rescue", "cleaning")
+_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth")
+_SIDES = {"north": ("north", "top", "upper"), "south": ("south", "bottom", "lower"),
+          "east": ("east", "right"), "west": ("west", "left")}
+_NEAR = ("next to", "near", "beside", "adjacent to", "close to", "by", "alongside", "touching")
+#: The cleaning robot's actions (its MDP's action names) and how people say them.
+CLEANING_ACTIONS = {
+    "throw away": ("throw away", "throw", "throws", "throwing", "pick up", "picks up", "picking up", "bin", "trash",
+                   "discard", "toss", "dispose of", "get rid of", "put in trash", "clear"),
+    "leave": ("leave", "leaves", "leaving", "keep", "keeps", "keeping", "leave on table", "not throw", "skip",
+              "spare", "save", "put back"),
+}
+
+
+def spear_vocabulary(scenario: str, domain: Any) -> Vocabulary:
+    """The vocabulary of one SPEAR study scenario (one of :data:`SCENARIOS`) and its loaded domain."""
+    build = {"navigation": _navigation, "fire-rescue": _fire_rescue, "cleaning": _cleaning}[scenario]
+    return Vocabulary(scenario, tuple(build(domain)))
+
+
+def _bare(phrase: str) -> str:
+    words = phrase.lower().split()
+    return " ".join(words[1:]) if words and words[0] in ("the", "a", "an") else phrase.lower()
+
+
+def _navigation(domain) -> list[Entity]:
+    ents: list[Entity] = []
+    for c in domain.colours:
+        n = c.name.lower()
+        ents.append(Entity("colour", n, (n, f"{n} cell", f"{n} cells", f"{n} square", f"{n} squares", f"{n} area",
+                                         f"{n} region", f"{n} ones", f"{n} one", f"{n} band", f"{n} tiles")))
+        near = [f"{w} {n} {x}" for w in _NEAR for x in ("cell", "cells", "square", "squares", "ones", "one")]
+        ents.append(Entity("region", f"next_to_{n}", tuple(near) + tuple(f"{w} {n}" for w in _NEAR)))
+    ents.append(Entity("region", "goal", ("goal", "goal cell", "finish", "target", "end cell")))
+    for side, words in _SIDES.items():
+        ents.append(Entity("region", f"half:{side}", tuple(f"{w} half" for w in words)
+                           + tuple(f"{w} half of grid" for w in words)))
+    return ents + list(direction_entities())
+
+
+def _fire_rescue(domain) -> list[Entity]:
+    ents: list[Entity] = []
+    floors = []
+    for number, name in enumerate(domain.floors, start=1):
+        bare = _bare(name)
+        said = [bare, f"floor {number}", f"level {number}"]
+        if number <= len(_ORDINALS):
+            said.append(f"{_ORDINALS[number - 1]} floor")
+        floors.append(said)
+        ents.append(Entity("region", f"floor:{number}", tuple(dict.fromkeys(said))))
+    for room in domain.rooms:
+        bare, plural = _bare(room.phrase), _bare(room.plural)
+        on = sorted({domain.floor_of[c] for c in room.cells if c in domain.floor_of})
+        if room.kind == "stairs":
+            # The phrases of each flight: "the north stairs up to the second floor".
+            ents += [Entity("region", f"flight:{room.id}@{n}",
+                            tuple(f"{bare} up to {f}" for f in floors[n - 1]) + tuple(f"{bare} to {f}" for f in floors[n - 1]))
+                     for n in range(2, len(domain.floors) + 1)]
+            ents.append(Entity("region", f"rooms:{room.id}", tuple(dict.fromkeys(
+                (bare, plural, bare.replace("stairs", "stairwell"), bare.replace("stairs", "staircase"))))))
+            continue
+        for n in on:
+            ents.append(Entity("region", f"room:{room.id}@{n}", tuple(dict.fromkeys(
+                [f"{bare} on {f}" for f in floors[n - 1]] + [f"{f} {bare}" for f in floors[n - 1]]))))
+        ents.append(Entity("region", f"rooms:{room.id}", tuple(dict.fromkeys((bare, plural, room.id.replace("_", " "))))))
+    ents.append(Entity("region", "fire", ("fire", "fires", "flames", "the fire", "burning cells", "blaze")))
+    ents.append(Entity("region", "victims", ("victims", "victim", "people", "survivors", "casualties")))
+    return ents + list(direction_entities())
+
+
+def _cleaning(domain) -> list[Entity]:
+    ents: list[Entity] = []
+    for o in domain.objects:
+        ents.append(Entity("object", o.id, tuple(dict.fromkeys(
+            (_bare(o.phrase), o.id.replace("_", " "), f"{o.colour} {o.type.replace('_', ' ')}")))))
+    for kind, plural in domain.types.items():
+        word = kind.replace("_", " ")
+        ents.append(Entity("object", f"type:{kind}", tuple(dict.fromkeys((word, f"{word}s", plural.lower(),
+                                                                          f"{word} box", f"{word} boxes")))))
+    for colour in dict.fromkeys(o.colour for o in domain.objects):
+        ents.append(Entity("object", f"colour:{colour}", (f"{colour} things", f"{colour} ones", f"{colour} objects",
+                                                           f"{colour} stuff", f"{colour} items", colour)))
+    for action, said in CLEANING_ACTIONS.items():
+        ents.append(Entity("action", action, said))
+    return ents

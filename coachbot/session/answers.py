@@ -1,0 +1,57 @@
+"""Phrasing pieces every scenario's question-answering module shares (issue 7).
+
+The ``*_questions.py`` modules answer why-not, what-if and the policy queries. Their coach lines are
+varied templates; the pieces inside a line (a cell, a list, "it also claims 3 other cells") are the
+first variant of their key and spend no randomness, so asking never shifts the talk generator. A
+session ``s`` here is any session with ``templates`` and ``_emit``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from coachbot.dialogue.templates import _FORMATTER
+
+
+def fixed(s, key: str, **fields: Any) -> str:
+    """The first variant of ``key``, filled with the capitalising formatter."""
+    return _FORMATTER.format(s.templates.variants[key][0], **fields)
+
+
+def join(s, items: list[str], and_key: str = "list_and") -> str:
+    """``a``, ``a and b``, ``a, b and c``, with the dialogue file's joiner under ``and_key``."""
+    if len(items) <= 1:
+        return "".join(items)
+    return ", ".join(items[:-1]) + fixed(s, and_key) + items[-1]
+
+
+def over(s, update, others, key: str = "desc_over", **fields: Any) -> str:
+    """How many states a description claims where the policy does something else ("" for none).
+
+    A ``key + "_one"`` template, when the dialogue file has one, says the singular.
+    """
+    n = len(set(update.states) & set(others))
+    if not n:
+        return ""
+    if n == 1 and s.templates.has(key + "_one"):
+        return fixed(s, key + "_one", **fields)
+    return fixed(s, key, n=n, **fields)
+
+
+def dnf(s, update, cells_key: str = "cells_phrase") -> str:
+    """A SPEAR-IP description in words; a bare list of cells (style C1) goes inside ``cells_key``."""
+    if update.style != "C1":
+        return update.dnf
+    return fixed(s, cells_key + "_one" if len(update.states) == 1 else cells_key, cells=update.dnf)
+
+
+def cover_numbers(update, targets: list[int], others: list[int]) -> dict[str, Any]:
+    """The figures of a description, for the ``question`` event."""
+    return {"targets": len(targets), "others": len(others), "style": update.style, "dnf": update.dnf,
+            "predicates": list(update.predicates), "claimed_others": len(set(update.states) & set(others)),
+            "understatement": update.understatement}
+
+
+def record(s, intent: str, slots: dict[str, str], **numbers: Any) -> None:
+    """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
+    s._emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})

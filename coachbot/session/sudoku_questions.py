@@ -1,0 +1,167 @@
+"""The colour-Sudoku coach's answers to contrastive questions, policy questions and "why were you quiet?" (issue 7).
+
+``what_if`` ("what if I put blue in row 2, column 3?", colours also by number: "5" is the fifth)
+and ``why_not`` ("why not blue?", about your next cell unless one is named) check the block
+against the true rules and the board's completions (:mod:`coachbot.sim.sudoku.alternatives`):
+the rule it would break and the block it would clash with, or whether the board could still be
+finished and in how many of the ways to finish it that cell holds that colour, against the
+colours that keep the board finishable there. ``why_didnt_you`` contrasts a named colour, or
+explains the last silence with the decision's numbers.
+
+"When do you ...?" / "what do you do when ...?" are answered with the coach's own intervention
+rule (RARE-POMDP: interrupt when a staged block dooms the board and the expected gain beats the
+cost of interrupting) and its counts so far. A SPEAR-IP region of states does not apply here:
+the states are whole boards, and no predicate vocabulary over boards is a shorter description
+than the rule itself. Every sentence comes from ``dialogues/sudoku.toml``; every answer with
+numbers logs a ``question`` event first.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.vocabulary import sudoku_vocabulary
+from coachbot.session.answers import fixed as _fixed
+from coachbot.session.answers import record as _record
+from coachbot.session.rare_words import join_names, percent
+from coachbot.sim.sudoku.alternatives import (
+    Completions,
+    check_placement,
+    count_completions,
+    safe_colours,
+)
+from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
+
+if TYPE_CHECKING:
+    from coachbot.session.sudoku import SudokuSession
+
+#: Intents answered here (the rest stay in SudokuSession._answer).
+HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+
+
+@lru_cache(maxsize=8)
+def parser_for(domain) -> Parser:
+    """The full intent parser for one board (its colours, by name and number)."""
+    return Parser(sudoku_vocabulary(domain))
+
+
+def answer(s: SudokuSession, intent: Intent) -> None:
+    """Answer one of :data:`HANDLED` for session ``s``."""
+    name, slots = intent.name, intent.slots
+    if name in ("when_do_you", "what_do_you_do_when"):
+        _policy(s, name)
+    elif name == "why_didnt_you" and "colour" not in slots and slots.get("kind") != "colour":
+        why_silent(s, intent=name, didnt=True)
+    else:
+        _contrast(s, name, slots)
+
+
+# ---------------------------------------------------------------------- silences
+def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) -> None:
+    """Explain the last decision to stay quiet with its numbers (the warning, for "why didn't you?")."""
+    ld = s.last_decision
+    if didnt and s.last_warning is not None and (ld is None or ld["speak"]):
+        w = s.last_warning
+        f = s.domain.factors[w.intervention.correction.factor]
+        s._say("sd_why_didnt_warned", intent=intent, factor=f.factor.name, reason=s._reason(w.breakage),
+               benefit=f"{w.intervention.benefit:.0f}", cost=f"{w.intervention.cost:g}")
+        return
+    if ld is None:
+        s._say("why_quiet_nothing", intent=intent, guess=s._guess())  # nothing staged yet (by this player)
+        return
+    d, reason = ld["decision"], ld["reason"]
+    inter = d.intervention
+    c = inter.correction
+    fields: dict[str, Any] = {"colour": ld["colour"], "cell": s._cell(ld["cell"]), "benefit": f"{inter.benefit:.0f}",
+                                  "cost": f"{inter.cost:g}", "failure": f"{s.domain.costs.failure:g}",
+                                  "p": percent(float(ld["posterior"][c.estimate])), "guess": s._guess()}
+    if c.factor is not None:
+        fields["factor"] = s.domain.factors[c.factor].factor.name
+    if reason == "estimate_fine" and d.doomed:
+        reason = "estimate_fine_doomed"  # the block dooms the board, but a correction would not help h*
+    key = f"sd_silent_{reason}"
+    s._say(key if s.templates.has(key) else "sd_silent_benefit_below_cost", intent=intent, **fields)
+
+
+# ---------------------------------------------------------------------- contrasts
+def _contrast(s, name: str, slots: dict[str, str]) -> None:
+    ident = slots.get("colour") or (slots.get("alternative") if slots.get("kind") == "colour" else None)
+    colours = [c.lower() for c in s.domain.colours]
+    if ident is None or ident not in colours:
+        s._say("sd_alt_unknown", intent=name, colours=s._colours())
+        return
+    colour = colours.index(ident)
+    if "cell" in slots:
+        r, c = (int(v) - 1 for v in slots["cell"].split(","))
+        if not (0 <= r < SIZE and 0 <= c < SIZE):
+            s._say("sd_bad_cell", intent=name, row=r + 1, col=c + 1, size=SIZE)
+            return
+        index = cell_index((r, c))
+    elif s.game.human_cell is not None:
+        index = s.game.human_cell
+    else:
+        s._say("sd_which_cell", intent=name, colour=s._colour(colour))
+        return
+    board = s.game.board
+    if board[index] != EMPTY:
+        s._say("sd_occupied", intent=name, cell=s._cell(index), colour=s._colour(board[index]))
+        return
+    check = check_placement(board, index, colour, before=_before(s, board))
+    safe = safe_colours(board, index)
+    _record(s, name, slots, check=check.to_data(), safe=[s._colour(x) for x in safe],
+            empty_after=board.count(EMPTY) - 1)
+    fields: dict[str, Any] = {"colour": s._colour(colour), "cell": s._cell(index), "safe": _colour_list(s, safe),
+                                  "before": _count(s, check.before), "after": _count(s, check.after),
+                                  "empty": board.count(EMPTY) - 1}
+    if check.breaks:
+        kind, _other = check.breaks[0]
+        fields["rule"] = _rule_name(s, kind)
+        fields["reason"] = s._reason(check.breakage)
+        outcome = "breaks"
+    elif check.after.count == 0 and check.after.exact:
+        fields["reason"] = s._reason(check.breakage)
+        outcome = "doomed"
+    else:
+        fields["share"] = percent(check.after.count / check.before.count) if check.before.count else "0"
+        outcome = "fine"
+    prefix = "sd_what_if" if name == "what_if" else "sd_why_not"
+    if outcome == "fine" and prefix == "sd_why_not" and s.game.staged is not None and index == s.game.human_cell:
+        fields["staged"] = s._colour(s.game.staged)
+        outcome = "fine_staged"
+    s._say(f"{prefix}_{outcome}", intent=name, highlight=[divmod(index, SIZE)], **fields)
+
+
+def _before(s, board) -> Completions:
+    # Counting the completions of the current board is the slow part; it changes only with the board.
+    cached = s._completions
+    if cached is None or cached[0] != board:
+        s._completions = (board, count_completions(board))
+    return s._completions[1]
+
+
+def _count(s, c: Completions) -> str:
+    return f"{c.count:,}" if c.exact else _fixed(s, "sd_more_than", n=f"{c.count:,}")
+
+
+def _colour_list(s, colours) -> str:
+    if not colours:
+        return _fixed(s, "sd_no_colour")
+    return join_names(s.templates, [s._colour(c) for c in colours])
+
+
+# ---------------------------------------------------------------------- the coach's own policy
+def _policy(s, name: str) -> None:
+    staged = s.decisions
+    _record(s, name, {}, decisions=staged, interruptions=s.interruptions, doomed_seen=s.doomed_seen,
+            cost=s.domain.costs.interrupt, failure=s.domain.costs.failure, condition=s.condition)
+    key = "sd_policy_none" if s.condition == "none" else "sd_policy"
+    s._say(key, intent=name, cost=f"{s.domain.costs.interrupt:g}", failure=f"{s.domain.costs.failure:g}",
+           staged=staged, doomed=s.doomed_seen, interruptions=s.interruptions)
+
+
+# ---------------------------------------------------------------------- helpers
+def _rule_name(s, kind: str) -> str:
+    return next((f.factor.name for f in s.domain.factors if f.kind == kind), kind)
+

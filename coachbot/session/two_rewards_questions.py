@@ -1,0 +1,271 @@
+"""The two-rewards coach's answers to contrastive and policy questions, and to "why were you quiet?" (issue 7).
+
+``why_not`` / ``what_if`` roll the named alternative (a reward, a direction or a cell) out against
+the coach's recommendation, the optimal route of the true grid
+(:mod:`coachbot.sim.gridworld.questions`), and say where each ends, after how many steps and for
+how many points. ``when_do_you`` ("when do you go up?", "when do you go to the +100?") and
+``what_do_you_do_when`` ("... when you're next to the +10?", "... in row 2, column 3?") are Hayes
+and Shah's policy queries about that optimal policy, answered with SPEAR-IP descriptions
+(:func:`coachbot.explain.policy_queries.describe_states`) over rows, columns, halves and the cells next
+to each reward. ``why_didnt_you`` contrasts a named alternative, or explains the last silence
+with the decision's numbers (RARE's benefit against the cost of interrupting). Every sentence
+comes from ``dialogues/rare.toml``; every answer with numbers logs a ``question`` event first.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.vocabulary import two_rewards_vocabulary
+from coachbot.explain.policy_queries import describe_states
+from coachbot.session.answers import cover_numbers as _cover_numbers
+from coachbot.session.answers import dnf as _dnf
+from coachbot.session.answers import fixed as _fixed
+from coachbot.session.answers import join as _join
+from coachbot.session.answers import over as _over
+from coachbot.session.answers import record as _record
+from coachbot.session.rare_words import join_names, percent
+from coachbot.sim.gridworld import questions as q
+
+if TYPE_CHECKING:
+    from coachbot.session.two_rewards import TwoRewardsSession
+
+#: Intents answered here (the rest stay in TwoRewardsSession._answer).
+HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+
+
+@lru_cache(maxsize=8)
+def parser_for(domain) -> Parser:
+    """The full intent parser for one grid (its rewards and the directions)."""
+    return Parser(two_rewards_vocabulary(domain))
+
+
+def answer(s: TwoRewardsSession, intent: Intent) -> None:
+    """Answer one of :data:`HANDLED` for session ``s``."""
+    name, slots = intent.name, intent.slots
+    if name == "why_didnt_you" and not _has_target(slots):
+        why_silent(s, intent=name, didnt=True)
+        return
+    if name in ("why_not", "what_if", "why_didnt_you"):
+        if s.finished:
+            s._say("grid_session_over", intent=name)
+        else:
+            _contrast(s, name, slots)
+    elif name == "when_do_you":
+        _when_do_you(s, slots)
+    else:
+        _what_do_you_do(s, slots)
+
+
+# ---------------------------------------------------------------------- why, and silences
+def why_silent(s: TwoRewardsSession, *, intent: str = "why", didnt: bool = False) -> None:
+    """Explain the last decision to stay quiet with its numbers (or the warning, for "why didn't you?")."""
+    if didnt and s.last_warning is not None and (s.last_decision is None or s.last_decision["speak"]):
+        f = s.domain.factors[s.last_warning.intervention.correction.factor]
+        s._say("grid_why_didnt_warned", intent=intent, them=_fixed(s, f"grid_them_{s.mode}"), factor=f.factor.name,
+               numbers=_fixed(s, "grid_why_numbers", **_benefit(s.last_warning.intervention)))
+        return
+    ld = s.last_decision
+    if ld is None:
+        reason = _fixed(s, "grid_silent_no_moves")
+    else:
+        inter = ld["decision"].intervention
+        c = inter.correction
+        fields: dict[str, Any] = dict(who=_fixed(s, f"grid_who_{s.mode}"), them=_fixed(s, f"grid_them_{s.mode}"),
+                                      **_benefit(inter))
+        if c.factor is not None:
+            fields["factor"] = s.domain.factors[c.factor].factor.name
+        fields.update(hypothesis=_hypothesis(s, c.estimate), p=percent(float(ld["posterior"][c.estimate])),
+                      value_estimate=f"{c.value_estimate:g}", gain=f"{c.value_corrected - c.value_estimate:g}")
+        reason = _fixed(s, f"grid_silent_{ld['reason']}", **fields)
+    s._say("grid_why_silent", intent=intent, reason=reason, guess=s._guess())
+
+
+def _benefit(inter) -> dict[str, str]:
+    return {"benefit": f"{inter.benefit:.0f}", "cost": f"{inter.cost:g}"}
+
+
+def _hypothesis(s, h: int) -> str:
+    real = [i for i, f in enumerate(s.domain.factors) if not f.factor.imagined]
+    known = [s.domain.factors[i].factor.name for i in real if h >> i & 1]
+    if len(known) == len(real):
+        return _fixed(s, "grid_hyp_all")
+    if not known:
+        return _fixed(s, "grid_hyp_none")
+    return _fixed(s, "grid_hyp_knows", known=join_names(s.templates, known))
+
+
+# ---------------------------------------------------------------------- contrasts
+def _has_target(slots: dict[str, str]) -> bool:
+    return any(k in slots for k in ("alternative", "reward", "direction", "action", "cell"))
+
+
+def _target(s, slots: dict[str, str]) -> tuple[str, Any] | None:
+    """(kind, what): ``reward`` (factor index), ``direction`` (action name) or ``cell`` (0-based);
+    ``("bad_cell", (r, c))`` for a cell off the grid; None when nothing usable was named."""
+    kind, ident = slots.get("kind"), slots.get("alternative")
+    if ident is None:
+        for k in ("reward", "action", "direction"):
+            if k in slots:
+                kind, ident = k, slots[k]
+                break
+    if kind == "reward":  # an imagined one too: "why not go to the pit?" is a place to roll out to
+        i = next((i for i, f in enumerate(s.domain.factors) if f.factor.id == ident), None)
+        if i is not None:
+            return "reward", i
+    if kind in ("direction", "action"):
+        return "direction", ident
+    if "cell" in slots:
+        r, c = (int(v) - 1 for v in slots["cell"].split(","))
+        h, w = s.domain.passable.shape
+        if not (0 <= r < h and 0 <= c < w) or not s.domain.passable[r, c]:
+            return "bad_cell", (r, c)
+        return "cell", (r, c)
+    return None
+
+
+def _target_id(s, kind: str, what: Any) -> str:
+    if kind == "reward":
+        return s.domain.factors[what].factor.id
+    return f"{what[0] + 1},{what[1] + 1}" if kind in ("cell", "bad_cell") else str(what)
+
+
+def _contrast(s, name: str, slots: dict[str, str]) -> None:
+    target = _target(s, slots)
+    if target is None:
+        s._say("grid_alt_unknown", intent=name, rewards=_rewards(s))
+        return
+    kind, what = target
+    if kind == "bad_cell":
+        _bad_cell(s, name, what)
+        return
+    d = s.domain
+    if kind == "reward":
+        phases, label = q.via_factor(d, what), _fixed(s, "grid_label_reward", place=d.factors[what].factor.name)
+    elif kind == "cell":
+        phases, label = q.via_cell(d, what), _fixed(s, "grid_label_cell", cell=s._cell(what))
+    else:
+        phases, label = q.via_direction(d, what), _fixed(s, "grid_label_direction", direction=s._dir(what))
+    left = d.max_steps - s.steps
+    rng = s._rng_questions
+    other = q.simulate(d, phases, s.position, left, rng)
+    mine = q.simulate(d, q.recommendation(d), s.position, left, rng)
+    _record(s, name, slots, target=[kind, _target_id(s, kind, what)], alternative=_stats(other),
+            recommendation=_stats(mine))
+    fields = {"label": label, "route": _route(s, other), "mine": _route(s, mine),
+                  "diff": f"{round(mine.total - other.total, 1):g}"}
+    if name == "what_if":
+        key = "grid_what_if"
+    elif other.total > mine.total + 0.5:
+        key = "grid_why_not_better"  # only possible with slip (sampling noise) or a step cap
+    else:
+        key = "grid_why_not_same" if other.total >= mine.total - 0.5 else "grid_why_not_worse"
+    s._say(key, intent=name, highlight=[other.end], **fields)
+
+
+def _route(s, r: q.RouteStats) -> str:
+    if r.factor is not None:
+        f = s.domain.factors[r.factor]
+        end = _fixed(s, "grid_end_reward", place=f.place, value=f"{f.reward:g}")
+    else:
+        end = s._cell(r.end)
+    key = "grid_route_risk" if r.samples > 1 else "grid_route"
+    return _fixed(s, key, end=end, steps=f"{round(r.steps, 1):g}", total=f"{round(r.total, 1):g}",
+                  p_reward=percent(r.p_reward), samples=r.samples)
+
+
+def _stats(r: q.RouteStats) -> dict[str, Any]:
+    return {"total": round(r.total, 3), "steps": round(r.steps, 3), "end": list(r.end), "p_reward": r.p_reward,
+            "samples": r.samples}
+
+
+def _bad_cell(s, name: str, cell) -> None:
+    h, w = s.domain.passable.shape
+    s._say("grid_bad_cell", intent=name, cell=s._cell(cell), rows=h, cols=w)
+
+
+# ---------------------------------------------------------------------- policy queries
+def _when_do_you(s, slots: dict[str, str]) -> None:
+    d = s.domain
+    policy = q.optimal_policy(d)
+    target = _target(s, slots)
+    if target is None or target[0] in ("cell", "bad_cell"):
+        s._say("grid_when_what", intent="when_do_you", reward=d.factors[-1].factor.name)
+        return
+    kind, what = target
+    if kind == "direction":
+        yes, no = q.states_taking(d, policy, what)
+        prefix, fields = "grid_when_action", {"direction": s._dir(what)}
+    else:
+        yes, no = q.states_reaching(d, policy, what)
+        prefix, fields = "grid_when_reward", {"place": d.factors[what].factor.name}
+    if not yes or not no:
+        _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], targets=len(yes), others=len(no))
+        s._say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        return
+    except_ = len(yes) > len(no)  # Hayes and Shah: describe the smaller side
+    described, rest = (no, yes) if except_ else (yes, no)
+    update = _describe(s, described, rest)
+    _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], complement=except_,
+            **_cover_numbers(update, described, rest))
+    over = _over(s, update, rest, "grid_desc_over_except" if except_ else "grid_desc_over")
+    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update, "grid_cells_phrase"), n=len(yes),
+           m=len(yes) + len(no), over=over, highlight=[d.true_grid.cell_of(x) for x in yes], **fields)
+
+
+def _what_do_you_do(s, slots: dict[str, str]) -> None:
+    d = s.domain
+    target = _target(s, slots)
+    if target is None or target[0] == "direction":
+        s._say("grid_wdydw_what", intent="what_do_you_do_when", reward=d.factors[0].factor.name)
+        return
+    kind, what = target
+    if kind == "bad_cell":
+        _bad_cell(s, "what_do_you_do_when", what)
+        return
+    if kind == "cell":
+        cells, place = [what], _fixed(s, "grid_place_cell", cell=s._cell(what))
+        place_in = _fixed(s, "grid_place_cell_in", cell=s._cell(what))
+        f = next((f for f in d.factors if f.cell == what and f.terminal), None)
+        if f is not None:
+            s._say("grid_wdydw_terminal", intent="what_do_you_do_when", place=s._cell(what), value=f"{f.reward:g}")
+            return
+    else:
+        fc = d.factors[what].cell
+        h, w = d.passable.shape
+        cells = [(r, c) for r in range(max(fc[0] - 1, 0), min(fc[0] + 2, h))
+                 for c in range(max(fc[1] - 1, 0), min(fc[1] + 2, w)) if (r, c) != fc and d.passable[r, c]]
+        place = _fixed(s, "grid_place_near", place=d.factors[what].factor.name)
+        place_in = _fixed(s, "grid_place_near_in", place=d.factors[what].factor.name)
+    by_action = q.actions_in(d, q.optimal_policy(d), cells)
+    actions = list(by_action)
+    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(s, kind, what)],
+            actions={a: len(v) for a, v in by_action.items()})
+    if len(actions) == 1:
+        s._say("grid_wdydw_one", intent="what_do_you_do_when", place=place, place_in=place_in,
+               action=s._dir(actions[0]))
+        return
+    top, rest = by_action[actions[0]], [x for a in actions[1:] for x in by_action[a]]
+    update = _describe(s, top, rest)
+    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(s, kind, what)],
+            actions={a: len(v) for a, v in by_action.items()}, **_cover_numbers(update, top, rest))
+    others = _join(s, [_fixed(s, "grid_action_count", action=s._dir(a), n=len(by_action[a])) for a in actions[1:]],
+                  "grid_list_and")
+    s._say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s._dir(actions[0]),
+           dnf=_dnf(s, update, "grid_cells_phrase"), n=len(top), m=len(top) + len(rest), others=others, over=_over(s, update, rest, "grid_desc_over"))
+
+
+def _describe(s, targets: list[int], avoid: list[int]):
+    """SPEAR-IP's description of ``targets`` keeping off ``avoid`` (the cells themselves when the
+    cover would claim more wrong cells than right ones)."""
+    coords = np.asarray(s.domain.true_grid.cells) + 1  # cells are said 1-based
+    return describe_states(s.question_predicates(), targets, avoid, coords=coords)
+
+
+# ---------------------------------------------------------------------- helpers
+def _rewards(s) -> str:
+    return join_names(s.templates, [f.factor.name for f in s.domain.factors if not f.factor.imagined])
