@@ -69,3 +69,33 @@ def test_malformed_transcripts(text, needle):
 def test_missing_transcript_file(tmp_path):
     with pytest.raises(InvalidTranscript, match="cannot read"):
         load_transcript(tmp_path / "nope.toml")
+
+
+def test_each_scenario_has_three_transcripts_covering_its_intents():
+    """Issue 7: at least three transcripts per scenario, together asking every intent that makes sense."""
+    import tomllib
+    from collections import defaultdict
+
+    from coachbot.dialogue.intents import Parser
+    from coachbot.dialogue.vocabulary import load_vocabulary
+    from coachbot.scenarios import SCENARIOS
+
+    asked: dict[str, set[str]] = defaultdict(set)
+    count: dict[str, int] = defaultdict(int)
+    for path in TRANSCRIPTS:
+        head = tomllib.loads(path.read_text(encoding="utf-8"))
+        target = head["transcript"]["scenario"]
+        scenario = target.split(":")[0]
+        count[scenario] += 1
+        parser = Parser(load_vocabulary(target))
+        asked[scenario] |= {parser.parse(t["say"]).name for t in head.get("turn", []) if "say" in t}
+    questions = {"why", "why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you",
+                 "where_are_you", "help", "repeat", "quit"}
+    with_moves = {"minesweeper", "treasure", "sudoku", "two-rewards"}
+    for scenario in SCENARIOS:
+        want = set(questions)
+        want |= {"explain", "yes", "no"} if scenario == "tabletop" else {"unknown"}
+        want |= {"move"} if scenario in with_moves else set()
+        assert count[scenario] >= 3, f"{scenario}: {count[scenario]} transcripts"
+        assert want <= asked[scenario], f"{scenario} never asks {sorted(want - asked[scenario])}"
+        assert asked[scenario] & {"yes", "no"}, f"{scenario}: no yes/no turn"
