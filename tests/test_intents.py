@@ -35,6 +35,8 @@ TRAIN = _rows("intents_train.txt")  # scenario, text, intent
 HELDOUT = _rows("intents_heldout.tsv")  # text, scenario, intent
 #: A second held-out batch, written later and likewise never tuned on (its misses are left as they are).
 HELDOUT_B = _rows("intents_heldout_b.tsv")
+#: A third batch for the eight other scenarios, written blind after their vocabularies landed.
+HELDOUT_C = _rows("intents_heldout_c.tsv")
 
 
 @pytest.mark.parametrize("scenario,text,intent", TRAIN)
@@ -45,7 +47,7 @@ def test_tuning_phrases(scenario, text, intent):
 def test_heldout_accuracy_is_at_least_90_percent():
     assert len(HELDOUT) >= 60
     assert {i for _, _, i in HELDOUT} == set(ALL_INTENTS)  # every intent is represented
-    rows = HELDOUT + HELDOUT_B
+    rows = HELDOUT + HELDOUT_B + HELDOUT_C
     misses = [(t, s, i, parser(s).parse(t).name) for t, s, i in rows if parser(s).parse(t).name != i]
     accuracy = 1 - len(misses) / len(rows)
     assert accuracy >= 0.9, misses
@@ -56,7 +58,7 @@ def test_heldout_is_not_in_the_tuning_list():
         return " ".join(t.lower().replace("?", " ").split())
 
     train = {(s, key(t)) for s, t, _ in TRAIN}
-    assert not [t for t, s, _ in HELDOUT + HELDOUT_B if (s, key(t)) in train]
+    assert not [t for t, s, _ in HELDOUT + HELDOUT_B + HELDOUT_C if (s, key(t)) in train]
 
 
 def test_parse_without_vocabulary_keeps_the_shared_intents():

@@ -100,7 +100,7 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
          "silent": {"type": "array"}, "answers": {"type": "integer"}},
         ["spoke", "deferred", "dropped", "silent", "answers"],
     ),
-    # evacuation questions (issue 7): the figures behind a why-not / what-if / policy-query answer
+    # questions (issue 7, every scenario): the figures behind a why-not / what-if / policy-query answer
     "question": _obj({"intent": {"type": "string"}, "slots": {"type": "object"}, "numbers": {"type": "object"}},
                      ["intent", "numbers"]),
     # search games (minesweeper, treasure): the shared PMF, MARS recommendations, justifications
