@@ -2,7 +2,8 @@
 
 Session ``i`` plays scenario ``i mod k`` (all k scenarios in :data:`coachbot.scenarios.SCENARIOS`)
 in a random condition with a random seed, and feeds it random but deterministic user turns
-(``default_rng([seed, i])``): mostly ticks, and questions ("why?", "help", "where are you?"...),
+(``default_rng([seed, i])``): mostly ticks, questions ("why?", "help", "where are you?"..., and
+every line typed in the scenario's transcripts: its own why-not, what-if and policy questions),
 nonsense, empty text, and the moves the scenario takes (directions, "dig", "stage red",
 explanations and yes/no for the tabletop). Every session runs through
 :class:`~coachbot.session.driver.SessionRunner` into an MCAP log, which is read back and
@@ -22,6 +23,7 @@ import tempfile
 import traceback
 import warnings
 from concurrent.futures import ProcessPoolExecutor
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -64,13 +66,33 @@ def _mismatch(recorded: list, returned: list) -> str:
             + (": it holds NaN/Infinity, which is not JSON" if nan else ""))
 
 
+@lru_cache(maxsize=None)
+def scenario_questions(scenario: str) -> tuple[str, ...]:
+    """Every line typed in the scenario's transcripts: its own why-not / what-if / policy questions."""
+    import tomllib
+
+    from coachbot.paths import transcripts_dir
+
+    lines: list[str] = []
+    for path in sorted(transcripts_dir().glob("*.toml")):
+        try:
+            t = tomllib.loads(path.read_text(encoding="utf-8"))
+        except (OSError, tomllib.TOMLDecodeError):
+            continue  # the transcript tests report broken files; the soak just types fewer lines
+        if str(t.get("transcript", {}).get("scenario", "")).split(":")[0] == scenario:
+            lines += [turn["say"] for turn in t.get("turn", []) if isinstance(turn.get("say"), str)]
+    return tuple(dict.fromkeys(lines))
+
+
 def _turn(rng: np.random.Generator, scenario: str):
     from coachbot.session.turns import UserTurn
 
     u = rng.random()
     if u < 0.55:
         return UserTurn.tick()
-    pool = MOVES.get(scenario, OTHER_MOVES) if u < 0.8 else COMMON
+    pool = MOVES.get(scenario, OTHER_MOVES) if u < 0.7 else COMMON
+    if 0.7 <= u < 0.85:
+        pool = scenario_questions(scenario) or COMMON
     return UserTurn.say(pool[int(rng.integers(len(pool)))])
 
 
