@@ -127,3 +127,13 @@ def test_inspect_turn_says_why_the_coach_stayed_silent(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "coachbot", "inspect", str(log), "--turn", "9"],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "no turn 9" in bad.stderr
+
+
+def test_the_inspector_shows_the_turn_managers_account():
+    from coachbot.tui.inspector import inspector_lines
+
+    s = _TwoVoices()
+    events = s.start() + s.step(UserTurn.tick())
+    text = "\n".join(t.plain for t in inspector_lines(events))
+    assert "turn manager" in text
+    assert "held back (the floor was taken): voi: r1" in text and "stayed silent: voi: below cost" in text

@@ -4,7 +4,8 @@ It shows, from the runner's events, the last ``decision`` (speak or stay silent,
 its numbers), with a one-line summary where the scenario's numbers have a known shape: SPEAR's
 case, cover and objective; RARE's benefit against cost; the search games' V(J) against C(J). Then
 the last ``comprehension`` (RARE's posterior, top hypotheses), ``justification`` and
-``recommendation``, each as ``key: value`` lines. It reads only events, so it works for any
+``recommendation``, each as ``key: value`` lines, and last the turn manager's account of the latest
+turn (what spoke, what waits, each stay-silent decision with its numbers). It reads only events, so it works for any
 scenario and never touches session state.
 """
 
@@ -17,6 +18,7 @@ from textual.app import ComposeResult
 from textual.containers import VerticalScroll
 from textual.widgets import Static
 
+from coachbot.dialogue.turn_manager import explain_plan
 from coachbot.session.events import Event
 from coachbot.tui.lines import line
 
@@ -59,7 +61,7 @@ def inspector_lines(events: list[Event]) -> list[Text]:
     """The inspector's lines for a session's events so far (newest decision and details)."""
     last: dict[str, Event] = {}
     for event in events:
-        if event.kind == "decision" or event.kind in DETAIL_KINDS:
+        if event.kind in ("decision", "turn_plan") or event.kind in DETAIL_KINDS:
             last[event.kind] = event
     out = [Text(line("inspector_title"), style="bold")]
     decision = last.get("decision")
@@ -88,6 +90,10 @@ def inspector_lines(events: list[Event]) -> list[Text]:
                     for h in ranked[:TOP_HYPOTHESES]]
             data = {k: v for k, v in data.items() if k != "hypotheses"}
         out += [Text(f"  {k}: {_fmt(v)}") for k, v in data.items()]
+    plan = last.get("turn_plan")
+    if plan is not None:  # the turn manager's account of the latest turn (who had the floor, who waited)
+        out.append(Text(line("inspector_section", kind="turn manager", turn=plan.turn), style="bold cyan"))
+        out += [Text(f"  {text}") for text in explain_plan(plan.data)]
     return out
 
 
