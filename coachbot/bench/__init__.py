@@ -38,7 +38,10 @@ def print_rows(title: str, result: dict) -> None:
     settings = ", ".join(f"{k}={v}" for k, v in result.get("settings", {}).items())
     table = Table(title=title, caption=settings or None)
     for c in columns:
-        table.add_column(c, justify="right" if c != "method" else "left")
+        words = [v for r in rows if isinstance(v := r.get(c), str)]
+        # names (task, method, quality) stay whole on a narrow terminal; the numbers give way
+        table.add_column(c, justify="left" if words or c == "method" else "right",
+                         min_width=min(20, max(map(len, words))) if words else None, no_wrap=bool(words))
     for r in rows:
         table.add_row(*[_cell(r.get(c)) for c in columns])
     console = Console()
