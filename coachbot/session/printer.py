@@ -31,7 +31,15 @@ def print_events(console: Console, events: list[Event], *, steps: bool = False) 
         if steps and event.kind == "world_step":
             d = event.data
             slip = " (slipped)" if d.get("slipped") else ""
-            console.print(Text(f"  step {d['step']}: {d['action']} → {tuple(d['position'])}{slip}", style="dim"))
+            pos = d.get("position")
+            # events keep 0-based cells; people read them counted from 1, as the coach says them
+            if "tilt" in d and isinstance(pos, list):  # the tabletop: the cup's place in cm and its tilt
+                where = f"x {pos[0]} cm, y {pos[1]} cm, tilt {d['tilt']:g}°"
+            elif isinstance(pos, list) and len(pos) == 2:
+                where = f"row {pos[0] + 1}, column {pos[1] + 1}"
+            else:
+                where = pos
+            console.print(Text(f"  step {d.get('step', '?')}: {d.get('action', '?')} → {where}{slip}", style="dim"))
             continue
         line = event_line(event)
         if line is not None:
