@@ -228,3 +228,10 @@ def test_a_slippery_grid_samples_its_rollouts(fig32):
                      np.random.default_rng(3)) for _ in range(2)]
     assert runs[0] == runs[1] and runs[0].samples == 20
     assert runs[0].steps >= 6 and runs[0].total <= 94  # slipping only ever lengthens the way
+
+
+def test_one_answer_logs_one_question_event():
+    s = open_scenario("two-rewards", seed=1)
+    s.start()
+    events = s.step(UserTurn.say("what do you do when you're next to the +10?"))
+    assert sum(e.kind == "question" for e in events) == 1

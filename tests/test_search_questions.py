@@ -275,3 +275,15 @@ def test_f1_help_and_the_help_line_list_the_search_questions(scenario, goal):
     square = s.example_square()
     assert s.world.map.passable[square["row"] - 1, square["col"] - 1]  # the example names a real square
     assert f"why not go to row {square['row']}, column {square['col']}?" in said[0].data["text"]
+
+
+def test_a_question_in_between_keeps_the_yes_no_question_open():
+    s = open_scenario("minesweeper", seed=0, condition="arrow")
+    s.start()
+    s.world.pmf[s.world.human] = 0.6
+    here = s.world.human
+    _ask(s, "north")
+    s.step(UserTurn.say("why?"))
+    s.step(UserTurn.say("where are you?"))
+    s.step(UserTurn.say("yes"))
+    assert s.world.human != here and s.played == 1

@@ -143,3 +143,18 @@ def test_arguments_follow_the_order_they_were_said():
     assert (cup_first["constraint"], bowl_first["constraint"]) == ("above(cup, receptacle)", "above(receptacle, cup)")
     direct = s.repair.task.check((Constraint("above", ("receptacle", "cup")),))
     assert bowl_first["planned"] == direct.planned and cup_first["success"] is True
+
+
+def test_a_question_while_the_run_plays_does_not_change_the_episode():
+    """Short questions ("what if?") during the run are answered, not taken as "finish the run now"."""
+    def trace(questions):
+        s = open_scenario("tabletop", seed=0)
+        s.start()
+        steps = []
+        for _ in range(6):
+            for q in questions:
+                s.step(UserTurn.say(q))
+            steps += [e.data for e in s.step(UserTurn.tick()) if e.kind == "world_step"]
+        return steps, s.phase
+
+    assert trace(["what if?", "why didn't you?", "why not?"]) == trace([])

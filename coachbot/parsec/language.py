@@ -34,6 +34,7 @@ Example:
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
@@ -192,9 +193,19 @@ def open_similarity() -> tuple[WordSimilarity | None, str]:
         return None, str(exc)
 
 
-@lru_cache(maxsize=1)
+#: The TUI warms WordNet up on one thread while turns run on another; nltk's loading is not
+#: thread-safe, so the first load happens under this lock and both threads get the same reader.
+_LOAD_LOCK = threading.Lock()
+
+
 def shared_similarity() -> tuple[WordSimilarity | None, str]:
     """One WordNet similarity (and its caches) per process, for PARSEC and for name grounding."""
+    with _LOAD_LOCK:
+        return _shared_similarity()
+
+
+@lru_cache(maxsize=1)
+def _shared_similarity() -> tuple[WordSimilarity | None, str]:
     return open_similarity()
 
 

@@ -73,7 +73,7 @@ def score_tree(tree: ParsecTree, evidence: Evidence, epsilon: float) -> dict[str
     for nid, node in tree.nodes.items():
         values = [value(k) for k in node.keys()]
         if node.is_leaf and node.constraint is not None:
-            named = not values or any(v > 0 for v in values)  # refines named things, never starts a search
+            named = any(v > 0 for v in values)  # refines named things, never starts a search (|V| = 0: none)
             out[nid] = node_score(values, 0.0, evidence.function_value(node.constraint.function) if named else 0.0)
         else:
             out[nid] = node_score(values, epsilon)

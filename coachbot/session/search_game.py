@@ -200,6 +200,8 @@ class SearchGameSession(EventStream):
             return
         intent = self.parser.parse(text)
         name = intent.name
+        if name in questions.HANDLED or name in ("why", "where_are_you", "repeat", "help"):
+            self.pending = pending  # a question in between keeps the coach's yes/no question open
         if name in questions.HANDLED:
             questions.answer(self, intent)
         elif name == "why":

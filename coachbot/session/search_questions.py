@@ -39,7 +39,6 @@ if TYPE_CHECKING:
 HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
 #: Words that make a question about the coach's explanations rather than its suggestions.
 _ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
-_GERUND = {"defuse": "defusing", "dig": "digging"}
 
 
 def parser_for(scenario: str) -> Parser:
@@ -144,9 +143,9 @@ def _contrast(s, name: str, intent: Intent, target) -> None:
         if plan is None:  # a square walled off from the human
             s._say("alt_wall", intent=name, **s._spoken(state))
             return
-        label = (_fixed(s, "label_here", goal_ing=_GERUND.get(s.goal, s.goal)) if state == w.human
+        label = (_fixed(s, "label_here", goal_ing=_goal_ing(s)) if state == w.human
                  else _fixed(s, "label_likeliest", target=s.target_word) if kind == "likeliest"
-                 else _fixed(s, "label_cell", goal_ing=_GERUND.get(s.goal, s.goal), **s._spoken(state)))
+                 else _fixed(s, "label_cell", goal_ing=_goal_ing(s), **s._spoken(state)))
     beta = s.domain.planner.human.beta
     gap = (mine.value - plan.value) / beta if beta > 0 else 0.0
     same = plan.path == mine.path and plan.goal == mine.goal
@@ -249,8 +248,10 @@ def _when_do_you(s, intent: Intent, target) -> None:
             goals, place = alt.area_states(w.map, what).tolist(), _fixed(s, f"area_{what}")
         else:
             best = alt.likeliest(w)
-            goals = [] if best is None else [best]
-            place = _fixed(s, "pred_square", **s._spoken(best if best is not None else w.human))
+            if best is None:  # every square settled: no likeliest square left to aim at
+                s._say("when_nothing_open", intent="when_do_you", goal=s.goal)
+                return
+            goals, place = [best], _fixed(s, "pred_square", **s._spoken(best))
         yes, no = pq.states_aiming(w, policy, goals, s.domain.planner.max_path)
         fields = dict(place=place, goal=s.goal, act=_fixed(s, "action_goal", goal=s.goal))
         prefix, over_key = "when_aim", "desc_over_except"
@@ -375,6 +376,12 @@ def _when_explain(s, intent: Intent) -> None:
 def _record(s, intent: str, said: Intent, **numbers: Any) -> None:
     """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
     s._emit("question", {"intent": intent, "slots": dict(said.slots), "numbers": numbers})
+
+
+def _goal_ing(s) -> str:
+    """The goal action as a gerund ("digging"), from the dialogue file."""
+    key = f"goal_ing_{s.goal}"
+    return _fixed(s, key) if s.templates.has(key) else s.goal
 
 
 def _target_id(what: Any) -> str | None:

@@ -305,8 +305,9 @@ def _what_do_you_do(s: SpearTaskSession, slots: dict[str, str], target: Target |
     if len(actions) == 1:
         _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id],
                 actions={a: len(x) for a, x in by_action.items()})
-        s._say("wdydw_one", intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]),
-               m=len(by_action[actions[0]]))
+        m = len(by_action[actions[0]])
+        key = "wdydw_one_cell" if m == 1 and s.templates.has("wdydw_one_cell") else "wdydw_one"
+        s._say(key, intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]), m=m)
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]

@@ -290,7 +290,8 @@ class TabletopSession(EventStream):
 
     def _hear(self, text: str) -> None:
         full = questions.parser_for(self).parse(text)
-        if questions.handles(self, full):
+        # a question asked while the run plays is answered, never taken as "finish the run now"
+        if questions.handles(self, full) or (self.phase == "watching" and full.name in questions.HANDLED):
             questions.answer(self, full)
             return
         intent = parse(text).name

@@ -243,16 +243,19 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
         place_in = _fixed(s, "grid_place_near_in", place=d.factors[what].factor.name)
     by_action = q.actions_in(d, q.optimal_policy(d), cells)
     actions = list(by_action)
-    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(s, kind, what)],
-            actions={a: len(v) for a, v in by_action.items()})
+    numbers = dict(target=[kind, _target_id(s, kind, what)], actions={a: len(v) for a, v in by_action.items()})
+    if len(actions) <= 1:
+        _record(s, "what_do_you_do_when", slots, **numbers)
+    if not actions:  # no cell there where the agent still chooses (walls all round, or only the reward)
+        s._say("grid_wdydw_none", intent="what_do_you_do_when", place=place)
+        return
     if len(actions) == 1:
         s._say("grid_wdydw_one", intent="what_do_you_do_when", place=place, place_in=place_in,
                action=s._dir(actions[0]))
         return
     top, rest = by_action[actions[0]], [x for a in actions[1:] for x in by_action[a]]
     update = _describe(s, top, rest)
-    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(s, kind, what)],
-            actions={a: len(v) for a, v in by_action.items()}, **_cover_numbers(update, top, rest))
+    _record(s, "what_do_you_do_when", slots, **numbers, **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "grid_action_count", action=s._dir(a), n=len(by_action[a])) for a in actions[1:]],
                   "grid_list_and")
     s._say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s._dir(actions[0]),

@@ -38,7 +38,7 @@ from coachbot.session.turns import UserTurn
 from coachbot.tui.help_screen import HelpScreen, help_lines
 from coachbot.tui.inspector import Inspector
 from coachbot.tui.lines import line
-from coachbot.tui.turn_queue import TurnFailed, TurnPlayed, TurnQueue, session_view
+from coachbot.tui.turn_queue import TurnFailed, TurnPlayed, TurnQueue, asked_to_quit, session_view
 from coachbot.tui.world import WorldView, world_view_for
 
 #: Autoplay speeds, seconds per step, slowest first; ``+`` moves right, ``-`` left.
@@ -262,7 +262,7 @@ class CoachApp(App[Path | None]):
         if self._quitting:
             if not self._pending:
                 self._finish()
-        elif _asked_to_quit(message.events):
+        elif asked_to_quit(message.events):
             self.quit_session()
 
     def on_turn_failed(self, message: TurnFailed) -> None:
@@ -430,8 +430,11 @@ class CoachApp(App[Path | None]):
     def close_runner(self) -> Path | None:
         """Finish the log (idempotent): wait for the turn being played, drop the others, close."""
         self._closed = True
-        self.turns.close()
-        return self.runner.close()
+        try:
+            self.turns.close()
+        finally:  # a second Ctrl-C while the last turn finishes must still close the log
+            path = self.runner.close()
+        return path
 
     # ------------------------------------------------------------------ input
     def on_input_submitted(self, message: Input.Submitted) -> None:
@@ -439,12 +442,6 @@ class CoachApp(App[Path | None]):
         if not text:
             return
         self.play_turn(UserTurn.say(text))
-
-
-def _asked_to_quit(events: list[Event]) -> bool:
-    """The coach understood "quit": it ended the episode, or said goodbye after it had ended."""
-    return any((e.kind == "episode_end" and e.data.get("outcome") == "quit")
-               or (e.kind == "coach_utterance" and e.data.get("intent") == "quit") for e in events)
 
 
 def warm_up(session: Any) -> None:

@@ -35,6 +35,12 @@ class TurnPlayed(Message):
         self.finished = finished
 
 
+def asked_to_quit(events: list[Event]) -> bool:
+    """The coach understood "quit": it ended the episode, or said goodbye after it had ended."""
+    return any((e.kind == "episode_end" and e.data.get("outcome") == "quit")
+               or (e.kind == "coach_utterance" and e.data.get("intent") == "quit") for e in events)
+
+
 class TurnFailed(Message):
     """A turn raised: the app re-raises ``error`` on the UI thread (a crash, with the log kept)."""
 
@@ -65,6 +71,8 @@ class TurnQueue:
         self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="coachbot-turns")
         self._futures: list[Future[None]] = []
         self._failed = False
+        self._quit = False
+        self._view: Any = None
         self._closed = False
 
     def put(self, turn: UserTurn) -> None:
@@ -90,14 +98,19 @@ class TurnQueue:
 
     def _play(self, turn: UserTurn) -> None:
         # On the worker thread. After a failure the session may be half-way through a turn: stop.
+        # After the user said quit, lines typed behind it are not played (nor logged).
         if self._failed:
+            return  # the UI has stopped waiting for turns (TurnFailed)
+        if self._quit:
+            self.target.post_message(TurnPlayed(turn, [], self._view, self.runner.finished))
             return
         try:
             events = self.runner.step(turn)
             view = session_view(self.runner.session)
             finished = self.runner.finished
-        except Exception as error:  # noqa: BLE001  (passed to the UI thread, which re-raises it)
+        except BaseException as error:  # noqa: BLE001  (passed to the UI thread, which re-raises it)
             self._failed = True
             self.target.post_message(TurnFailed(turn, error))
             return
+        self._quit, self._view = asked_to_quit(events), view
         self.target.post_message(TurnPlayed(turn, events, view, finished))

@@ -97,7 +97,7 @@ def count_completions(board: Board, flags: int = TRUE_RULES, *, cap: int = COUNT
         if state["budget"] < 0:
             return True
         best, best_mask, best_n = -1, 0, 99
-        for i in range(36):
+        for i in range(len(cells)):
             if cells[i] != EMPTY:
                 continue
             mask = FULL
