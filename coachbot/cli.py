@@ -99,6 +99,8 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
         console = Console()
         if report.truncated:
             console.print(f"[yellow]log is truncated: {report.truncated}; compared what was read[/yellow]")
+        if report.wordnet_note:
+            console.print(f"[yellow]{report.wordnet_note}: answers that ground names may differ[/yellow]")
         if report.identical:
             console.print(f"[green]identical[/green]: {report.compared} events reproduced exactly "
                           f"from {report.user_turns} user turns")

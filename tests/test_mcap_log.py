@@ -501,3 +501,24 @@ def test_sigkill_after_flush_keeps_flushed_turns(tmp_path: Path) -> None:
             for record in StreamReader(f).records:
                 seen += type(record).__name__ == "Message"
     assert seen >= len(expected)
+
+
+def test_logs_record_wordnet_and_replay_says_when_it_differs(tmp_path, monkeypatch):
+    from coachbot.scenarios import open_scenario
+    from coachbot.session import driver
+    from coachbot.session.driver import SessionRunner
+    from coachbot.session.reader import read_log
+    from coachbot.session.replay import replay_log
+    from coachbot.session.turns import UserTurn
+
+    log = tmp_path / "w.mcap"
+    with SessionRunner(open_scenario("two-rewards", seed=1), log) as runner:
+        runner.start()
+        runner.step(UserTurn.say("why?"))
+    recorded = read_log(log).metadata["coachbot"]["wordnet"]
+    assert recorded in ("yes", "no")
+    assert replay_log(log).wordnet_note is None
+    other = "no" if recorded == "yes" else "yes"
+    monkeypatch.setattr(driver, "wordnet_status", lambda: other)
+    report = replay_log(log)
+    assert report.identical and "WordNet" in report.wordnet_note

@@ -11,6 +11,7 @@ import os
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
+from functools import lru_cache
 from pathlib import Path
 
 from coachbot.session.events import Event
@@ -23,6 +24,14 @@ def default_log_path(scenario: str, seed: int) -> Path:
     folder = Path(os.environ.get("COACHBOT_LOG_DIR", "logs"))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
     return folder / f"{scenario}-{stamp}-seed{seed}.mcap"
+
+
+@lru_cache(maxsize=1)
+def wordnet_status() -> str:
+    """``yes`` when the WordNet corpus can be found here, else ``no`` (a path check, not a load)."""
+    from coachbot.wordnet_setup import find_wordnet  # noqa: PLC0415
+
+    return "yes" if find_wordnet().ok else "no"
 
 
 class SessionRunner:
@@ -42,8 +51,9 @@ class SessionRunner:
         self.recorder: SessionRecorder | None = None
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
-            self.recorder = SessionRecorder(self.log_path, metadata=session.metadata(),
-                                            attachments=session.attachments())
+            metadata = dict(session.metadata())
+            metadata.setdefault("wordnet", wordnet_status())  # grounding falls back to it: replays need the same
+            self.recorder = SessionRecorder(self.log_path, metadata=metadata, attachments=session.attachments())
 
     def start(self) -> list[Event]:
         return self._record(self.session.start())

@@ -42,6 +42,9 @@ class ReplayReport:
     user_turns: int
     first_difference: dict[str, Any] | None = None
     truncated: str | None = None
+    #: Set when the log was recorded with WordNet available and it is not here (or the other way
+    #: round): name grounding falls back to WordNet, so answers may differ for that reason.
+    wordnet_note: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         return dict(self.__dict__)
@@ -78,6 +81,12 @@ def replay_log(path: str | Path) -> ReplayReport:
             produced.extend(session.step(UserTurn.from_data(event.data)))
     n = len(recorded)
     report = ReplayReport(str(path), True, n, n, turns, truncated=contents.error)
+    from coachbot.session.driver import wordnet_status  # noqa: PLC0415
+
+    then, now = meta.get("wordnet"), wordnet_status()
+    if then is not None and then != now:
+        report.wordnet_note = (f"recorded with WordNet {'available' if then == 'yes' else 'missing'}, "
+                               f"replayed with it {'available' if now == 'yes' else 'missing'}")
     for i, (want, got) in enumerate(zip(recorded, produced)):
         if want.to_json() != got.to_json() or want.kind != got.kind:
             report.identical = False
