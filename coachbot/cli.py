@@ -179,14 +179,14 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _parsec(args: argparse.Namespace) -> int:
-    from coachbot.parsec.commands import parsec_command
+    from coachbot.evaluate.parsec_commands import parsec_command
 
     return parsec_command(args)
 
 
 def _eval(args: argparse.Namespace) -> int:
     if args.targets and args.targets[0] == "parsec":
-        from coachbot.parsec.commands import eval_command
+        from coachbot.evaluate.parsec_commands import eval_command
 
         return eval_command(args)
     from coachbot.evaluate.commands import eval_command as eval_logs

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from coachbot.cli import main
-from coachbot.parsec.commands import read_explanations
+from coachbot.evaluate.parsec_commands import read_explanations
 from coachbot.errors import DomainError
 
 
@@ -90,7 +90,7 @@ def test_parsec_and_tabletop_layers_import_no_ui_log_or_nltk():
     import sys
 
     code = ("import sys; import coachbot.parsec.loop, coachbot.parsec.evaluate, coachbot.parsec.oracle, "
-            "coachbot.parsec.answers, coachbot.parsec.commands, coachbot.sim.tabletop.repair, "
+            "coachbot.parsec.answers, coachbot.evaluate.parsec_commands, coachbot.sim.tabletop.repair, "
             "coachbot.sim.tabletop.skills; "
             "print([m for m in ('textual', 'rich', 'mcap', 'nltk', 'torch', 'pulp') if m in sys.modules])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
