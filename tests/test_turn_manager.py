@@ -53,7 +53,7 @@ class _TwoVoices(EventStream):
     capability = "voi"
 
     def __init__(self):
-        self.turn, self._out, self._started = 0, [], False
+        super().__init__()
 
     def start(self):
         self._started = True

@@ -62,6 +62,7 @@ class EvacuationSession(EventStream):
     capability = "evacuation"
 
     def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
+        super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, CONDITIONS)
         self.building = building
         self.seed = int(seed)
@@ -71,9 +72,6 @@ class EvacuationSession(EventStream):
         self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
         rngs = np.random.default_rng(self.seed).spawn(4)
         self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach = rngs
-        self.turn = 0
-        self._out: list[Event] = []
-        self._started = False
         self.exploration: Exploration | None = None
         self.evacuee: EvacueeState | None = None
         self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief

@@ -86,6 +86,7 @@ class SearchGameSession(EventStream):
 
     def __init__(self, domain: SearchDomain, *, seed: int, condition: str | None = None,
                  templates: Templates | None = None, timing: str | None = None):
+        super().__init__()  # the turn counter, output buffer and turn manager
         condition = condition or self.CONDITIONS[0]
         self._check_condition(condition, self.CONDITIONS)
         self.domain = domain
@@ -101,7 +102,6 @@ class SearchGameSession(EventStream):
         self._rng_place, self._rng_sensor, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
         self.planner = FlatMARS(domain.planner)
         self.world = self._new_world()
-        self.turn = 0  # user turns
         self.played = 0  # game turns (human actions)
         self.competence = Competence()
         self.rec: Recommendation | None = None
@@ -120,8 +120,6 @@ class SearchGameSession(EventStream):
         self.outcome: str | None = None
         self.score = 0.0
         self.last_line: str | None = None
-        self._out: list[Event] = []
-        self._started = False
 
     # ----------------------------------------------------------------- set-up
     def _new_world(self) -> SearchWorld:

@@ -73,6 +73,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
     prefix = ""
 
     def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
+        super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, CONDITIONS)
         self.domain = domain
         self.seed = int(seed)
@@ -82,9 +83,6 @@ class SpearTaskSession(QuestionHooks, EventStream):
         self.predicates: PredicateSet = self.make_predicates()
         # The fourth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
         self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = np.random.default_rng(self.seed).spawn(4)
-        self.turn = 0
-        self._out: list[Event] = []
-        self._started = False
         self.agent: Agent | None = None
         self.estimate: RewardBelief | None = None  # the coach's estimate of the agent's belief
         self.decision: SpearDecision | None = None

@@ -1,7 +1,7 @@
 """The event stream every session shares: a turn counter, an output buffer, and ``step``'s frame.
 
-A scenario's session sets ``turn = 0``, ``_out = []`` and ``_started = False`` in its constructor,
-sets ``_started`` in ``start()``, and implements :meth:`EventStream._on_tick` and
+A scenario's session calls ``super().__init__()`` first in its constructor (turn counter, output
+buffer, turn manager), sets ``_started`` in ``start()``, and implements :meth:`EventStream._on_tick` and
 :meth:`EventStream._on_say`. ``step`` records the user turn as the first event of the turn, then
 hands it to the scenario, and returns everything the turn produced.
 
@@ -33,6 +33,12 @@ class EventStream(ABC):
     turn: int
     _out: list[Event]
     _started: bool
+
+    def __init__(self) -> None:
+        self.turn = 0
+        self._out = []
+        self._started = False
+        self._turn_manager = TurnManager()
 
     def step(self, turn: UserTurn) -> list[Event]:
         """Apply one user turn and return the events it produced."""
@@ -70,7 +76,6 @@ class EventStream(ABC):
 
     def _manage(self, out: list[Event]) -> list[Event]:
         """Let the turn manager hold back all but one intervention; append the turn's record."""
-        manager = self.__dict__.setdefault("_turn_manager", TurnManager())
         groups: list[tuple[Event, list[Event]]] = []
         silent: list[dict[str, Any]] = []
         answers = 0
@@ -90,7 +95,7 @@ class EventStream(ABC):
                             tuple(u.data for u in lines))
                for n, (decision, lines) in enumerate(groups) if lines]
         held = {id(u) for _, lines in groups for u in lines}
-        plan = manager.plan(self.turn, new, silent=silent, answers=answers)
+        plan = self._turn_manager.plan(self.turn, new, silent=silent, answers=answers)
         speaking = plan.speak
         if speaking is not None and speaking.turn == self.turn:
             spoken = {id(u) for u in groups[speaking.order][1]}

@@ -81,6 +81,7 @@ class SudokuSession(EventStream):
 
     def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
+        super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, SUDOKU_CONDITIONS)
         self.domain, self.seed, self.condition = domain, int(seed), condition
         self.compliance: Compliance = domain.compliance or load_compliance()
@@ -93,7 +94,6 @@ class SudokuSession(EventStream):
         self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
         self.player = SimulatedPlayer(self._simulated_comprehension(), self.compliance, self._rng_player)
         self.mode = "watch"
-        self.turn = 0
         self.excluded: set[int] = set()
         self.pending: StagingDecision | None = None  # a warning about the block now staged
         self.last_warning: StagingDecision | None = None
@@ -105,8 +105,7 @@ class SudokuSession(EventStream):
         self._completions = None  # (board, its completions), for "what if" (see sudoku_questions)
         self.interruptions = 0
         self.last_line: str | None = None
-        self._out: list[Event] = []
-        self._started = self._ended = False
+        self._ended = False
 
     def _simulated_comprehension(self) -> int:
         d = self.domain

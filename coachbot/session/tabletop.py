@@ -84,6 +84,7 @@ class TabletopSession(EventStream):
 
     def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
                  templates: Templates | None = None):
+        super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, CONDITIONS)
         self.domain = domain
         self.seed = int(seed)
@@ -92,9 +93,6 @@ class TabletopSession(EventStream):
         self._rng_tree, self._rng_talk = np.random.default_rng(self.seed).spawn(2)
         self.repair = prepare(domain)
         self.oracle = self.repair.oracle()
-        self.turn = 0
-        self._out: list[Event] = []
-        self._started = False
         self.loop = None
         self.pending: Any = None
         self.phase = "new"

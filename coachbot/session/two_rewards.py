@@ -47,6 +47,7 @@ class TwoRewardsSession(EventStream):
 
     def __init__(self, domain: TwoRewardsDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
+        super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, GRID_CONDITIONS)
         self.domain, self.seed, self.condition = domain, int(seed), condition
         self.compliance: Compliance = domain.compliance or load_compliance()
@@ -60,7 +61,6 @@ class TwoRewardsSession(EventStream):
         self.grid = self.mind.grid
         self.comprehension = self._simulated_comprehension()
         self.mode = "watch"
-        self.turn = 0
         self.position: Cell = domain.start
         self.trail: list[Cell] = [domain.start]
         self.steps = 0
@@ -74,8 +74,6 @@ class TwoRewardsSession(EventStream):
         self.last_action: str | None = None
         self.interruptions = 0
         self.last_line: str | None = None
-        self._out: list[Event] = []
-        self._started = False
 
     def _simulated_comprehension(self) -> int:
         d = self.domain
