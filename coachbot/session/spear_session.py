@@ -29,11 +29,12 @@ import numpy as np
 
 from coachbot import __version__
 from coachbot.dialogue.spear_coach import STYLES, SpearDecision, decide
-from coachbot.dialogue.templates import _FORMATTER, Templates, Utterance, load_templates
+from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
+from coachbot.session import answers
 from coachbot.session import spear_questions as questions
 from coachbot.session.events import Event
 from coachbot.session.spear_questions import QuestionHooks
@@ -363,7 +364,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
 
     def fixed(self, key: str, **fields: Any) -> str:
         """A fixed phrase, filled with the capitalising formatter (it goes inside a varied line)."""
-        return _FORMATTER.format(self.templates.variants[key][0], **fields)
+        return answers.fixed(self, key, **fields)
 
     def _join(self, items: list[str]) -> str:
         """"a", "a and b", "a, b and c"."""
