@@ -29,22 +29,13 @@ from functools import lru_cache
 
 import numpy as np
 
+from coachbot.explain.policy_queries import Phase
 from coachbot.planning import grid_mdp, value_iteration
 from coachbot.sim.evacuation.building import Cell
 from coachbot.sim.evacuation.world import EvacuationWorld
 
 #: Sampled rollouts per route in a building with slip.
 ROLLOUTS = 20
-
-
-@dataclass(frozen=True)
-class Phase:
-    """Follow ``policy`` (actions per state) until a state in ``goal`` is reached (None: until the end),
-    or for ``max_steps`` steps."""
-
-    policy: np.ndarray
-    goal: frozenset[int] | None = None
-    max_steps: int | None = None
 
 
 @dataclass(frozen=True)
