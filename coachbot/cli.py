@@ -363,12 +363,16 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"])
     ps.add_argument("--trials", type=int, default=100)
     ps.add_argument("--seed", type=int, default=0)
+    ps.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
+                    help="equal scores: first what could change the plan (default), or the thesis's shuffled order")
     ps.add_argument("--json", action="store_true")
     ps.set_defaults(func=_parsec)
 
     ev = sub.add_parser("eval", help="evaluate session logs, or `eval parsec --explanations FILE`")
     ev.add_argument("targets", nargs="+", help="LOG.mcap files, or the word parsec")
     ev.add_argument("--explanations", help="eval parsec: TSV of task<TAB>explanation[<TAB>quality]")
+    ev.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
+                    help="eval parsec: equal scores first what could change the plan, or the thesis's shuffle")
     ev.add_argument("--svg", help="write an SVG report here")
     ev.add_argument("--html", help="write an HTML report here")
     ev.add_argument("--json", action="store_true")

@@ -57,6 +57,16 @@ def test_eval_parsec_json_rows(tmp_path, capsys):
     assert {g["goal"] for g in r["goals"]} >= {"tree-nlp fewer than tree and nlp"}
     by = {(x["task"], x["method"], x["quality"]): x["mean_questions"] for x in rows}
     assert by[("handoff", "tree-nlp", "high")] < by[("handoff", "tree", "high")]
+    # the thesis's ANOVA + Tukey: by skill over the 100 trial means, by explanation per bin
+    tests = {(t["task"], t["by"], t["quality"]): t for t in r["tests"]}
+    skill = tests[("handoff", "skill", "all")]
+    assert skill["df"] == [2, 297] and 0 <= skill["p"] <= 1 and skill["F"] > 0
+    assert [(x["a"], x["b"]) for x in skill["tukey"]] == [("tree-nlp", "tree"), ("tree-nlp", "nlp"), ("tree", "nlp")]
+    tree_vs_ours = skill["tukey"][0]
+    assert tree_vs_ours["diff"] == pytest.approx(by[("handoff", "tree-nlp", "all")] - by[("handoff", "tree", "all")],
+                                                 abs=2e-3)
+    assert tests[("handoff", "explanation", "high")]["skipped"] == "too few values"  # one explanation
+    assert tests[("handoff", "explanation", "all")]["df"] == [2, 3]
 
 
 @pytest.mark.parametrize("text,needle", [
@@ -106,3 +116,19 @@ def test_bench_parsec_quick_json(capsys):
         assert all(x["seconds"] > 0 for x in r["rows"])
         diff = float(r["notes"][0].split("NLTK: ")[1].split(";")[0])
         assert diff < 1e-9 and "mismatches: 0" in r["notes"][0]
+
+
+def test_ties_plan_or_shuffle(tmp_path, capsys):
+    f = tmp_path / "e.tsv"
+    f.write_text("cleaning\tYou came too close to me\thigh\n")
+    got = {}
+    for ties in ("plan", "shuffle"):
+        r = run_json(capsys, "eval", "parsec", "--explanations", str(f), "--ties", ties, "--json")
+        assert r["ties"] == ties
+        got[ties] = {x["method"]: x["mean_questions"] for x in r["rows"] if x["quality"] == "high"}
+    # "you and a distance" is confirmed, then four objects tie: the cup, the only one the arm moves, first
+    assert got["plan"]["tree-nlp"] == 3.0 and got["shuffle"]["tree-nlp"] > 3.0
+    assert got["plan"]["tree"] == got["shuffle"]["tree"]  # the tree method has no ranking to break ties in
+    one = run_json(capsys, "parsec", "cleaning", "--explanation", "You came too close to me", "--trials", "5",
+                   "--ties", "shuffle", "--json")
+    assert one["ties"] == "shuffle" and one["repaired"]

@@ -25,8 +25,9 @@ def repairs():
             for t in ("handoff", "pouring", "cleaning", "handoff_limited")}
 
 
-def transcript(repair, explanation, method, seed=0, reply=None):
-    """Run one trial; return the items yielded and the result."""
+def transcript(repair, explanation, method, seed=0, reply=None, useless=False):
+    """Run one trial; return the items yielded and the result (ties as the thesis shuffles them,
+    or, with ``useless``, broken by what could change the plan)."""
     oracle = repair.oracle(explanation)
     items = []
 
@@ -36,7 +37,8 @@ def transcript(repair, explanation, method, seed=0, reply=None):
 
     setup = repair.setup()
     loop = parsec(setup.tree.shuffled(np.random.default_rng(seed)), setup.vocab, setup.check, setup.processor,
-                  method=method, epsilon=setup.epsilon, max_rounds=setup.max_rounds)
+                  method=method, epsilon=setup.epsilon, max_rounds=setup.max_rounds,
+                  useless=setup.useless if useless else None)
     return items, drive(loop, answer)
 
 
@@ -191,3 +193,69 @@ def test_naming_the_relation_asks_the_constraint_first(repairs):
     # "over" with nothing named ("hand it over") is no evidence at all: PARSEC says it is guessing
     items, _ = transcript(repairs["handoff"], "That was not how to hand something over.", "tree-nlp")
     assert next(i for i in items if isinstance(i, Ranked)).guessing
+
+
+def _two_cups():
+    from coachbot.parsec.language import FeedbackProcessor, LanguageSettings
+    from coachbot.parsec.tree import build_tree
+    from coachbot.parsec.vocabulary import Entry, Function, ParamType, Value, Vocabulary
+
+    v = Vocabulary((Function("upright", ("objects",)),), (ParamType("objects", "", Entry()),),
+                   (Value("bowl", "objects", "", Entry(("bowl",))), Value("cup", "objects", "", Entry(("cup",)))))
+    return v, build_tree(v), FeedbackProcessor(v, LanguageSettings())
+
+
+def test_plan_ties_ask_first_what_could_change_the_motion():
+    from coachbot.parsec.evaluate import Setup
+    from coachbot.parsec.oracle import Oracle
+    from coachbot.parsec.vocabulary import Constraint
+
+    v, tree, processor = _two_cups()
+    check = lambda cs: NS(planned=True, success=any(c.signature == "upright(cup)" for c in cs))  # noqa: E731
+    seen = []
+
+    def useless(constraints, candidates):
+        seen.append((constraints, {c.signature for c in candidates}))
+        return frozenset({"upright(bowl)"})  # the robot does not hold the bowl
+
+    oracle = Oracle(Constraint("upright", ("cup",)), {"cup": "objects", "bowl": "objects"}, "the cup and the bowl")
+    for method in ("tree-nlp", "nlp"):
+        plan = summarize(run_trials(Setup(tree, v, check, processor, useless=useless), oracle, method, 20,
+                                    trial_rng(0, 0)))
+        shuffle = summarize(run_trials(Setup(tree, v, check, processor), oracle, method, 20, trial_rng(0, 0)))
+        assert plan["max"] == 1 and plan["repaired"]  # the tie goes to the cup in every shuffle
+        assert shuffle["max"] == 2 and shuffle["mean_questions"] > 1  # the thesis's shuffle: sometimes the bowl
+    assert seen[0] == ((), {"upright(bowl)", "upright(cup)"})
+    # the tree method does not rank, so it has no ties to break (and does not ask the planner)
+    seen.clear()
+    loop = parsec(tree, v, check, processor, method="tree", useless=useless)
+    items = []
+    drive(loop, lambda item: items.append(item) or oracle.answer(item))
+    assert next(i for i in items if isinstance(i, Ranked)).useful is None and not seen
+
+
+def test_ties_are_ranked_again_after_each_answer(repairs):
+    # "tilting" names an angle: max_tilt(cup, angle) comes first. Once it is refused, the angle type
+    # (score 2) can no longer lead to a constraint that changes the motion, so the cup (also 2) comes
+    # before it in every shuffle.
+    for seed in range(10):
+        items, result = transcript(repairs["handoff"], "Keep the cup from tilting when you bring it over.",
+                                   "tree-nlp", seed=seed, useless=True)
+        assert [i.node.id for i in items if isinstance(i, Confirm)] == ["max_tilt(cup, angle)", "cup", "upright(cup)"]
+        assert result.repaired
+
+
+def test_a_confirmed_constraint_with_no_motion_is_left_out(repairs):
+    from coachbot.parsec.oracle import Oracle
+    from coachbot.parsec.vocabulary import Constraint
+
+    r = repairs["pouring"]
+    type_of = {v.name: v.type for v in r.domain.vocabulary.values}
+    wrong = Oracle(Constraint("above", ("receptacle", "cup")), type_of, "hold the bowl over the cup")
+    items = []
+    setup = r.setup()
+    result = drive(parsec(setup.tree, setup.vocab, setup.check, setup.processor, max_rounds=2),
+                   lambda item: items.append(item) or wrong.answer(item))
+    notes = [i for i in items if isinstance(i, Note) and i.kind == "infeasible"]
+    assert len(notes) == 2 and notes[0].data["constraint"].signature == "above(receptacle, cup)"
+    assert result.constraints == () and result.reason == "rounds" and not result.repaired

@@ -112,3 +112,43 @@ def test_missing_lifted_value_and_bad_toml():
     with pytest.raises(DomainError, match="not valid TOML") as err:
         parse_tabletop("[scenario\n", "x.toml")
     assert err.value.line == 1
+
+
+def _leaves(task):
+    from coachbot.parsec.tree import build_tree
+
+    tree = build_tree(task.domain.vocabulary)
+    return tuple(tree.nodes[n].constraint for n in tree.leaves())
+
+
+def test_useless_keeps_exactly_the_constraints_that_can_change_the_motion(tasks):
+    kept = {t: {c.signature for c in _leaves(task)} - task.useless((), _leaves(task)) for t, task in tasks.items()}
+    # the cup is the only thing the arm moves: nothing about the bowl, table, laptop or person alone
+    assert kept["handoff"] == {"upright(cup)", "max_tilt(cup, angle)"}
+    assert kept["cleaning"] == {"min_distance(cup, user, distance)"}  # the slide never tilts or lifts the cup
+    assert {"above(cup, receptacle)", "min_distance(cup, user, distance)"} <= kept["pouring"]
+    assert not kept["pouring"] & {"upright(receptacle)", "above(receptacle, cup)", "above(cup, table)",
+                                  "upright(cup)", "max_tilt(laptop, angle)"}
+    for t, task in tasks.items():  # every target can change its skill's motion
+        assert task.domain.target.signature in kept[t]
+
+
+def test_useless_agrees_with_replanning(tasks):
+    """What is set aside without replanning (the current plan already keeps it) replans to the same
+    motion or to none; what is kept replans to a different motion for some number."""
+    for task in tasks.values():
+        current = task.planner.plan(())
+        useless = task.useless((), _leaves(task))
+        for con in _leaves(task):
+            plans = [task.planner.plan((g,)) for g in task._groundings(con, steps=6)]
+            changed = any(p.found and p.states != current.states for p in plans)
+            assert changed == (con.signature not in useless), con.signature
+
+
+def test_useless_after_a_constraint_and_with_a_number_to_replace(tasks):
+    t = tasks["cleaning"]
+    near = c(t, "min_distance(cup, user, distance)", 10.0)  # weaker than the skill's 27 cm: changes nothing...
+    assert t.planner.plan((near,)).states == t.planner.plan(()).states
+    # ...but another number can still change the motion, so the constraint is not set aside
+    assert "min_distance(cup, user, distance)" not in t.useless((near,), _leaves(t))
+    assert t.useless((near,), _leaves(t)) == t.useless((), _leaves(t))

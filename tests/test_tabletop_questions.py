@@ -158,3 +158,21 @@ def test_a_question_while_the_run_plays_does_not_change_the_episode():
         return steps, s.phase
 
     assert trace(["what if?", "why didn't you?", "why not?"]) == trace([])
+
+
+def test_why_not_a_tie_that_would_not_change_the_motion():
+    s = open_scenario("tabletop:pouring", seed=2)
+    s.start()
+    ticks(s, 10)
+    ranked = s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    assert isinstance(s.pending, Confirm) and s.pending.node.id == "above(cup, receptacle)"
+    events = s.step(UserTurn.say("why not keep the bowl above the cup?"))
+    q, line = asked(events)[0], said(events)[0]
+    # the bowl above the cup ties on score (3.50), but no motion of the cup can put the bowl above it
+    assert q["numbers"]["alt_score"] == q["numbers"]["current_score"]
+    assert q["numbers"]["could_change_plan"] is False and key(line) == "tt_why_not_no_effect"
+    events = s.step(UserTurn.say("why not keep the cup above the bowl?"))
+    assert key(said(events)[0]) == "tt_why_not_this" and asked(events)[0]["numbers"]["could_change_plan"] is True
+    ranking = next(e for e in ranked if e.kind == "parsec_ranking")
+    assert "above(cup, receptacle)" in ranking.data["could_change_plan"]
+    assert "above(receptacle, cup)" not in ranking.data["could_change_plan"]

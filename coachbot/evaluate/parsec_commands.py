@@ -51,10 +51,10 @@ def _wordnet_note(repair) -> list[str]:
     return [note]
 
 
-def _trials(repair, explanation: str, method: str, trials: int, rng) -> dict:
+def _trials(repair, explanation: str, method: str, trials: int, rng, ties: str) -> dict:
     from coachbot.parsec.evaluate import run_trials, summarize  # noqa: PLC0415
 
-    return summarize(run_trials(repair.setup(), repair.oracle(explanation), method, trials, rng))
+    return summarize(run_trials(repair.setup(ties == "plan"), repair.oracle(explanation), method, trials, rng))
 
 
 def parsec_command(args) -> int:
@@ -65,9 +65,11 @@ def parsec_command(args) -> int:
         raise CoachbotError(f"--trials must be at least 1, got {args.trials}")
     repair = _repair_for(args.task)
     notes = _wordnet_note(repair)
-    stats = _trials(repair, args.explanation, args.method, args.trials, trial_rng(args.seed, 0))
+    ties = getattr(args, "ties", "plan")
+    stats = _trials(repair, args.explanation, args.method, args.trials, trial_rng(args.seed, 0), ties)
     evidence = repair.processor.process(args.explanation)
     result = {"task": repair.domain.task, "method": args.method, "explanation": args.explanation, "seed": args.seed,
+              "ties": ties,
               "target": repair.domain.target_text, "wordnet": repair.wordnet, "guessing": not evidence.informative,
               **stats}
     if args.json:
@@ -82,7 +84,7 @@ def parsec_command(args) -> int:
     notes = notes + [f"explanation: {args.explanation!r}; matched: {matched or 'nothing (guessing)'}",
                      f"target {result['target']}; the repaired plan succeeds in {result['repaired_trials']} of "
                      f"{result['trials']} trials"]
-    print_rows("coachbot parsec", {"rows": [row], "settings": {"seed": args.seed}, "notes": notes})
+    print_rows("coachbot parsec", {"rows": [row], "settings": {"seed": args.seed, "ties": ties}, "notes": notes})
     return 0
 
 
@@ -116,8 +118,13 @@ def read_explanations(path: str | Path) -> list[tuple[str, str, str | None, int]
 
 
 def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int = 0,
-                  methods: tuple[str, ...] = ("tree-nlp", "tree", "nlp")) -> dict:
-    """Every explanation x method over shuffled trials, binned by task x method x quality."""
+                  methods: tuple[str, ...] = ("tree-nlp", "tree", "nlp"), ties: str = "plan") -> dict:
+    """Every explanation x method over shuffled trials, binned by task x method x quality.
+
+    ``ties``: ``plan`` (equal scores: first what could change the plan) or ``shuffle`` (the thesis's).
+    """
+    if ties not in ("plan", "shuffle"):
+        raise CoachbotError(f"ties must be plan or shuffle, got {ties!r}")
     import numpy as np  # noqa: PLC0415
 
     from coachbot.parsec.evaluate import run_trials, trial_rng  # noqa: PLC0415
@@ -133,7 +140,8 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
         except CoachbotError as exc:
             raise DomainError(path, f"task {task!r}: {exc}", line=line) from exc
         for method in methods:
-            results = run_trials(repair.setup(), repair.oracle(text), method, trials, trial_rng(seed, index))
+            results = run_trials(repair.setup(ties == "plan"), repair.oracle(text), method, trials,
+                                 trial_rng(seed, index))
             q = [r.questions for r in results]
             per.append({"task": repair.domain.task, "explanation": text, "quality": quality, "method": method,
                         "mean_questions": round(float(np.mean(q)), 4), "line": line})
@@ -151,8 +159,56 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
     bins = {"high": 0, "low": 1, "all": 2}
     table.sort(key=lambda r: (r["task"], bins[r["quality"]], order[r["method"]]))
     wordnet = all(r.wordnet for r in cache.values())
-    return {"file": str(path), "trials": trials, "seed": seed, "wordnet": wordnet, "rows": table,
-            "explanations": per, "goals": _goals(table)}
+    return {"file": str(path), "trials": trials, "seed": seed, "ties": ties, "wordnet": wordnet, "rows": table,
+            "explanations": per, "goals": _goals(table), "tests": _tests(questions, trials, methods)}
+
+
+def _tests(questions: dict[tuple[str, str, str], list[int]], trials: int, methods: tuple[str, ...]) -> list[dict]:
+    """The thesis's one-way ANOVA across methods with Tukey's HSD (4.4.2), two ways per task.
+
+    ``by skill``: each trial's mean over the task's explanations (``trials`` values per method,
+    Fig. 4.5); ``by explanation``: each explanation's mean over the trials, per quality bin (Fig. 4.4).
+    A comparison is left out (with the reason) when a method has fewer than two values or no
+    value varies at all.
+    """
+    import numpy as np  # noqa: PLC0415
+    from scipy.stats import f_oneway, tukey_hsd  # noqa: PLC0415
+
+    out = []
+    for task, bin_ in sorted({(t, b) for t, _, b in questions}):
+        if not all((task, m, bin_) in questions for m in methods):
+            continue
+        grid = {m: np.array(questions[(task, m, bin_)], float).reshape(-1, trials) for m in methods}
+        ways = [("explanation", bin_, {m: g.mean(axis=1) for m, g in grid.items()})]
+        if bin_ == "all":
+            ways.insert(0, ("skill", bin_, {m: g.mean(axis=0) for m, g in grid.items()}))
+        for by, quality, groups in ways:
+            data = [groups[m] for m in methods]
+            row: dict[str, Any] = {"task": task, "by": by, "quality": quality,
+                                   "df": [len(data) - 1, sum(len(d) for d in data) - len(data)]}
+            if min(len(d) for d in data) < 2 or all(np.ptp(d) == 0 for d in data):
+                row["skipped"] = "too few values" if min(len(d) for d in data) < 2 else "no variation"
+                out.append(row)
+                continue
+            anova, hsd = f_oneway(*data), tukey_hsd(*data)
+            row.update(F=round(float(anova.statistic), 3), p=float(anova.pvalue), tukey=[
+                {"a": methods[i], "b": methods[j], "diff": round(float(data[i].mean() - data[j].mean()), 3),
+                 "p": float(hsd.pvalue[i, j])}
+                for i in range(len(methods)) for j in range(i + 1, len(methods))])
+            out.append(row)
+    return out
+
+
+def _p(p: float) -> str:
+    return "p < 0.0001" if p < 1e-4 else f"p = {p:.4f}"
+
+
+def _test_line(t: dict) -> str:
+    name = f"{t['task']}, by {t['by']}" + (f" ({t['quality']})" if t["by"] == "explanation" else "")
+    if "skipped" in t:
+        return f"{name}: no test ({t['skipped']})"
+    pairs = "; ".join(f"{x['a']} vs {x['b']} {x['diff']:+.2f}, {_p(x['p'])}" for x in t["tukey"])
+    return f"{name}: F({t['df'][0]},{t['df'][1]}) = {t['F']:.2f}, {_p(t['p'])}; Tukey: {pairs}"
 
 
 def _goals(table: list[dict]) -> list[dict]:
@@ -176,15 +232,18 @@ def eval_command(args) -> int:
         raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
     trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
     seed = int(getattr(args, "seed", None) or 0)
-    result = evaluate_file(args.explanations, trials=trials, seed=seed)
+    ties = getattr(args, "ties", None) or "plan"
+    result = evaluate_file(args.explanations, trials=trials, seed=seed, ties=ties)
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
         return 0
     from coachbot.bench import print_rows  # noqa: PLC0415
 
     notes = [f"{g['task']}: {g['goal']}: {'yes' if g['ok'] else 'NO'}" for g in result["goals"]]
+    notes += ["one-way ANOVA across the methods, then Tukey's HSD (thesis 4.4.2):"]
+    notes += [_test_line(t) for t in result["tests"]]
     if not result["wordnet"]:
         notes.insert(0, "WordNet unavailable: exact matches only")
     print_rows(f"coachbot eval parsec · {args.explanations}",
-               {"rows": result["rows"], "settings": {"trials": trials, "seed": seed}, "notes": notes})
+               {"rows": result["rows"], "settings": {"trials": trials, "seed": seed, "ties": ties}, "notes": notes})
     return 0

@@ -39,7 +39,8 @@ from coachbot.parsec.vocabulary import Constraint, Vocabulary
 
 @dataclass(frozen=True)
 class Setup:
-    """Everything a trial needs besides the user: tree, vocabulary, planner check, feedback processing."""
+    """Everything a trial needs besides the user: tree, vocabulary, planner check, feedback processing,
+    and (optionally) the planner's test of which constraints could change the plan, for ties."""
 
     tree: ParsecTree
     vocab: Vocabulary
@@ -47,6 +48,7 @@ class Setup:
     processor: FeedbackProcessor
     epsilon: float = 0.01
     max_rounds: int = 4
+    useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None
 
 
 def run_trials(setup: Setup, oracle: Oracle, method: str, trials: int, rng: np.random.Generator) -> list[ParsecResult]:
@@ -54,7 +56,7 @@ def run_trials(setup: Setup, oracle: Oracle, method: str, trials: int, rng: np.r
     out = []
     for _ in range(trials):
         loop = parsec(setup.tree.shuffled(rng), setup.vocab, setup.check, setup.processor, method=method,
-                      epsilon=setup.epsilon, max_rounds=setup.max_rounds)
+                      epsilon=setup.epsilon, max_rounds=setup.max_rounds, useless=setup.useless)
         out.append(drive(loop, oracle.answer))
     return out
 

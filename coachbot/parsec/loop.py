@@ -79,7 +79,11 @@ class Explain:
 
 @dataclass(frozen=True)
 class Ranked:
-    """The explanation's evidence, every node's score, and the best (``top``: (node id, score), best first)."""
+    """The explanation's evidence, every node's score, and the best (``top``: (node id, score), best first).
+
+    Attributes:
+        useful: The constraints that could change the plan, which win ties (None when not used).
+    """
 
     round: int
     evidence: Evidence
@@ -87,6 +91,7 @@ class Ranked:
     uses_explanation: bool
     top: tuple[tuple[str, float], ...]
     scores: dict[str, float] = field(default_factory=dict)
+    useful: frozenset[str] | None = None
 
 
 @dataclass(frozen=True)
@@ -136,6 +141,7 @@ class ParsecResult:
 def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constraint, ...]], CheckResult],
            processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
            known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
+           useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None,
            ) -> Generator[Any, Any, ParsecResult]:
     """Algorithm 4. See the module docstring for what is yielded and sent.
 
@@ -149,6 +155,9 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         known: Known constraints K.
         max_rounds: Rounds (explanations) before giving up.
         value_tries: How often a lifted value that makes planning impossible is asked again.
+        useless: Given the constraints so far and candidate constraints, the signatures of those
+            that cannot change the plan. The ranking methods then break ties in favour of the
+            others (see :mod:`coachbot.parsec.search`); None keeps the thesis's shuffled ties.
     """
     if method not in METHODS:
         raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
@@ -164,15 +173,19 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
     if outcome.planned and outcome.success:
         return done("already_fine", 0)
     lifted = {v.name for v in vocab.values if v.lifted}
+    leaves = tuple(tree.nodes[nid].constraint for nid in tree.leaves())
     for rnd in range(1, max_rounds + 1):
         text = yield Explain(rnd)
         evidence = processor.process(str(text or ""))
         scores = score_tree(tree, evidence, epsilon)
         guessing = not evidence.informative
         top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
-        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores)
+        useful = None
+        if useless is not None and method != "tree":
+            useful = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
+        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful)
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
-        search = Search(tree, vocab, scores, method, guessing, skip)
+        search = Search(tree, vocab, scores, method, guessing, skip, useful)
         walk = search.run()
         answer = None
         try:

@@ -17,6 +17,12 @@ parameters are all implied by earlier "yes" answers is entered without asking ("
 still possible is asked as that constraint (its "yes" could only lead there, its "no" would only
 rule that out). "I don't know" is not a "no": an inner node is entered as if confirmed (its
 children are easier questions), a leaf is put aside and asked again once the walk is over.
+
+Ties (beyond the thesis, which leaves equal scores in their shuffled order): given ``useful``, the
+constraints that could change the robot's plan (see
+:meth:`~coachbot.sim.tabletop.skills.TabletopTask.useless`), a ranking method asks nodes
+below which such a constraint is still open before equally scored nodes below which none is.
+Scores still decide everything else, and the tree method does not rank at all.
 """
 
 from __future__ import annotations
@@ -57,15 +63,18 @@ class Search:
         method: One of :data:`METHODS`.
         guessing: The explanation matched nothing: rank in tree order.
         skip: Leaves not to offer (constraints already applied that have no number to change).
+        useful: Leaves that could change the plan, to break ties in their favour (None: no such
+            tie-break, the thesis's order).
     """
 
     def __init__(self, tree: ParsecTree, vocab: Vocabulary, scores: dict[str, float], method: str,
-                 guessing: bool, skip: frozenset[str] = frozenset()):
+                 guessing: bool, skip: frozenset[str] = frozenset(), useful: frozenset[str] | None = None):
         if method not in METHODS:
             raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
         self.tree, self.scores, self.method = tree, scores, method
         self.ordered = method != "tree" and not guessing
         self.skip = skip
+        self.useful = useful
         self.type_of = {v.name: v.type for v in vocab.values}
         self.single = {t.name for t in vocab.types if len(vocab.values_of(t.name)) == 1}
         self.answered: dict[str, str] = {}
@@ -76,7 +85,11 @@ class Search:
         self.deferred: list[str] = []
 
     def order(self, ids) -> list[str]:
-        return ranked(list(ids), self.scores) if self.ordered else list(ids)
+        if not self.ordered:
+            return list(ids)
+        if self.useful is None:
+            return ranked(list(ids), self.scores)
+        return ranked(list(ids), self.scores, lambda nid: not self.could_change(nid))
 
     def candidates(self) -> list[str]:
         """Algorithm 4 line 8's ``rankedTree``: the nodes to start AskQuestion from, in order."""
@@ -87,8 +100,11 @@ class Search:
         return self.order(self.tree.bfs())
 
     def run(self) -> Generator[Confirm, str, Constraint | None]:
-        for nid in self.candidates():
-            found = yield from self.ask(nid)
+        todo = self.candidates()
+        while todo:
+            if self.useful is not None and self.ordered:
+                todo = self.order(todo)  # answers change which nodes can still change the plan
+            found = yield from self.ask(todo.pop(0))
             if found is not None:
                 return found
         for nid in self.deferred:  # leaves answered "I don't know", once more
@@ -141,6 +157,11 @@ class Search:
     def open(self, leaf: str) -> bool:
         """A constraint that may still be the answer: not asked, not skipped, not ruled out."""
         return leaf not in self.answered and leaf not in self.skip and not self.ruled_out(self.tree.nodes[leaf])
+
+    def could_change(self, nid: str) -> bool:
+        """Some constraint that could change the plan is still open at or below ``nid``."""
+        useful = self.useful or frozenset()
+        return any(leaf in useful and self.open(leaf) for leaf in self.tree.below[nid])
 
     def ruled_out(self, node: Node) -> bool:
         """Some earlier "no" is contained in ``node``."""

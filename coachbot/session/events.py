@@ -136,7 +136,8 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
     ),
     "parsec_ranking": _obj(
         {"round": {"type": "integer"}, "explanation": {"type": "string"}, "guessing": {"type": "boolean"},
-         "wordnet": {"type": "boolean"}, "matches": {"type": "object"}, "top": {"type": "array"}},
+         "wordnet": {"type": "boolean"}, "matches": {"type": "object"}, "top": {"type": "array"},
+         "could_change_plan": {"anyOf": [{"type": "null"}, {"type": "array", "items": {"type": "string"}}]}},
         ["round", "explanation", "guessing", "matches"],
     ),
     "parsec_question": _obj(

@@ -135,7 +135,8 @@ class TabletopSession(EventStream):
         if not self.repair.wordnet:
             self._say("no_wordnet")
         self.loop = parsec(self.repair.tree.shuffled(self._rng_tree), d.vocabulary, self.repair.task.check,
-                           self.repair.processor, method=self.condition, epsilon=d.epsilon, max_rounds=d.max_rounds)
+                           self.repair.processor, method=self.condition, epsilon=d.epsilon, max_rounds=d.max_rounds,
+                           useless=self.repair.task.useless)
         self._advance(None)
         return self._flush()
 
@@ -210,7 +211,8 @@ class TabletopSession(EventStream):
             "round": item.round, "explanation": ev.text, "guessing": item.guessing, "wordnet": ev.wordnet,
             "matches": {k: {"value": round(m.value, 4), "word": m.word, "how": m.how}
                         for k, m in ev.values.items() if m.value > 0},
-            "top": [[n, round(s, 4)] for n, s in item.top]})
+            "top": [[n, round(s, 4)] for n, s in item.top],
+            "could_change_plan": None if item.useful is None else sorted(item.useful)})
         if not item.uses_explanation:
             self._say("tree_order")
         elif item.guessing:

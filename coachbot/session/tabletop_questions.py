@@ -165,11 +165,18 @@ def _why_not(s, name: str, found: dict[str, Any]) -> None:
         return
     my_score = s.ranking.scores.get(mine.id, 0.0)
     fields.update(mine=_node_phrase(s, mine), my_score=f"{my_score:.2f}")
-    _record(s, name, found, expressible=True, alt_score=alt_score, current=mine.id, current_score=my_score)
-    if mine.id == leaf.id or (mine.kind != "constraint" and leaf.id in s.repair.tree.below.get(mine.id, frozenset())):
+    useful = s.ranking.useful
+    changes = None if useful is None else leaf.id in useful
+    _record(s, name, found, expressible=True, alt_score=alt_score, current=mine.id, current_score=my_score,
+            could_change_plan=changes)
+    if mine.id == leaf.id:
+        s._say("tt_why_not_this", intent=name, **fields)
+    elif mine.kind != "constraint" and leaf.id in s.repair.tree.below.get(mine.id, frozenset()):
         s._say("tt_why_not_asking", intent=name, **fields)
     elif alt_score < my_score:
         s._say("tt_why_not_lower", intent=name, **fields)
+    elif changes is False:
+        s._say("tt_why_not_no_effect", intent=name, **fields)
     else:
         s._say("tt_why_not_tie", intent=name, **fields)
 

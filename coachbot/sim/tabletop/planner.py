@@ -36,10 +36,15 @@ _TINY = 1e-6
 
 @dataclass(frozen=True)
 class Plan:
-    """A path of poses from the start to a goal pose, or no path (``poses`` empty)."""
+    """A path of poses from the start to a goal pose, or no path (``poses`` empty).
+
+    Attributes:
+        states: The planner's state index of each pose.
+    """
 
     poses: tuple[Pose, ...]
     cost: float
+    states: tuple[int, ...] = ()
 
     @property
     def found(self) -> bool:
@@ -112,7 +117,8 @@ class Planner:
         path = [end]
         while path[-1] != self.start:
             path.append(int(pred[path[-1]]))
-        return Plan(tuple(tuple(float(v) for v in self.poses[i]) for i in reversed(path)), float(dist[end]))
+        path.reverse()
+        return Plan(tuple(tuple(float(v) for v in self.poses[i]) for i in path), float(dist[end]), tuple(path))
 
     # ------------------------------------------------------------------ the world's fixed masks
     def _collides(self) -> np.ndarray:

@@ -35,9 +35,11 @@ class TabletopRepair:
     wordnet: bool
     wordnet_message: str
 
-    def setup(self) -> Setup:
+    def setup(self, plan_ties: bool = True) -> Setup:
+        """The evaluation's pieces; ``plan_ties=False`` leaves ties to the shuffle, as the thesis does."""
         d = self.domain
-        return Setup(self.tree, d.vocabulary, self.task.check, self.processor, d.epsilon, d.max_rounds)
+        return Setup(self.tree, d.vocabulary, self.task.check, self.processor, d.epsilon, d.max_rounds,
+                     self.task.useless if plan_ties else None)
 
     def oracle(self, explanation: str | None = None) -> Oracle:
         """The simulated person for this task. When the vocabulary cannot express the target, they

@@ -11,6 +11,12 @@ checks in order of time:
 
 Results are cached by constraint set, since evaluations replan the same few sets many times.
 
+:meth:`TabletopTask.useless` is what the robot can tell about a constraint without asking anyone:
+whether adding it could change what it does. A constraint the current plan already keeps leaves
+that plan the cheapest one (the planner returns it again, and the skill fails again), and one
+under which no plan exists cannot repair anything; a lifted one is tried over its type's range.
+PARSEC sets such constraints aside before it asks (see :mod:`coachbot.parsec.loop`).
+
 Example::
 
     task = TabletopTask(load_tabletop("domains/tabletop/cleaning.toml"))
@@ -20,6 +26,7 @@ Example::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from itertools import product
 
 import numpy as np
 
@@ -70,6 +77,7 @@ class TabletopTask:
         self.domain = domain
         self.planner = Planner(domain)
         self._cache: dict[tuple[Constraint, ...], Outcome] = {}
+        self._useless: dict[tuple, frozenset[str]] = {}
 
     def check(self, constraints: tuple[Constraint, ...]) -> Outcome:
         key = tuple(constraints)
@@ -78,6 +86,47 @@ class TabletopTask:
             got = self._run(key)
             self._cache[key] = got
         return got
+
+    def useless(self, constraints: tuple[Constraint, ...], candidates: tuple[Constraint, ...]) -> frozenset[str]:
+        """Signatures of the ``candidates`` that cannot change the plan under ``constraints``.
+
+        A candidate is useful when, for some grounding of its lifted arguments (a grid over each
+        type's range), the current plan breaks it and a plan under it still exists. A lifted
+        candidate already among ``constraints`` (with a number) is tried in its place, since a
+        new number replaces the old one. Nothing is set aside when no plan exists to compare with.
+        """
+        key = (tuple(constraints), tuple(sorted(c.signature for c in candidates)))
+        got = self._useless.get(key)
+        if got is None:
+            current = self.planner.plan(tuple(constraints))
+            got = frozenset() if not current.found else frozenset(
+                c.signature for c in candidates if not self._changes(tuple(constraints), current.states, c))
+            self._useless[key] = got
+        return got
+
+    def _changes(self, constraints: tuple[Constraint, ...], current: tuple[int, ...], candidate: Constraint) -> bool:
+        base = tuple(c for c in constraints if c.signature != candidate.signature)
+        replacing = len(base) != len(constraints)
+        for grounded in self._groundings(candidate):
+            trial = base + (grounded,)
+            if not replacing and self.planner.allowed(trial)[list(current)].all():
+                continue  # the current plan keeps it: the planner would return that plan again
+            plan = self.planner.plan(trial)
+            if plan.found and plan.states != current:
+                return True
+        return False
+
+    def _groundings(self, candidate: Constraint, steps: int = 16):
+        """``candidate`` with every combination of grid numbers for its lifted arguments."""
+        vocab = self.domain.vocabulary
+        lifted = [(i, vocab.type(vocab.value(a).type)) for i, a in enumerate(candidate.args) if vocab.value(a).lifted]
+        grids = [np.linspace(t.minimum if t.minimum is not None else 0.0,
+                             t.maximum if t.maximum is not None else 100.0, steps) for _, t in lifted]
+        for numbers in product(*grids):
+            out = Constraint(candidate.function, candidate.args)
+            for (i, _), n in zip(lifted, numbers):
+                out = out.grounded(i, float(n))
+            yield out
 
     def _run(self, constraints: tuple[Constraint, ...]) -> Outcome:
         plan = self.planner.plan(constraints)
