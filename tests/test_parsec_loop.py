@@ -259,3 +259,12 @@ def test_a_confirmed_constraint_with_no_motion_is_left_out(repairs):
     notes = [i for i in items if isinstance(i, Note) and i.kind == "infeasible"]
     assert len(notes) == 2 and notes[0].data["constraint"].signature == "above(receptacle, cup)"
     assert result.constraints == () and result.reason == "rounds" and not result.repaired
+
+
+def test_a_guess_breaks_no_ties(repairs):
+    # nothing matched: tree order, as the issue asks; the planner's list is not used (nor logged as used)
+    items, _ = transcript(repairs["handoff"], "blorp zzz", "tree-nlp", seed=3, useless=True)
+    plain, _ = transcript(repairs["handoff"], "blorp zzz", "tree", seed=3)
+    ranked = next(i for i in items if isinstance(i, Ranked))
+    assert ranked.guessing and ranked.useful is None
+    assert [i.node.id for i in items if isinstance(i, Confirm)] == [i.node.id for i in plain if isinstance(i, Confirm)]

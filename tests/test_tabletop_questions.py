@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from coachbot.parsec.loop import Confirm
+from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.vocabulary import Constraint
 from coachbot.scenarios import open_scenario
@@ -176,3 +176,31 @@ def test_why_not_a_tie_that_would_not_change_the_motion():
     ranking = next(e for e in ranked if e.kind == "parsec_ranking")
     assert "above(cup, receptacle)" in ranking.data["could_change_plan"]
     assert "above(receptacle, cup)" not in ranking.data["could_change_plan"]
+
+
+def test_a_confirmed_constraint_no_motion_can_keep_is_left_out():
+    s = open_scenario("tabletop:pouring", seed=2)
+    s.start()
+    ticks(s, 10)
+    s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    s.step(UserTurn.say("no"))  # to the cup above the bowl: the tie goes on to the bowl above the cup
+    assert s.pending.node.id == "above(receptacle, cup)"
+    lines = [key(x) for x in said(s.step(UserTurn.say("yes")))]
+    assert lines[:2] == ["infeasible", "still_wrong"]  # no motion keeps the bowl above the cup: not added
+
+
+def test_why_not_in_the_tree_condition_and_during_the_number():
+    s = open_scenario("tabletop:pouring", seed=2, condition="tree")
+    s.start()
+    ticks(s, 10)
+    s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    events = s.step(UserTurn.say("why not keep the cup above the bowl?"))
+    assert key(said(events)[0]) == "tt_why_not_tree_order"  # the tree does not rank by the words
+    c = open_scenario("tabletop:cleaning", seed=0)
+    c.start()
+    ticks(c, 9)
+    c.step(UserTurn.say("Keep the cup at least 40 cm away from me."))
+    while not isinstance(c.pending, AskValue):
+        c.step(UserTurn.say("yes"))
+    events = c.step(UserTurn.say("why not keep the cup away from me?"))
+    assert key(said(events)[0]) == "tt_why_not_number" and isinstance(c.pending, AskValue)

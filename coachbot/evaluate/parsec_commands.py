@@ -232,7 +232,7 @@ def eval_command(args) -> int:
         raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
     trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
     seed = int(getattr(args, "seed", None) or 0)
-    ties = getattr(args, "ties", None) or "plan"
+    ties = getattr(args, "ties", "plan")
     result = evaluate_file(args.explanations, trials=trials, seed=seed, ties=ties)
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")

@@ -82,7 +82,8 @@ class Ranked:
     """The explanation's evidence, every node's score, and the best (``top``: (node id, score), best first).
 
     Attributes:
-        useful: The constraints that could change the plan, which win ties (None when not used).
+        useful: The constraints that could change the plan, which win ties (None when nothing is
+            ranked, or ties are left shuffled).
     """
 
     round: int
@@ -180,8 +181,8 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         scores = score_tree(tree, evidence, epsilon)
         guessing = not evidence.informative
         top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
-        useful = None
-        if useless is not None and method != "tree":
+        useful = None  # only a ranking breaks ties: not the tree method, not a guess (tree order)
+        if useless is not None and method != "tree" and not guessing:
             useful = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
         yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful)
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)

@@ -38,7 +38,7 @@ Example:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 from coachbot.parsec.language import Evidence
 from coachbot.parsec.tree import ParsecTree
@@ -80,9 +80,6 @@ def score_tree(tree: ParsecTree, evidence: Evidence, epsilon: float) -> dict[str
     return out
 
 
-def ranked(ids: Sequence[str], scores: dict[str, float], tie: Callable[[str], bool] | None = None) -> list[str]:
-    """``ids`` by descending score; among equal scores those with ``tie(id)`` false come first, and
-    the rest keep their given (shuffled) order."""
-    if tie is None:
-        return sorted(ids, key=lambda nid: -scores[nid])
-    return sorted(ids, key=lambda nid: (-scores[nid], tie(nid)))
+def ranked(ids: Sequence[str], scores: dict[str, float]) -> list[str]:
+    """``ids`` by descending score; equal scores keep their given (shuffled) order."""
+    return sorted(ids, key=lambda nid: -scores[nid])

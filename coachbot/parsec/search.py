@@ -21,14 +21,16 @@ children are easier questions), a leaf is put aside and asked again once the wal
 Ties (beyond the thesis, which leaves equal scores in their shuffled order): given ``useful``, the
 constraints that could change the robot's plan (see
 :meth:`~coachbot.sim.tabletop.skills.TabletopTask.useless`), a ranking method asks nodes
-below which such a constraint is still open before equally scored nodes below which none is.
-Scores still decide everything else, and the tree method does not rank at all.
+below which such a constraint is still open before equally scored nodes below which none is,
+deciding again after every answer (a "no" can leave a node nothing useful below it). Scores
+still decide everything else; the tree method, and a guess (nothing matched), do not rank.
 """
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Generator, Iterator
 from dataclasses import dataclass
+from itertools import takewhile
 
 from coachbot.parsec.scoring import ranked
 from coachbot.parsec.tree import ROOT, Node, ParsecTree
@@ -84,27 +86,34 @@ class Search:
         self.yes_values: set[str] = set()
         self.deferred: list[str] = []
 
-    def order(self, ids) -> list[str]:
-        if not self.ordered:
-            return list(ids)
-        if self.useful is None:
-            return ranked(list(ids), self.scores)
-        return ranked(list(ids), self.scores, lambda nid: not self.could_change(nid))
+    def in_order(self, ids) -> Iterator[str]:
+        """``ids`` best first (given order when not ranking), each ranked among those left when it
+        is reached: answers change which nodes can still change the plan, so with ``useful`` the
+        remaining ties are broken again after every answer. Without it this is the sorted order."""
+        left = list(ids)
+        while left:
+            if self.ordered:
+                order = ranked(left, self.scores)
+                nid = order[0]
+                if self.useful is not None:  # the first of the tied nodes that could change the plan
+                    tied = takewhile(lambda n: self.scores[n] == self.scores[order[0]], order)
+                    nid = next((n for n in tied if self.could_change(n)), order[0])
+                left.remove(nid)
+            else:
+                nid = left.pop(0)
+            yield nid
 
     def candidates(self) -> list[str]:
-        """Algorithm 4 line 8's ``rankedTree``: the nodes to start AskQuestion from, in order."""
+        """Algorithm 4 line 8's ``rankedTree`` before ranking: the nodes AskQuestion starts from."""
         if self.method == "nlp":
-            return self.order(self.tree.leaves())
+            return self.tree.leaves()
         if not self.ordered:
             return list(self.tree.children[ROOT])
-        return self.order(self.tree.bfs())
+        return self.tree.bfs()
 
     def run(self) -> Generator[Confirm, str, Constraint | None]:
-        todo = self.candidates()
-        while todo:
-            if self.useful is not None and self.ordered:
-                todo = self.order(todo)  # answers change which nodes can still change the plan
-            found = yield from self.ask(todo.pop(0))
+        for nid in self.in_order(self.candidates()):
+            found = yield from self.ask(nid)
             if found is not None:
                 return found
         for nid in self.deferred:  # leaves answered "I don't know", once more
@@ -147,7 +156,7 @@ class Search:
             else:
                 self.yes_values.update(node.values)
         self.explored.add(nid)
-        for child in self.order(self.tree.children.get(nid, ())):
+        for child in self.in_order(self.tree.children.get(nid, ())):
             found = yield from self.ask(child)
             if found is not None:
                 return found

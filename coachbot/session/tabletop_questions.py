@@ -146,6 +146,10 @@ def _why_not(s, name: str, found: dict[str, Any]) -> None:
     d, leaf = s.domain, found["leaf"]
     alt = action(s.templates, d, leaf.constraint)
     fields: dict[str, Any] = {"alt": alt}
+    if isinstance(s.pending, AskValue) and s.pending.constraint.signature == leaf.id:
+        _record(s, name, found, expressible=True, answered=s.answered.get(leaf.id), needs="number")
+        s._say("tt_why_not_number", intent=name, **fields)  # confirmed, but not added without its number
+        return
     if leaf.id in s.answered:
         _record(s, name, found, expressible=True, answered=s.answered[leaf.id])
         said = s.answered[leaf.id]
@@ -173,8 +177,12 @@ def _why_not(s, name: str, found: dict[str, Any]) -> None:
         s._say("tt_why_not_this", intent=name, **fields)
     elif mine.kind != "constraint" and leaf.id in s.repair.tree.below.get(mine.id, frozenset()):
         s._say("tt_why_not_asking", intent=name, **fields)
-    elif alt_score < my_score:
+    elif s.condition == "tree":
+        s._say("tt_why_not_tree_order", intent=name, **fields)
+    elif round(alt_score, 2) < round(my_score, 2):
         s._say("tt_why_not_lower", intent=name, **fields)
+    elif round(alt_score, 2) > round(my_score, 2):
+        s._say("tt_why_not_higher", intent=name, **fields)
     elif changes is False:
         s._say("tt_why_not_no_effect", intent=name, **fields)
     else:

@@ -15,7 +15,8 @@ Results are cached by constraint set, since evaluations replan the same few sets
 whether adding it could change what it does. A constraint the current plan already keeps leaves
 that plan the cheapest one (the planner returns it again, and the skill fails again), and one
 under which no plan exists cannot repair anything; a lifted one is tried over its type's range.
-PARSEC sets such constraints aside before it asks (see :mod:`coachbot.parsec.loop`).
+PARSEC asks about such constraints after equally scored ones that could change the motion
+(see :mod:`coachbot.parsec.search`); nothing is removed from its tree.
 
 Example::
 
