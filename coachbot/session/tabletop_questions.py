@@ -2,8 +2,8 @@
 
 ``why_not`` ("why not keep it away from the laptop?") and ``why_didnt_you`` find the constraint
 the question names: the question is scored like an explanation (PARSEC's feedback processing and
-node score), restricted to the constraint functions its relation words name
-(:data:`~coachbot.session.tabletop_words.FUNCTION_WORDS`). If no constraint takes every thing the
+node score), restricted to the constraint functions its relation words name (the domain's
+``[vocabulary.function_words]``). If no constraint takes every thing the
 question names, the vocabulary cannot express it and the answer says what the functions take;
 otherwise it compares that constraint's score under the user's explanation with the one being
 asked about (or says it was already rejected). ``what_if`` ("what if you kept the cup 30 cm
@@ -24,7 +24,6 @@ from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.tree import Node
 from coachbot.parsec.units import parse_quantity
 from coachbot.session.tabletop_words import (
-    FUNCTION_WORDS,
     action,
     fixed,
     joined,
@@ -94,10 +93,7 @@ def find_constraint(s, text: str) -> dict[str, Any]:
     d = s.domain
     ev = s.repair.processor.process(text)
     scores = score_tree(s.repair.tree, ev, d.epsilon)
-    words = set(text.lower().replace("?", " ").split())
-    by_domain = getattr(ev, "function_value", None)  # the domain's own relation words, if PARSEC has them
-    functions = [f.name for f in d.vocabulary.functions
-                 if words & set(FUNCTION_WORDS.get(f.name, ())) or (by_domain is not None and by_domain(f.name) > 0)]
+    functions = [f.name for f in d.vocabulary.functions if ev.function_value(f.name) > 0]
     lifted = {v.name for v in d.vocabulary.values if v.lifted}
     # Every value named must be an argument: "away" names a distance, so only min_distance fits it.
     named = {k.partition(":")[2] for k, m in ev.values.items() if m.value > 0 and k.startswith("value:")}

@@ -16,16 +16,6 @@ from coachbot.sim.tabletop.domain import TabletopDomain
 from coachbot.sim.tabletop.skills import Outcome
 
 
-#: Words that pick the relation a user's question names ("why not keep it *above* the bowl?"),
-#: besides a domain's own function words. Distances and angles need none: naming one ("away",
-#: "tilt") already leaves only the constraints that take it.
-FUNCTION_WORDS: dict[str, tuple[str, ...]] = {
-    "upright": ("upright", "level", "straight", "vertical", "flat", "steady"),
-    "above": ("above", "over", "overhead"),
-    "below": ("below", "under", "beneath", "underneath"),
-}
-
-
 def fixed(templates: Templates, key: str, **fields: Any) -> str:
     """The first variant of ``key`` filled in (for phrases inside other lines)."""
     return templates.variants[key][0].format(**fields)
