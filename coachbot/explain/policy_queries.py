@@ -126,6 +126,7 @@ class RouteStats:
         end: The most common last state.
         samples: Number of rollouts (1 when the most likely one was used).
         reached: Fraction that finished the first phase (reached its goal, or ran its steps).
+        goal_end: The goal state most often ended in (None if none was).
     """
 
     expected_return: float
@@ -137,12 +138,13 @@ class RouteStats:
     end: int
     samples: int
     reached: float = 1.0
+    goal_end: int | None = None
 
     def to_data(self) -> dict:
         return {"expected_return": round(self.expected_return, 3), "steps": round(self.steps, 3),
                 "p_bad": round(self.p_bad, 3), "bad_entered": round(self.bad_entered, 3),
                 "p_goal": round(self.p_goal, 3), "first_bad": self.first_bad, "end": self.end,
-                "samples": self.samples, "reached": round(self.reached, 3)}
+                "samples": self.samples, "reached": round(self.reached, 3), "goal_end": self.goal_end}
 
 
 def overridden(policy: np.ndarray, overrides: dict[int, int]) -> np.ndarray:
@@ -173,12 +175,14 @@ def simulate(mdp: TabularMDP, phases: Sequence[Phase], start: int, *, bad: np.nd
     runs = [_run(mdp, phases, int(start), bad, max_steps, rng) for _ in range(k if rng is not None else 1)]
     firsts = Counter(f for *_, f, _ in runs if f is not None)
     ends = Counter(r[2] for r in runs)
+    goal_ends = Counter(r[2] for r in runs if goal[r[2]])
     return RouteStats(
         expected_return=float(np.mean([r[0] for r in runs])), steps=float(np.mean([r[1] for r in runs])),
         p_bad=sum(1 for r in runs if r[3] > 0) / len(runs), bad_entered=float(np.mean([r[3] for r in runs])),
         p_goal=sum(1 for r in runs if goal[r[2]]) / len(runs),
         first_bad=firsts.most_common(1)[0][0] if firsts else None, end=ends.most_common(1)[0][0],
-        samples=len(runs), reached=sum(1 for r in runs if r[5]) / len(runs))
+        samples=len(runs), reached=sum(1 for r in runs if r[5]) / len(runs),
+        goal_end=goal_ends.most_common(1)[0][0] if goal_ends else None)
 
 
 def _run(mdp: TabularMDP, phases: Sequence[Phase], s: int, bad: np.ndarray, cap: int,

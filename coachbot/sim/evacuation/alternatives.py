@@ -23,12 +23,12 @@ Example:
 
 from __future__ import annotations
 
-from collections import Counter
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
+from coachbot.explain import policy_queries
 from coachbot.explain.policy_queries import Phase
 from coachbot.planning import grid_mdp, value_iteration
 from coachbot.sim.evacuation.building import Cell
@@ -86,39 +86,18 @@ def via_direction(world: EvacuationWorld, action_name: str) -> list[Phase]:
 
 def simulate(world: EvacuationWorld, phases: list[Phase], start: Cell, rng: np.random.Generator | None = None,
              k: int = ROLLOUTS) -> RouteStats:
-    """Roll ``phases`` out from ``start`` in the true building; sample ``k`` times if slip > 0 and ``rng`` is given."""
-    sampled = world.building.slip > 0 and rng is not None
-    first = world.grid.state_of(start)
-    runs = [_run(world, phases, first, rng if sampled else None) for _ in range(k if sampled else 1)]
-    exits = Counter(world.exit_at(world.cell(s)).id for _, _, s in runs if world.exit_at(world.cell(s)) is not None)
-    fires = Counter(world.cell(s) for _, _, s in runs if world.is_fire(world.cell(s)))
+    """Roll ``phases`` out from ``start`` in the true building (:func:`~coachbot.explain.policy_queries.simulate`:
+    fires and exits are terminal); sample ``k`` times if slip > 0 and ``rng`` is given."""
+    grid = world.grid
+    fire = np.array([world.is_fire(grid.cell_of(s)) for s in range(grid.mdp.n_states)])
+    out = np.array([world.exit_at(grid.cell_of(s)) is not None for s in range(grid.mdp.n_states)])
+    r = policy_queries.simulate(grid.mdp, phases, grid.state_of(start), bad=fire, goal=out,
+                                max_steps=world.building.max_steps,
+                                rng=rng if world.building.slip > 0 else None, k=k)
     return RouteStats(
-        expected_return=float(np.mean([r for r, _, _ in runs])), steps=float(np.mean([n for _, n, _ in runs])),
-        p_fire=sum(fires.values()) / len(runs), p_exit=sum(exits.values()) / len(runs),
-        exit_id=exits.most_common(1)[0][0] if exits else None,
-        fire_cell=fires.most_common(1)[0][0] if fires else None, samples=len(runs))
-
-
-def _run(world: EvacuationWorld, phases: list[Phase], s: int,
-         rng: np.random.Generator | None) -> tuple[float, int, int]:
-    """One rollout: (total reward, steps, last state). The phase switches when its goal is reached."""
-    mdp = world.grid.mdp
-    total, steps, phase, in_phase = 0.0, 0, 0, 0
-    cap = world.building.max_steps
-    while steps < cap and not mdp.terminal[s]:
-        p = phases[phase]
-        if (p.goal is not None and s in p.goal) or (p.max_steps is not None and in_phase >= p.max_steps):
-            if phase + 1 < len(phases):
-                phase, in_phase = phase + 1, 0
-                continue
-        a = int(p.policy[s])
-        probs = mdp.probs[a, s]
-        j = int(np.argmax(probs)) if rng is None else int(rng.choice(probs.shape[0], p=probs))
-        total += float(mdp.rewards[a, s, j])
-        s = int(mdp.next_states[a, s, j])
-        steps += 1
-        in_phase += 1
-    return total, steps, s
+        expected_return=r.expected_return, steps=r.steps, p_fire=r.p_bad, p_exit=r.p_goal,
+        exit_id=None if r.goal_end is None else world.exit_at(grid.cell_of(r.goal_end)).id,
+        fire_cell=None if r.first_bad is None else grid.cell_of(r.first_bad), samples=r.samples)
 
 
 def _policy_to(world: EvacuationWorld, cells: tuple[Cell, ...]) -> np.ndarray:
