@@ -135,3 +135,13 @@ def test_bench_rows_pair_hmars_with_flat_task_by_task():
     assert row["seconds"] == 0.175 and row["max_seconds"] == 0.3 and row["turns"] == 180
     _paired(row, mine, flat)
     assert row["vs_flat"] == "1/1/1" and row["diff"] == 0.0 and row["diff_sd"] == 1.0
+
+
+def test_human_phase2_bounded_search_chooses_as_the_whole_map_would():
+    """The human's phase 2 stops its search once no farther region can win (or, with free travel,
+    once the best one is reached): every recommendation of an episode is the one a search over the
+    whole map gives, and the bound did cut the search."""
+    from coachbot.bench.hmars_human import compare
+
+    row = compare(3000, steps=40)
+    assert row["same_decisions"] and row["turns"] == 40 and row["bounded_searches_cut"] > 0

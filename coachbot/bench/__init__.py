@@ -10,6 +10,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "mdp": ("coachbot.bench.mdp:run", "value iteration: vectorised vs a naive per-state loop, 1k-100k states"),
     "spear": ("coachbot.bench.spear:run", "SPEAR-IP set cover: runtime vs predicate count; vs Quine-McCluskey"),
     "mars": ("coachbot.bench.mars:run", "per-turn planning time: flat MARS vs H-MARS, 1k-100k states"),
+    "hmars-human": ("coachbot.bench.hmars_human:run",
+                    "H-MARS human phase 2: search bounded by what can still win vs the whole map, 10k-100k"),
     "rare": ("coachbot.bench.rare:run", "RARE belief update per move over 2^n hypotheses, n=3-10: exact vs pruned"),
     "parsec": ("coachbot.bench.parsec:run", "PARSEC WordNet similarity: NLTK's wup per call vs per-synset caching"),
     "eval": ("coachbot.bench.eval:run", "evaluating 1,000 session logs: process pool vs one process"),

@@ -40,6 +40,8 @@ from coachbot.search.world import SearchWorld
 #: Phase 2's search horizon for a drone: regions whose discount ``gamma ** hops`` is below this are
 #: only looked at if nothing nearer is worth more than they could be (see :func:`_discounted_scores`).
 REACH_PRECISION = 1e-3
+#: Phase 2's first search horizon for the human (hops); see :func:`_travel_scores`.
+HUMAN_HORIZON = 32
 
 
 def sub_succ(succ: np.ndarray, states: np.ndarray, n_states: int) -> np.ndarray:
@@ -60,8 +62,11 @@ def sub_succ(succ: np.ndarray, states: np.ndarray, n_states: int) -> np.ndarray:
 class HMARS:
     """The hierarchical planner; same interface as :class:`coachbot.search.mars.FlatMARS`."""
 
-    def __init__(self, cfg: PlannerConfig | None = None, *, phase1: bool = True):
+    def __init__(self, cfg: PlannerConfig | None = None, *, phase1: bool = True,
+                 human_horizon: int | None = HUMAN_HORIZON):
         self.cfg = cfg or PlannerConfig()
+        self.human_horizon = human_horizon  # None: the human's phase 2 searches the whole map
+        self.last_human_searched = 0  # squares the last phase-2 search reached (for the benchmark)
         if self.cfg.human_region_value not in ("best", "sum"):
             raise ValueError(f"human_region_value must be 'best' or 'sum', got {self.cfg.human_region_value!r}")
         self.phase1 = phase1
@@ -69,6 +74,8 @@ class HMARS:
         self._regions: Regions | None = None
         self._map_id: int | None = None
         self.last_phase: dict[int, str] = {}
+        self._components: np.ndarray | None = None
+        self._components_key: int | None = None
         self._reach_key: tuple | None = None
         self._reach = np.zeros(0)
 
@@ -125,6 +132,15 @@ class HMARS:
             self._reach_key = key
         return self._reach
 
+    def _reachable(self, world: SearchWorld, regions: Regions) -> np.ndarray:
+        """bool per region: some of its squares are connected to the human's (components once per map)."""
+        if self._components_key != id(world.map):
+            self._components = world.map.components()
+            self._components_key = id(world.map)
+        out = np.zeros(regions.n, bool)
+        out[regions.labels[self._components == self._components[world.human]]] = True
+        return out
+
     def _robot_solve(self, world: SearchWorld, i: int, states: np.ndarray, weight: np.ndarray | None) -> int:
         m, cfg = world.map, self.cfg
         succ = sub_succ(m.succ, states, m.n_states)
@@ -146,10 +162,14 @@ class HMARS:
             if rec.goal is not None and rec.goal_prob >= cfg.human_threshold:
                 return rec
         regions = self.regions(world)
-        dist, pred = m.hops_tree(pos)
         here = int(regions.labels[pos])
         worth = regions.max_per_region(world.pmf) if cfg.human_region_value == "best" else regions.sums(world.pmf)
-        best = self._best_region(regions, worth, dist, human_travel(cfg, world.goals_left), here)
+        travel = human_travel(cfg, world.goals_left)
+        dist, pred, score = _travel_scores(m, pos, regions, worth, travel, self._reachable(world, regions),
+                                           self.human_horizon)
+        self.last_human_searched = int(np.isfinite(dist).sum())
+        best = int(np.argmax(score))
+        best = here if score[here] >= score[best] else best
         if best == here:
             return self._human_solve(world, regions.states[here], pos, "region")
         entry = _nearest_in(regions, best, dist)
@@ -170,10 +190,55 @@ class HMARS:
     @staticmethod
     def _best_region(regions: Regions, value: np.ndarray, dist: np.ndarray, travel: float, here: int) -> int:
         """Phase 2: the region worth most after the travel cost to its nearest cell (ties: stay)."""
-        reach = regions.min_per_region(dist)
-        score = np.where(np.isfinite(reach), value - travel * np.where(np.isfinite(reach), reach, 0.0), -np.inf)
+        score = _minus_travel(regions, value, dist, travel)
         best = int(np.argmax(score))
         return here if score[here] >= score[best] else best
+
+
+def _minus_travel(regions: Regions, value: np.ndarray, dist: np.ndarray, travel: float) -> np.ndarray:
+    """Each region's value less ``travel`` per hop to its nearest cell (-inf: not reached)."""
+    reach = regions.min_per_region(dist)
+    return np.where(np.isfinite(reach), value - travel * np.where(np.isfinite(reach), reach, 0.0), -np.inf)
+
+
+def _travel_scores(m, pos: int, regions: Regions, value: np.ndarray, travel: float, reachable: np.ndarray,
+                   horizon: int | None = HUMAN_HORIZON) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Phase 2 for the human: :func:`_minus_travel` from a search that stops as soon as it can.
+
+    A region more than ``L`` hops away scores at most ``max(value) - travel * (L + 1)``; once a
+    region within ``L`` scores strictly more, no farther region can win or tie, so the choice is the
+    whole map's. With free travel (``travel == 0``, while many targets are left) every ``reachable``
+    region scores its value wherever it is, and the search only has to reach the best one. The
+    horizon starts at ``horizon`` hops and grows fourfold (None, or a negative travel cost, searches
+    the whole map at once). Returns (hops, predecessors, scores; the scores are the whole map's).
+
+    Example:
+        >>> import numpy as np
+        >>> from coachbot.search.grid import SearchMap
+        >>> from coachbot.search.partition import _regions
+        >>> m = SearchMap(np.ones((1, 300), bool))
+        >>> r = _regions(np.repeat([0, 1, 2], 100))
+        >>> everywhere = np.ones(3, bool)
+        >>> dist, _, score = _travel_scores(m, 0, r, np.array([0.2, 0.9, 0.5]), 0.01, everywhere)
+        >>> # region 1 is 100 hops away (worth 0.9 - 1.0); region 2, 200 away, cannot beat region 0
+        >>> [round(float(x), 3) for x in score], bool(np.isinf(dist[-1]))
+        ([0.2, -0.1, -inf], True)
+        >>> dist, _, score = _travel_scores(m, 0, r, np.array([0.2, 0.9, 0.5]), 0.0, everywhere)
+        >>> score.tolist(), float(dist[100]), bool(np.isinf(dist[-1]))  # free travel: searched to region 1
+        ([0.2, 0.9, 0.5], 100.0, True)
+    """
+    limit = horizon if travel >= 0 else None
+    free = np.where(reachable, value, -np.inf) if travel == 0 else None
+    while True:
+        dist, pred = m.hops_tree(pos, limit=limit)
+        if free is not None:  # done once the best region is reached (its nearest square is then exact)
+            if limit is None or np.isfinite(dist[regions.states[int(np.argmax(free))]]).any():
+                return dist, pred, free
+        else:
+            score = _minus_travel(regions, value, dist, travel)
+            if limit is None or score.max() > value.max(initial=0.0) - travel * (limit + 1):
+                return dist, pred, score
+        limit = limit * 4 if limit * 4 < m.n_states else None
 
 
 def _discounted_scores(m, pos: int, regions: Regions, rate: np.ndarray, gamma: float
