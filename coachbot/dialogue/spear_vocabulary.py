@@ -6,7 +6,9 @@ Entity ids are the ones the sessions resolve (:mod:`coachbot.session.spear_quest
   the goal (``region`` ``goal``), the halves of the grid (``region`` ``half:north``), directions;
 * fire rescue: floors (``region`` ``floor:2``), a room on a floor (``room:kitchen@2``), a kind of
   room on every floor (``rooms:kitchen``), a flight of stairs (``flight:north_stairs@2``), the
-  fires and the victims (``region`` ``fire`` / ``victims``), directions;
+  fires and the victims (``region`` ``fire`` / ``victims``), directions, and places relative to the
+  rescuer's floor: the floor above / below (``floor@up``, ``floor@down``), the stairs up / down
+  (``stairs@up``) and one stairwell's (``flight:north_stairs@down``); every stairwell (``stairs``);
 * cleaning: objects (``object`` ``red_cereal``), types and colours of objects (``object``
   ``type:cereal``, ``colour:red``), and the robot's two actions (``action`` ``throw away`` /
   ``leave``).
@@ -94,9 +96,42 @@ def _fire_rescue(domain) -> list[Entity]:
             ents.append(Entity("region", f"room:{room.id}@{n}", tuple(dict.fromkeys(
                 [f"{bare} on {f}" for f in floors[n - 1]] + [f"{f} {bare}" for f in floors[n - 1]]))))
         ents.append(Entity("region", f"rooms:{room.id}", tuple(dict.fromkeys((bare, plural, room.id.replace("_", " "))))))
+    ents += _fire_relative(domain)
     ents.append(Entity("region", "fire", ("fire", "fires", "flames", "the fire", "burning cells", "blaze")))
     ents.append(Entity("region", "victims", ("victims", "victim", "people", "survivors", "casualties")))
     return ents + list(direction_entities())
+
+
+def _fire_relative(domain) -> list[Entity]:
+    """The floor above / below and the stairs up / down, said from wherever the rescuer is (the
+    session resolves ``floor@up``, ``stairs@down``, ``flight:north_stairs@up`` against its floor).
+    "the" is kept in a few phrases so "why didn't you go up the stairs?" names a place, not north."""
+    ents = [Entity("region", f"floor@{way}", tuple(p.format(way=way, pos=pos) for p in _FLOOR_WAYS)
+                   + tuple(p.format(way=way) for p in _FLOOR_ONLY[way]))
+            for way, pos in (("up", "above"), ("down", "below"))]
+    for room in (r for r in domain.rooms if r.kind == "stairs"):
+        bare = _bare(room.phrase)
+        names = tuple(dict.fromkeys((bare, bare.replace("stairs", "stairwell"), bare.replace("stairs", "staircase"))))
+        ents += [Entity("region", f"flight:{room.id}@{way}", tuple(p.format(s=n, way=way, pos=pos)
+                                                                  for n in names for p in _STAIRS_WAYS))
+                 for way, pos in (("up", "above"), ("down", "below"))]
+    ents += [Entity("region", f"stairs@{way}", tuple(p.format(s=n, way=way, pos=pos) for n in _STAIRS
+                                                     for p in _STAIRS_WAYS))
+             for way, pos in (("up", "above"), ("down", "below"))]
+    # Every stairwell, neither way: said exactly, so "the stairs" is not a typo of "upstairs".
+    return ents + [Entity("region", "stairs", _STAIRS)]
+
+
+#: "the floor above", "up a floor" ({way}: up / down, {pos}: above / below).
+_FLOOR_WAYS = ("floor {pos}", "floor {pos} this one", "floor {pos} me", "next floor {way}", "floor {way}",
+               "{way} floor", "{way} a floor", "one floor {way}", "{way} one floor", "level {pos}", "next level {way}",
+               "{way} a level", "{way} one level", "storey {pos}", "{way} a storey")
+_FLOOR_ONLY = {"up": ("upstairs", "upper floor", "floor upstairs"),
+               "down": ("downstairs", "lower floor", "floor downstairs")}
+#: "the stairs up", "up the north stairs" ({s}: the stairwell's words).
+_STAIRS_WAYS = ("{s} {way}", "{way} {s}", "{way} the {s}", "{s} going {way}", "{s} {way}stairs", "{s} to floor {pos}",
+                "{s} to next floor {way}")
+_STAIRS = ("stairs", "staircase", "stairway", "stairwell", "stair")
 
 
 def _cleaning(domain) -> list[Entity]:

@@ -75,6 +75,8 @@ def answer(s: SpearTaskSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     target = s.target(slots)
+    if target is None and s.agent is not None and not s.finished and s.answer_unresolved(name, slots):
+        return  # the session said why the name means nothing here ("there's no floor above this one")
     if name == "why_didnt_you" and target is None:
         _why_didnt(s)
         return
@@ -169,6 +171,16 @@ class QuestionHooks:
         """How a (most likely) route ends, as a clause after its score: ", reaching the goal"."""
         return ""
 
+    def answer_unresolved(self, intent: str, slots: dict[str, str]) -> bool:
+        """Answer a question whose slots name nothing in this world when the session can say why
+        ("there's no floor above this one"); False (the default) leaves it to "which do you mean?"."""
+        return False
+
+    def fell_short(self, target: Target, stats: pq.RouteStats) -> tuple[str, dict[str, Any]]:
+        """A sentence for an alternative's route that ended before it got into ``target`` (at victims
+        or a fire on the way), and its figures for the question event; ("", {}) by default."""
+        return "", {}
+
     def decision_states(self) -> list[int]:
         """States where the agent still chooses, as the coach sees it: not truly or believed terminal."""
         believed_terminal = np.flatnonzero(self.world.believed(self.estimate)[1])
@@ -228,9 +240,11 @@ def _contrast(s: SpearTaskSession, name: str, slots: dict[str, str], target: Tar
     here = s.agent.state
     other = pq.simulate(w.mdp, phases, here, **common)
     rec = pq.simulate(w.mdp, [pq.Phase(w.policy(w.true_belief))], here, **common)
+    short, numbers = s.fell_short(target, other)
     _record(s, name, slots, target=[target.kind, target.id], alternative=other.to_data(),
-            recommendation=rec.to_data())
-    fields = {"route": _route(s, "route_alt", other, label=label), "mine": _route(s, "route_rec", rec)}
+            recommendation=rec.to_data(), **numbers)
+    route = _route(s, "route_alt", other, label=label)
+    fields = {"route": f"{route} {short}" if short else route, "mine": _route(s, "route_rec", rec)}
     if name == "what_if":
         key = "what_if"
     else:

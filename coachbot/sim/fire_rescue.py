@@ -12,11 +12,13 @@ connected part of the map without its stairs, numbered from the left. Predicates
 second floor"), each room on each floor ("the kitchen on the second floor"), each kind of room
 across floors ("the kitchens"), each stairwell ("the north stairs") and each flight of it ("the north
 stairs up to the second floor"), the halves and quarters of each floor, and pairwise intersections
-("the north half of the second floor").
+("the north half of the second floor"). Places said from where the rescuer is ("upstairs", "the stairs
+down") resolve through :func:`floors_around` and :func:`flight_from`.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -291,6 +293,87 @@ def _flights(domain: FireRescueDomain, room: Room) -> dict[int, list[Cell]]:
         if upper:
             out.setdefault(upper, []).extend(cells)
     return out
+
+
+def floors_around(domain: FireRescueDomain, cell: Cell) -> tuple[int | None, int | None]:
+    """The floors below and above ``cell`` (None: there is none that way).
+
+    On a floor f they are f - 1 and f + 1; on a flight of stairs, the two floors the flight joins
+    (halfway up, "downstairs" is where it came from and "upstairs" where it is going).
+
+    Example:
+        >>> from coachbot.paths import domains_dir
+        >>> d = load_fire_rescue(domains_dir() / "fire-rescue" / "three_floors.toml")
+        >>> floors_around(d, d.start), floors_around(d, (6, 24)), floors_around(d, (6, 30))
+        ((None, 2), (2, 3), (2, None))
+    """
+    cell = (int(cell[0]), int(cell[1]))
+    floor = domain.floor_of.get(cell)
+    if floor is not None:
+        return (floor - 1 if floor > 1 else None), (floor + 1 if floor < len(domain.floors) else None)
+    if domain.terrain[cell[0]][cell[1]] == WALL:
+        return None, None
+    # On the stairs: the floors the flight (the passable cells on no floor joined to this one) touches.
+    seen, todo, touching = {cell}, deque([cell]), set()
+    while todo:
+        for nxt in _neighbours(domain, todo.popleft()):
+            if nxt in domain.floor_of:
+                touching.add(domain.floor_of[nxt])
+            elif nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return (min(touching), max(touching)) if len(touching) > 1 else (None, None)
+
+
+def flight_from(domain: FireRescueDomain, cell: Cell, way: str) -> int | None:
+    """The flight of stairs leading ``way`` ("up" or "down") from ``cell``, as the upper floor it
+    reaches (how flights are keyed: ``flight:<stairwell>@<upper>``); None if no floor lies that way.
+
+    From floor f, up is the flight to f + 1 and down the flight from f - 1 (keyed f); on a flight,
+    both are the flight it is on.
+
+    Example:
+        >>> from coachbot.paths import domains_dir
+        >>> d = load_fire_rescue(domains_dir() / "fire-rescue" / "three_floors.toml")
+        >>> flight_from(d, d.start, "up"), flight_from(d, d.start, "down"), flight_from(d, (6, 17), "down")
+        (2, None, 2)
+    """
+    below, above = floors_around(domain, cell)
+    if way == "up":
+        return above
+    if way == "down":
+        return None if below is None else below + 1
+    raise ValueError(f"way must be 'up' or 'down', got {way!r}")
+
+
+def stairwell_flights(domain: FireRescueDomain, stairwell: str | None = None) -> dict[str, dict[int, list[Cell]]]:
+    """Each stairwell's flights (stairwell id -> upper floor -> cells), or only ``stairwell``'s."""
+    return {r.id: _flights(domain, r) for r in domain.rooms
+            if r.kind == "stairs" and stairwell in (None, r.id)}
+
+
+def walking_distance(domain: FireRescueDomain, start: Cell, cells) -> int | None:
+    """Steps on the map from ``start`` to the nearest of ``cells`` (walls block, stairs and fire
+    don't); None if none can be reached."""
+    goal = {(int(r), int(c)) for r, c in cells}
+    start = (int(start[0]), int(start[1]))
+    seen, todo = {start: 0}, deque([start])
+    while todo:
+        cell = todo.popleft()
+        if cell in goal:
+            return seen[cell]
+        for nxt in _neighbours(domain, cell):
+            if nxt not in seen:
+                seen[nxt] = seen[cell] + 1
+                todo.append(nxt)
+    return None
+
+
+def _neighbours(domain: FireRescueDomain, cell: Cell) -> list[Cell]:
+    """The passable cells next to ``cell`` (north, south, east, west)."""
+    r, c = cell
+    return [(nr, nc) for nr, nc in ((r - 1, c), (r + 1, c), (r, c + 1), (r, c - 1))
+            if 0 <= nr < domain.height and 0 <= nc < domain.width and domain.terrain[nr][nc] != WALL]
 
 
 def place_of(domain: FireRescueDomain, cell: Cell, templates=None) -> str:
