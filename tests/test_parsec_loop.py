@@ -268,3 +268,14 @@ def test_a_guess_breaks_no_ties(repairs):
     ranked = next(i for i in items if isinstance(i, Ranked))
     assert ranked.guessing and ranked.useful is None
     assert [i.node.id for i in items if isinstance(i, Confirm)] == [i.node.id for i in plain if isinstance(i, Confirm)]
+
+
+def test_the_oracle_withdraws_a_value_question_for_another_constraint(repairs):
+    from coachbot.parsec.vocabulary import Constraint
+
+    o = repairs["cleaning"].oracle()
+    target, other = Constraint("min_distance", ("cup", "user", "distance")), Constraint(
+        "min_distance", ("laptop", "user", "distance"))
+    ptype = repairs["cleaning"].domain.vocabulary.type("distance")
+    assert o.answer(AskValue(target, 2, ptype)) == o.values[2]  # its own number, as text ("40 cm")
+    assert o.answer(AskValue(other, 2, ptype)) == NO

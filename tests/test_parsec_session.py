@@ -217,8 +217,46 @@ def test_an_explanation_typed_during_the_run_is_used_once_the_run_ends():
     assert any(e.kind == "parsec_question" and e.data["kind"] == "confirm" for e in events)
     s2 = open_scenario("tabletop:handoff", seed=0)
     s2.start()
-    s2.step(UserTurn.say("ok"))  # not an explanation: the coach still asks what went wrong
-    assert s2.phase == "asking" and type(s2.pending).__name__ == "Explain"
+    # not an explanation: the run keeps playing at its own pace (a typo must not fast-forward it)
+    assert templates(s2.step(UserTurn.say("ok"))) == ["yes_no_nothing"] and s2.phase == "watching"
+    assert templates(s2.step(UserTurn.say("whyy"))) == ["watching_unclear"] and s2.phase == "watching"
+
+
+def test_what_is_said_is_never_dropped_or_misread():
+    # a complaint typed while the repaired run plays, when that run goes fine, is acknowledged
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    for _ in range(13):
+        s.step(UserTurn.tick())
+    said = templates(s.step(UserTurn.say("you knocked over the laptop")))
+    assert said[-1] == "early_unused" and s.result.repaired
+    # at "What went wrong?": a bare "why not" or a yes is no explanation (no guessing on it)
+    s = open_scenario("tabletop:pouring", seed=2)
+    s.start()
+    for _ in range(10):
+        s.step(UserTurn.tick())
+    assert templates(s.step(UserTurn.say("why not")))[0] == "question_unclear"
+    assert templates(s.step(UserTurn.say("yes")))[0] == "explain_in_words"
+    assert type(s.pending).__name__ == "Explain"
+    s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    assert templates(s.step(UserTurn.say("why not?")))[0] == "why_question"  # after a question: why this one
+    for both in ("yes no", "no, yes", "yeah nope"):
+        assert templates(s.step(UserTurn.say(both)))[0] == "answer_yes_no"  # contradicts itself: asked again
+    assert type(s.pending).__name__ == "Confirm"
+
+
+def test_the_simulated_person_withdraws_a_constraint_it_never_wanted():
+    # the user says yes to min_distance in pouring; the person at the table (target: above) is then
+    # asked for the distance on a tick: they withdraw it rather than answer "" forever
+    s = open_scenario("tabletop:pouring", seed=2)
+    s.start()
+    for _ in range(10):
+        s.step(UserTurn.tick())
+    s.step(UserTurn.say("you came too close to me"))
+    while type(s.pending).__name__ == "Confirm":
+        s.step(UserTurn.say("yes"))
+    assert type(s.pending).__name__ == "AskValue"
+    assert "withdrawn" in templates(s.step(UserTurn.tick()))
 
 def test_without_wordnet_it_says_so_once(monkeypatch):
     monkeypatch.setattr(tabletop_module, "prepare", lambda d: prepare(d, use_wordnet=False))

@@ -1,10 +1,11 @@
 """Reading a typed answer to PARSEC's yes/no questions: yes, no, "I don't know", or not an answer.
 
-"I don't know" is checked first, so "no idea" and "not sure" are not read as a no.
+"I don't know" is checked first, so "no idea" and "not sure" are not read as a no. An answer
+that says both ("yes no", "no... yes") is not an answer: it is asked again.
 
 Example:
-    >>> [yes_no(t) for t in ("Yes, the cup", "nope", "no idea", "I'm not sure", "banana")]
-    ['yes', 'no', 'unsure', 'unsure', None]
+    >>> [yes_no(t) for t in ("Yes, the cup", "nope", "no idea", "I'm not sure", "banana", "yes no")]
+    ['yes', 'no', 'unsure', 'unsure', None, None]
 """
 
 from __future__ import annotations
@@ -21,6 +22,9 @@ _WORD = re.compile(r"[a-z']+")
 _YES = {"yes", "y", "yeah", "yea", "yep", "yup", "sure", "ok", "okay", "correct", "right", "exactly", "indeed",
         "affirmative", "definitely", "absolutely", "certainly", "true", "aye", "ja", "si", "oui"}
 _NO = {"no", "n", "nope", "nah", "not", "wrong", "incorrect", "negative", "never", "false", "nein"}
+#: Words that are a whole answer on their own: one of each in the same reply contradicts itself.
+_BARE_YES = {"yes", "y", "yeah", "yea", "yep", "yup"}
+_BARE_NO = {"no", "n", "nope", "nah"}
 _YES_PHRASES = ("of course", "i think so", "that's it", "thats it", "it is", "it does", "you should", "please do")
 _NO_PHRASES = ("i don't think so", "i dont think so", "it isn't", "it doesn't", "don't", "do not")
 
@@ -32,6 +36,9 @@ def yes_no(text: str) -> str | None:
         return None
     if _UNSURE.search(t):
         return UNSURE
+    words = set(t.split())
+    if words & _BARE_YES and words & _BARE_NO:
+        return None
     if any(t.startswith(p) for p in _NO_PHRASES):
         return NO
     if any(t.startswith(p) for p in _YES_PHRASES):

@@ -2,7 +2,8 @@
 
 The oracle (4.4.1's evaluation user) gives a fixed explanation, says yes to a node exactly when
 the target constraint contains everything the node is about, and states the lifted value as
-text ("40 cm") when asked for it.
+text ("40 cm") when asked for it; asked for the number of a constraint that is not its target
+(a yes someone else gave), it says no, which withdraws that constraint.
 
 Example:
     >>> from coachbot.parsec.tree import Node
@@ -57,7 +58,9 @@ class Oracle:
         if isinstance(item, Confirm):
             return YES if self.confirms(item.node) else NO
         if isinstance(item, AskValue):
-            return self.values.get(item.position, "")
+            # a number for its own target; a constraint it never wanted (someone else said yes) it withdraws
+            mine = (item.constraint.function, item.constraint.args) == (self.target.function, self.target.args)
+            return self.values.get(item.position, NO) if mine else NO
         return None
 
 

@@ -14,6 +14,7 @@ template variants come from a second generator: same seed and turns, same events
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -53,6 +54,7 @@ from coachbot.sim.tabletop.repair import prepare
 from coachbot.sim.tabletop.skills import Outcome
 
 CONDITIONS = METHODS
+_BARE_WHY_NOT = re.compile(r"\s*why\s+not\s*[?!.]*\s*")
 _END = {"repaired": "repaired", "already_fine": "already_fine", "exhausted": "exhausted", "rounds": "gave_up"}
 
 
@@ -298,6 +300,16 @@ class TabletopSession(EventStream):
         if intent == "quit":
             self._quit()
             return
+        if full.name in ("why_not", "what_if", "why_didnt_you"):  # a question naming nothing I know
+            if isinstance(self.pending, (Confirm, AskValue)) and _BARE_WHY_NOT.fullmatch(text.lower()):
+                self._control("why")  # "why not?" after a question: why this question
+            else:
+                self._say("question_unclear", intent=full.name)  # never taken as an explanation or answer
+            return
+        if isinstance(self.pending, Explain) and intent in ("yes", "no") \
+                and not self.repair.processor.process(text).informative:
+            self._say("explain_in_words")  # "yes" is no explanation: do not start guessing on it
+            return
         if self.phase == "asking":
             item = self.pending
             control = intent in ("help", "repeat", "where_are_you") or normalise(text) in ("why", "why ?", "?")
@@ -311,14 +323,20 @@ class TabletopSession(EventStream):
                 self._answer(text, by="user")
             return
         if self.phase == "watching" and intent not in ("help", "repeat", "why", "where_are_you"):
+            if not self.repair.processor.process(text).informative:
+                # nothing to go on ("whyy", "yes"): the run keeps playing at its own pace
+                self._control(intent) if intent in ("yes", "no") else self._say("watching_unclear")
+                return
             self._say("watching")
             while self.phase == "watching":
                 self._tick()
             # Someone who describes the failure before the run ends ("you spilled it!") has answered
             # the question the run ends with: take it, rather than ask them to type it again.
-            if isinstance(self.pending, Explain) and self.repair.processor.process(text).informative:
+            if isinstance(self.pending, Explain):
                 self._say("taking_early_explanation", text=text)
                 self._answer(text, by="user")
+            else:  # the run went fine (or the repair is over): say so rather than drop what was said
+                self._say("early_unused", text=text)
             return
         self._control(intent)
 
