@@ -185,3 +185,13 @@ def test_typo_correction_leaves_real_words_alone():
     p = parser("evacuation")
     assert p.parse("would it be safe to walk through the hallway").name == "what_if"
     assert p.parse("whta hapens if they go thru the kitchen").name == "what_if"
+
+
+def test_fillers_in_front_of_a_question_are_dropped():
+    from coachbot.dialogue.vocabulary import vocabulary_for
+
+    p = Parser(vocabulary_for("evacuation"))
+    for text in ("ok, why?", "but why?", "so why?", "hmm... why?", "Well, why?"):
+        assert parse(text).name == "why" and p.parse(text).name == "why", text
+    assert p.parse("well, why not the front door?").to_data() == p.parse("why not the front door?").to_data()
+    assert parse("ok").name == "yes" and p.parse("right").name == "yes"  # alone, a filler keeps its meaning

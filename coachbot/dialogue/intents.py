@@ -67,9 +67,31 @@ _PATTERNS: tuple[tuple[str, re.Pattern[str]], ...] = (
 
 def normalise(text: str) -> str:
     """Lower-case, keep word characters and question marks, collapse spaces."""
-    words = _WORD.findall(text.lower().replace("?", " ? "))
+    words = drop_fillers(_WORD.findall(text.lower().replace("?", " ? ")))
     joined = " ".join(words)
     return "?" if not joined and "?" in text else joined
+
+
+#: Words people put in front of a question ("ok, why?", "but why not the door?", "hmm... what if
+#: I wait?"): dropped when a question word follows, so the question is read as one. Not otherwise:
+#: "ok" alone, or "ok go north", keeps its meaning.
+_FILLERS = frozenset({"ok", "okay", "so", "but", "and", "hmm", "hm", "hmmm", "um", "umm", "uh", "er", "well",
+                      "oh", "alright", "right", "then", "wait"})
+_QUESTION_WORDS = frozenset({"why", "what", "whats", "how", "when", "where", "which", "who", "whyy", "wat",
+                             "is", "are", "do", "does", "did", "can", "could", "would", "should", "will"})
+
+
+def drop_fillers(words: list[str]) -> list[str]:
+    """``words`` without the fillers in front of a question word.
+
+    Example:
+        >>> drop_fillers("ok so why not the door".split()), drop_fillers(["ok"]), drop_fillers("ok go".split())
+        (['why', 'not', 'the', 'door'], ['ok'], ['ok', 'go'])
+    """
+    i = 0
+    while i < len(words) and words[i] in _FILLERS:
+        i += 1
+    return words[i:] if 0 < i < len(words) and words[i] in _QUESTION_WORDS else words
 
 
 def canonical(text: str) -> str:
@@ -87,7 +109,7 @@ def canonical(text: str) -> str:
         if " " not in w and w not in KEYWORDS and len(w) >= 4 and not w.isdigit():
             w = _correct(w)
         out.extend(w.split())
-    return " ".join(out)
+    return " ".join(drop_fillers(out))
 
 
 def _correct(word: str) -> str:
