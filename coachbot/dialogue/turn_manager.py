@@ -134,5 +134,6 @@ def explain_plan(data: dict[str, Any]) -> list[str]:
     for s in data.get("silent", []):
         lines.append(f"stayed silent: {s['source']}: {s['reason']}{_numbers(s.get('numbers') or {})}")
     if data.get("answers"):
-        lines.append(f"answered the user: {data['answers']} line(s)")
+        n = data["answers"]
+        lines.append(f"answered the user: {n} line{'' if n == 1 else 's'}")
     return lines or ["nothing to decide: no capability wanted to speak and nobody asked"]
