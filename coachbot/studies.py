@@ -16,6 +16,8 @@ STUDIES: dict[str, tuple[str, str]] = {
              "colour Sudoku per condition (none / control / justification): terminations, interruptions, moves"),
     "soak": ("coachbot.evaluate.soak:soak",
              "headless sessions across all scenarios with random turns: errors (must be none) and peak memory"),
+    "map-reader": ("coachbot.session.search_studies:map_reader",
+                   "tick-only Minesweeper: the heatmap condition's map reader against following MARS"),
     "hmars": ("coachbot.session.search_studies:hmars",
               "targets found in a fixed step budget vs map size: H-MARS, no phase 1, flat MARS, A*"),
     "spear-scenarios": ("coachbot.session.spear_studies:study",

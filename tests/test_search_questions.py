@@ -42,6 +42,15 @@ def _ask(s, text):
     return (q[0].data if q else None), said
 
 
+def check_plan_on_pmf(w: SearchWorld, plan: dict, goal: tuple[int, int]) -> None:
+    """A logged plan (``Plan.to_data``) starts where the human stands, ends at ``goal`` (0-based)
+    with the PMF's chance there, and its risk is that of leaving each square on the way undefused."""
+    assert plan["path"][0] == list(w.map.cell_of(w.human)) and plan["goal"] == list(goal)
+    assert plan["p_goal"] == pytest.approx(w.pmf[w.map.state_of(goal)], abs=1e-4)
+    left = {w.map.state_of(tuple(c)) for c in plan["path"][:-1]}
+    assert plan["p_hazard"] == pytest.approx(1 - np.prod([1 - w.pmf[x] for x in left]), abs=1e-4)
+
+
 # ---------------------------------------------------------------------- the pure layer
 def test_plan_numbers_match_a_hand_computation():
     # 1x4 corridor: the human at column 0 (p 0.2), columns 1-3 at 0.1, 0.0, 0.6.
@@ -147,11 +156,8 @@ def test_why_not_a_square_reports_the_pmf_and_the_risk_it_would_run():
     w = s.world
     q, said = _ask(s, "why not go to row 2, column 3?")
     a, r = q["numbers"]["alternative"], q["numbers"]["recommendation"]
-    goal = w.map.state_of((1, 2))
-    assert a["goal"] == [1, 2] and a["p_goal"] == pytest.approx(w.pmf[goal], abs=1e-4)
-    left = {w.map.state_of(tuple(c)) for c in a["path"][:-1]}
-    assert a["p_hazard"] == pytest.approx(1 - np.prod([1 - w.pmf[x] for x in left]), abs=1e-4)
-    assert a["path"][0] == list(w.map.cell_of(w.human)) and r["goal"] == list(w.map.cell_of(s.rec.goal))
+    check_plan_on_pmf(w, a, (1, 2))
+    assert r["goal"] == list(w.map.cell_of(s.rec.goal))
     assert q["numbers"]["points"]["alternative"] == pytest.approx(10 * a["p_goal"] - 20 * a["expected_lost"], abs=1e-3)
     text = said[0].data["text"]
     assert said[0].data["intent"] == "why_not" and "row 2, column 3" in text
@@ -198,7 +204,7 @@ def test_when_do_you_counts_the_policy_and_the_cover_claims_what_it_says():
 
 
 def test_what_do_you_do_from_a_square_is_the_policy_rollout():
-    s = open_scenario("minesweeper", seed=2, condition="heatmap")
+    s = open_scenario("minesweeper", seed=2, condition="combined")
     s.start()
     q, said = _ask(s, "what do you do when I'm at row 3, column 3?")
     assert q["numbers"]["square"] == [2, 2] and q["numbers"]["plan"]["path"][0] == [2, 2]

@@ -259,6 +259,7 @@ def test_bench_mars_quick_json(capsys):
     (["study", "voi-timing", "--participants", "1", "--workers", "1"], "strategy"),
     (["study", "justification", "--participants", "1", "--workers", "2"], "condition"),
     (["study", "hmars", "--participants", "1", "--sessions", "1", "--workers", "1"], "method"),
+    (["study", "map-reader", "--participants", "1", "--workers", "1"], "player"),
 ])
 def test_study_json_shapes(argv, first, capsys):
     assert main(argv + ["--json"]) == 0
@@ -275,6 +276,9 @@ def test_study_json_shapes(argv, first, capsys):
                    for r in out["rows"])
     if argv[1] == "hmars":
         assert {r["method"] for r in out["rows"]} == {"hmars", "hmars-no-phase1", "mars", "astar"}
+    if argv[1] == "map-reader":  # one seed on each of the 3 fields; following MARS agrees with it every turn
+        assert [r["games"] for r in out["rows"]] == [3, 3] and out["rows"][1]["same_as_mars"] == 1.0
+        assert 0 < out["rows"][0]["same_as_mars"] < 1
 
 
 def test_arrow_guidance_still_draws_the_open_field():
@@ -282,3 +286,20 @@ def test_arrow_guidance_still_draws_the_open_field():
     s.start()
     rows = render_search(s.view(), max_width=30, max_height=20).plain.split("\n")[1:6]
     assert all(len(row[:18].replace(" ", "")) == 9 for row in rows), rows  # every square has a mark
+
+
+def test_a_policy_justification_says_numbers_that_differ_and_agree_with_the_decision():
+    # Seed 1: both paths are capped at the 4 mines there are, so "4.0 against 4.0" would say no
+    # difference at all; the line says they tie and gives the decision's D instead.
+    s = open_scenario("minesweeper", seed=1)
+    events = list(s.start())
+    for t in ["north", "go west", "e", "NORTH", "go north 5", "dig"]:
+        events += s.step(UserTurn.say(t))
+    events += s.step(UserTurn.tick())
+    decision = [e for e in events if e.kind == "decision"][-1].data
+    j = next(e.data for e in events if e.kind == "justification")
+    assert j["kind"] == "global_policy" and f"{j['numbers']['new']:.1f}" == f"{j['numbers']['old']:.1f}"
+    line = next(e.data["text"] for e in events if e.kind == "coach_utterance" and "4.0 mines" in e.data["text"])
+    assert "against 4.0" not in line and f"{decision['numbers']['D']:.2f}" in line
+    why = " ".join(e.data["text"] for e in s.step(UserTurn.say("why?")) if e.kind == "coach_utterance")
+    assert f"D was {decision['numbers']['D']:.2f}" in why

@@ -21,7 +21,15 @@ The alternatives:
 * :func:`step_then`: one move in a direction, then the recommendation's policy from there (or,
   without a stored policy, the careful route to the recommended square);
 * :func:`best_in`: the square of an area whose :func:`to_square` plan has the highest value;
-* :func:`likeliest`: the square most likely to hold a target (ties: the nearest).
+* :func:`likeliest`: the square most likely to hold a target (ties: the nearest), of the whole map
+  or of a set of squares, and :func:`to_likeliest`, the careful route there: what the heatmap
+  shows, and what the heatmap condition's answers compare against (no recommendation is shown there);
+* :func:`same_chance`: the one definition of a tie between two chances (relative tolerance
+  :data:`TIE_RTOL`), used by :func:`likeliest` and :func:`tied_with` (how many reachable open
+  squares, of the map or of a set, share a square's chance) and by the answers that compare chances;
+* :func:`step_to`: one move in a direction, then the careful route to a given square;
+* :func:`map_step`: the next action of a player who reads only the heatmap (the heatmap
+  condition's autoplay step): defuse a likely square before leaving it, else head for the hottest.
 
 Named areas (:data:`AREAS`, :func:`area_states`): the map's halves, quarters and centre; the
 phrases people use for them are in :data:`coachbot.dialogue.vocabulary.SEARCH_AREAS`.
@@ -166,8 +174,18 @@ def step_then(world: SearchWorld, mdp: TabularMDP, direction: str, rec: Recommen
         return score(world, mdp, (here, *states), states[-1] if reached else None)
     if rec.goal is None:
         return score(world, mdp, (here, nxt), None)
-    rest = to_square(world, mdp, rec.goal, start=nxt)
-    return None if rest is None else score(world, mdp, (here, *rest.path), rec.goal)
+    return step_to(world, mdp, direction, rec.goal)
+
+
+def step_to(world: SearchWorld, mdp: TabularMDP, direction: str, target: int) -> Plan | None:
+    """One move ``direction``, then the careful route to ``target`` and the goal action there;
+    None if the move is blocked or ``target`` cannot be reached from the square it leads to."""
+    here = world.human
+    nxt = int(world.map.succ[MOVE_NAMES.index(direction), here])
+    if nxt == here:
+        return None
+    rest = to_square(world, mdp, target, start=nxt)
+    return None if rest is None else score(world, mdp, (here, *rest.path), target)
 
 
 def area_states(m: SearchMap, area: str) -> np.ndarray:
@@ -212,16 +230,99 @@ def best_in(world: SearchWorld, mdp: TabularMDP, states) -> Plan | None:
     return None if best is None else best[1]
 
 
-def likeliest(world: SearchWorld) -> int | None:
-    """The open square most likely to hold a target (ties: the nearest by the careful route); None if none is open."""
-    dist, _ = routes(world, world.human)
-    candidates = np.flatnonzero((world.pmf > 0) & np.isfinite(dist))
+#: Two chances are the same (a tie) when they differ by at most this fraction of the larger: a
+#: relative tolerance only, so two small but different chances are never lumped together.
+TIE_RTOL = 1e-9
+
+
+def same_chance(a, b):
+    """Whether chances ``a`` and ``b`` tie (elementwise for arrays; see :data:`TIE_RTOL`).
+
+    Example:
+        >>> bool(same_chance(0.4, 0.4 + 1e-12)), bool(same_chance(1e-10, 2e-10)), bool(same_chance(0.0, 0.0))
+        (True, False, True)
+    """
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.abs(a - b) <= TIE_RTOL * np.maximum(np.abs(a), np.abs(b))
+
+
+def above(a: float, b: float) -> bool:
+    """``a`` is more than ``b`` and the two do not tie (:func:`same_chance`)."""
+    return bool(a > b and not same_chance(a, b))
+
+
+def _reachable_open(world: SearchWorld, states, dist: np.ndarray) -> np.ndarray:
+    """The squares of ``states`` (default: all) that are open (pmf > 0) and reachable (finite ``dist``)."""
+    pool = np.arange(world.map.n_states) if states is None else open_squares(world, states)
+    return pool[(world.pmf[pool] > 0) & np.isfinite(dist[pool])]
+
+
+def likeliest(world: SearchWorld, states=None, start: int | None = None,
+              tree: tuple[np.ndarray, np.ndarray] | None = None) -> int | None:
+    """The open square most likely to hold a target (ties, :func:`same_chance`: the nearest by the
+    careful route from ``start``, default the human's square); of ``states`` if given. None if none
+    is open and reachable."""
+    start = world.human if start is None else int(start)
+    dist, _ = tree if tree is not None else routes(world, start)
+    candidates = _reachable_open(world, states, dist)
     if not len(candidates):
         return None
     top = world.pmf[candidates].max()
-    tied = candidates[np.isclose(world.pmf[candidates], top)]
+    tied = candidates[same_chance(world.pmf[candidates], top)]
     return int(tied[np.argmin(dist[tied])])
 
 
-__all__ = ["AREAS", "DETOUR", "Plan", "area_states", "best_in", "human_model", "likeliest", "open_squares", "recommended", "routes",
-           "score", "step_then", "to_square"]
+def tied_with(world: SearchWorld, state: int, states=None, start: int | None = None,
+              tree: tuple[np.ndarray, np.ndarray] | None = None) -> int:
+    """How many open squares reachable from ``start`` (default the human's square), of ``states``
+    if given, have the same chance as ``state`` (:func:`same_chance`; ``state`` included if it is one)."""
+    start = world.human if start is None else int(start)
+    dist, _ = tree if tree is not None else routes(world, start)
+    candidates = _reachable_open(world, states, dist)
+    return int(np.count_nonzero(same_chance(world.pmf[candidates], world.pmf[int(state)])))
+
+
+def to_likeliest(world: SearchWorld, mdp: TabularMDP, start: int | None = None) -> Plan | None:
+    """The careful route from ``start`` (default the human's square) to the :func:`likeliest` square
+    and the goal action there; None if no open square can be reached."""
+    start = world.human if start is None else int(start)
+    tree = routes(world, start)
+    target = likeliest(world, start=start, tree=tree)
+    return None if target is None else to_square(world, mdp, target, start=start, tree=tree)
+
+
+def next_action(world: SearchWorld, plan: Plan, goal_action: str) -> str:
+    """The first action of ``plan``: its first move, or the goal action when it starts on its goal."""
+    if len(plan.path) < 2:
+        return goal_action
+    return MOVE_NAMES[world.map.move_between(plan.path[0], plan.path[1])]
+
+
+def map_step(world: SearchWorld, mdp: TabularMDP, goal_action: str, hot_level: float) -> str | None:
+    """What a player who sees only the heatmap does next (the heatmap condition's autoplay step).
+
+    In Minesweeper (leaving a mined square sets it off) they take the goal action where they stand
+    if the square is at ``hot_level`` or more, the level at which the game asks before a typed move
+    leaves it; otherwise they take the first step of :func:`to_likeliest`. None if no open square
+    can be reached (every square is settled, or the open ones are walled off).
+
+    Example:
+        >>> import numpy as np
+        >>> from coachbot.search.grid import SearchMap
+        >>> from coachbot.search.world import SearchWorld, Sensor
+        >>> m = SearchMap(np.ones((1, 3), bool))
+        >>> w = SearchWorld(m, np.zeros(3, bool), np.array([0.2, 0.1, 0.9]), 0, [0], Sensor(0.1, 0.1), 1,
+        ...                 detonate_on_leave=True)
+        >>> mdp = human_model(w, HumanParams(), "defuse")
+        >>> map_step(w, mdp, "defuse", 0.3), map_step(w, mdp, "defuse", 0.1)
+        ('east', 'defuse')
+    """
+    if world.detonate_on_leave and float(world.pmf[world.human]) >= hot_level:
+        return goal_action
+    plan = to_likeliest(world, mdp)
+    return None if plan is None else next_action(world, plan, goal_action)
+
+
+__all__ = ["AREAS", "DETOUR", "TIE_RTOL", "Plan", "above", "area_states", "best_in", "human_model", "likeliest", "map_step",
+           "next_action", "open_squares", "recommended", "routes", "same_chance", "score", "step_then", "step_to",
+           "tied_with", "to_likeliest", "to_square"]

@@ -3,15 +3,23 @@
 Conditions (5.5.1): ``arrow`` (prescriptive: the suggested moves up to and including the next
 defuse), ``heatmap`` (descriptive: the PMF, on a log colour scale in the TUI) and ``combined``.
 Changes of suggestion are justified when value of information says so; the chooser picks the
-type from the coach's competence estimate (6.8.1).
+type from the coach's competence estimate (6.8.1). In ``heatmap`` no suggestion is shown, so none
+is justified or spoken of: the coach names the map's hottest square, a tick walks there (defusing
+a likely square before leaving it) and questions are answered from the map. The map line is said
+when the map has changed noticeably since it was last said (another hottest square, its chance
+moved by :data:`MAP_CHANGE` or more, or another count of likely squares), not after every move.
 """
 
 from __future__ import annotations
 
+from coachbot.search import alternatives as alt
 from coachbot.search.mars import Recommendation
-from coachbot.session.search_game import HOT_LEVEL, SearchGameSession, _pct
+from coachbot.session import search_map_questions as map_questions
+from coachbot.session.search_game import SearchGameSession, _pct
 
 CONDITIONS = ("combined", "arrow", "heatmap")
+#: How far the hottest square's chance must move (5 points) before the heatmap line is said again.
+MAP_CHANGE = 0.05
 
 
 class MinesweeperSession(SearchGameSession):
@@ -20,9 +28,14 @@ class MinesweeperSession(SearchGameSession):
     target_word = "mine"
     targets_word = "mines"
     goal_past = "defused"
+    _map_said: tuple[int, float, int] | None = None  # (hottest square, its chance, likely squares) last said
 
     def guidance(self) -> str:
         return self.condition
+
+    @property
+    def shows_suggestion(self) -> bool:
+        return self.condition != "heatmap"
 
     def _intro(self) -> None:
         d = self.domain
@@ -32,9 +45,7 @@ class MinesweeperSession(SearchGameSession):
         w = self.world
         moves = self._moves_phrase(rec)
         if self.condition == "heatmap":
-            best = int(w.pmf.argmax())
-            self._say("guide_heatmap", **self._spoken(best), p=_pct(w.pmf[best]), hot=int((w.pmf >= HOT_LEVEL).sum()),
-                      level=_pct(HOT_LEVEL))
+            self._guide_map()
         elif rec.goal is None:
             self._say("guide_none")
         elif self.condition == "arrow":
@@ -43,6 +54,23 @@ class MinesweeperSession(SearchGameSession):
             self._say("guide_combined", moves=moves, goal=self.goal, p=_pct(rec.goal_prob))
         else:
             self._say("guide_combined_here", goal=self.goal, p=_pct(rec.goal_prob))
+
+    def _guide_map(self) -> None:
+        """The heatmap line: the square a tick heads for (ties: the nearest), when it has changed noticeably."""
+        w = self.world
+        best = alt.likeliest(w)
+        if best is None:
+            self._map_said = None
+            self._say(map_questions.nothing_open_key(w))
+            return
+        now = (best, float(w.pmf[best]), int((w.pmf >= self.hot_level).sum()))
+        last = self._map_said
+        if last is not None and last[0] == now[0] and last[2] == now[2] and abs(last[1] - now[1]) < MAP_CHANGE:
+            return
+        self._map_said = now
+        ties = alt.tied_with(w, best)
+        self._say("guide_heatmap_tied" if ties > 1 else "guide_heatmap", **self._spoken(best), p=_pct(now[1]),
+                  hot=now[2], level=_pct(self.hot_level), ties=ties)
 
     def _after_action(self, info: dict, before: int) -> None:
         w = self.world

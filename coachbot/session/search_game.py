@@ -8,6 +8,11 @@ whether the change deserves a justification (Eq. 6.1-6.5) and the chooser or the
 its type (6.5.1, 6.8.1), and the guidance is given (line 9). Moves into a wall or off the map are
 answered and cost nothing. "Why?" is answered from the recorded V(J), C(J) and the choice made.
 
+A condition that shows no suggestion (Minesweeper's ``heatmap``, :attr:`shows_suggestion` false)
+still plans every turn (the recommendation is logged), but the coach never speaks of it: changes
+are not justified, a tick takes the step of a player reading the map (:func:`coachbot.search.
+alternatives.map_step`) and questions are answered from the map (:mod:`coachbot.session.search_map_questions`).
+
 Subclasses (:mod:`coachbot.session.minesweeper`, :mod:`coachbot.session.treasure`) set the words,
 the guidance style and how the justification type is chosen.
 """
@@ -33,12 +38,15 @@ from coachbot.explain.justify import (
     choose,
 )
 from coachbot.explain.voi import Assessment, VOIParams, assess
+from coachbot.planning.mdp import TabularMDP
+from coachbot.search import alternatives as alt
 from coachbot.search.belief import mean_entropy, uniform_prior
 from coachbot.search.grid import MOVE_NAMES, SearchMap
 from coachbot.search.mars import FlatMARS, Recommendation, rollout_to_goal
 from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
+from coachbot.session import search_map_questions as map_questions
 from coachbot.session import search_questions as questions
 from coachbot.session.events import Event
 from coachbot.session.search_questions import pct as _pct
@@ -74,6 +82,21 @@ class SearchView:
     revealed: tuple[Cell, ...]  # where targets were left, shown once the game is over
 
 
+def _apart(a: float, b: float, digits: int) -> tuple[str, str] | None:
+    """``a`` and ``b`` to ``digits`` decimals, or one more if that is what tells them apart; None
+    if neither does (a difference too small to be worth a number).
+
+    Example:
+        >>> _apart(4.0, 3.96, 1), _apart(4.0, 3.999, 1), _apart(12.2, 11.6, 0)
+        (('4.00', '3.96'), None, ('12.2', '11.6'))
+    """
+    for places in (digits, digits + 1):
+        x, y = f"{a:.{places}f}", f"{b:.{places}f}"
+        if x != y:
+            return x, y
+    return None
+
+
 class SearchGameSession(EventStream):
     """One search game with a coach. See the module docstring."""
 
@@ -83,6 +106,7 @@ class SearchGameSession(EventStream):
     target_word = "target"
     targets_word = "targets"
     goal_past = "searched"
+    hot_level = HOT_LEVEL
 
     def __init__(self, domain: SearchDomain, *, seed: int, condition: str | None = None,
                  templates: Templates | None = None, timing: str | None = None):
@@ -169,16 +193,29 @@ class SearchGameSession(EventStream):
     def _on_say(self, text: str) -> None:
         self._answer(text)
 
+    @property
+    def shows_suggestion(self) -> bool:
+        """Whether the human sees the coach's suggestion (false in a map-only condition)."""
+        return True
+
     # ----------------------------------------------------------------- the game
     def _follow(self) -> None:
+        """A tick or "follow": the suggested step, or in a map-only condition the map reader's step."""
         if self.finished:
             self._say("session_over")
             return
-        action = self.rec.next_action if self.rec is not None else None
+        if self.shows_suggestion:
+            action = self.rec.next_action if self.rec is not None else None
+        else:
+            action = alt.map_step(self.world, self.human_model(), self.goal, self.hot_level)
         if action is None:
-            self._say("nothing_to_follow")
+            self._say("nothing_to_follow" if self.shows_suggestion else map_questions.nothing_open_key(self.world))
             return
         self._act(action)
+
+    def human_model(self) -> TabularMDP:
+        """The human MDP of Eq. 5.2-5.5 on the current PMF (what plans are valued in)."""
+        return alt.human_model(self.world, self.domain.planner.human, self.goal)
 
     def _answer(self, text: str) -> None:
         pending, self.pending = self.pending, None
@@ -201,9 +238,11 @@ class SearchGameSession(EventStream):
         if name in questions.HANDLED or name in ("why", "where_are_you", "repeat", "help"):
             self.pending = pending  # a question in between keeps the coach's yes/no question open
         if name in questions.HANDLED:
-            questions.answer(self, intent)
-        elif name == "why":
+            (questions if self.shows_suggestion else map_questions).answer(self, intent)
+        elif name == "why" and self.shows_suggestion:
             self._why()
+        elif name == "why":
+            map_questions.why(self)
         elif name == "where_are_you":
             self._where()
         elif name == "repeat":
@@ -212,7 +251,8 @@ class SearchGameSession(EventStream):
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=self._suggestions(), keys=self._line("search_keys"))
+            keys = self._line("search_keys" if self.shows_suggestion else "search_keys_map")
+            self._say("help", intent="help", suggestions=self._suggestions(), keys=keys)
         elif name == "quit":
             if not self.finished:
                 self.outcome = "quit"
@@ -226,7 +266,7 @@ class SearchGameSession(EventStream):
         elif name in ("yes", "no"):
             self._say("yes_no_nothing", intent=name)
         elif looks_like_move(text):
-            self._say("unknown_move", intent="unknown", goal=self.goal)
+            self._say("unknown_move" if self.shows_suggestion else "unknown_move_map", intent="unknown", goal=self.goal)
         else:
             self._say("didnt_catch", intent="unknown", suggestions=self._suggestions())
 
@@ -241,11 +281,11 @@ class SearchGameSession(EventStream):
             self._say("bump_edge" if edge else "bump_wall", direction=direction, **self._spoken(w.human))
             return
         p = float(w.pmf[w.human])
-        if not confirmed and w.detonate_on_leave and p >= HOT_LEVEL:
+        if not confirmed and w.detonate_on_leave and p >= self.hot_level:
             # Leaving a likely mine undefused sets it off if it is there: ask first (answered by yes / no).
             self.pending = direction
             self._emit("question", {"intent": "confirm_leave", "slots": {"direction": direction},
-                                    "numbers": {"p_mine": round(p, 4), "level": HOT_LEVEL}})
+                                    "numbers": {"p_mine": round(p, 4), "level": self.hot_level}})
             self._say("confirm_leave", p=_pct(p), direction=direction, **self._spoken(w.human))
             return
         self._act(direction)
@@ -312,7 +352,8 @@ class SearchGameSession(EventStream):
         self.rec = rec
         self._emit("recommendation", {"path": [list(w.map.cell_of(s)) for s in rec.path], "actions": list(rec.actions),
                                       "goal": list(w.map.cell_of(rec.goal)) if rec.goal is not None else None,
-                                      "goal_prob": round(rec.goal_prob, 4), "value": round(rec.value, 4)})
+                                      "goal_prob": round(rec.goal_prob, 4), "value": round(rec.value, 4),
+                                      "shown": self.shows_suggestion})  # false: logged for analysis, never on screen
         self._guide(rec)
         # Line 9 of Algorithm 7: the human has now received this recommendation.
         self.expected = rec
@@ -339,6 +380,8 @@ class SearchGameSession(EventStream):
         kind = None
         if mode == "none":
             speak, reason = False, "condition_none"
+        elif not self.shows_suggestion:  # no suggestion on screen, so no change of one to justify
+            speak, reason = False, "condition_map_only"
         else:
             speak, reason = a.justify, a.reason
         if speak:
@@ -383,15 +426,24 @@ class SearchGameSession(EventStream):
     def _say_justification(self, j: Justification) -> None:
         n = j.numbers
         words = dict(target=self.target_word, targets=self.targets_word, goal=self.goal)
+        # The figures are said to as many decimals as tell them apart; when none do (both capped at
+        # the targets still hidden, say), the line says so and gives the decision's own D instead.
+        d = f"{self.assessment.d:.2f}" if self.assessment is not None else "0.00"
         if j.kind == "global_policy":
-            self._say("justify_global_policy", new=f"{n['new']:.1f}", old=f"{n['old']:.1f}", **words)
+            apart = _apart(n["new"], n["old"], 1)
+            if apart is None:
+                self._say("justify_global_policy_even", new=f"{n['new']:.1f}", D=d, **words)
+            else:
+                self._say("justify_global_policy", new=apart[0], old=apart[1], **words)
         elif j.kind == "local_policy":
             if n["new"] is None:
                 self._say("justify_local_policy_new_never", old=f"{n['old'] or 0:.0f}", **words)
             elif n["old"] is None:
                 self._say("justify_local_policy_old_never", new=f"{n['new']:.0f}", **words)
+            elif (apart := _apart(n["new"], n["old"], 0)) is None:
+                self._say("justify_local_policy_even", new=f"{n['new']:.0f}", D=d, **words)
             else:
-                self._say("justify_local_policy", new=f"{n['new']:.0f}", old=f"{n['old']:.0f}", **words)
+                self._say("justify_local_policy", new=apart[0], old=apart[1], **words)
         else:
             self._say(f"justify_{j.kind}", old_then=_pct(n["old_then"]), old_now=_pct(n["old_now"]),
                       new_then=_pct(n["new_then"]), new_now=_pct(n["new_now"]), **words)
@@ -416,7 +468,8 @@ class SearchGameSession(EventStream):
     def _why(self) -> None:
         rec = self.rec
         if rec is not None and rec.goal is not None and not self.finished:
-            self._say("why_recommend", intent="why", goal=self.goal, **self._spoken(rec.goal), p=_pct(rec.goal_prob),
+            # Arrow guidance shows no chances: the one given here is said as the coach's own reason.
+            self._say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal, **self._spoken(rec.goal), p=_pct(rec.goal_prob),
                       target=self.target_word)
         elif not self.finished:
             self._say("why_recommend_none", intent="why")
@@ -468,15 +521,15 @@ class SearchGameSession(EventStream):
     def view(self) -> SearchView:
         w = self.world
         m = w.map
-        rec = self.rec
+        rec = self.rec if self.shows_suggestion and not self.finished else None  # a hidden suggestion is never drawn
         just = self.justification if self.justification_turn == self.turn and self.turn > 0 else None
         revealed = tuple(m.cell_of(s) for s in np.flatnonzero(w.targets)) if self.finished else ()
         return SearchView(
             self.scenario, self.domain.name, m.passable, m.grid_values(w.pmf),
             m.grid_values(self._justified_from) if just is not None else None,
             m.cell_of(w.human), tuple(m.cell_of(d) for d in w.drones),
-            tuple(m.cell_of(s) for s in rec.path) if rec is not None and not self.finished else (),
-            m.cell_of(rec.goal) if rec is not None and rec.goal is not None and not self.finished else None,
+            tuple(m.cell_of(s) for s in rec.path) if rec is not None else (),
+            m.cell_of(rec.goal) if rec is not None and rec.goal is not None else None,
             self.guidance(), just, dict(self.settled), w.found, w.lost, self.played, self.domain.max_turns,
             w.n_targets, self.finished, revealed)
 

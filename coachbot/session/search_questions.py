@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 #: Intents answered here (the rest stay in SearchGameSession._answer).
 HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
 #: Words that make a question about the coach's explanations rather than its suggestions.
-_ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
+ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
 
 
 def parser_for(scenario: str) -> Parser:
@@ -49,11 +49,11 @@ def parser_for(scenario: str) -> Parser:
 def answer(s: SearchGameSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name = intent.name
-    target = _target(s, intent)
+    target = target_of(s, intent)
     if name == "why_didnt_you" and target is None:
         s._why_justification(intent="why_didnt_you", didnt=True)
         return
-    if name == "when_do_you" and _ABOUT_EXPLAINING.search(intent.text.lower()):
+    if name == "when_do_you" and ABOUT_EXPLAINING.search(intent.text.lower()):
         _when_explain(s, intent)
         return
     if s.finished or s.rec is None:
@@ -68,7 +68,7 @@ def answer(s: SearchGameSession, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- naming the alternative
-def _target(s, intent: Intent) -> tuple[str, Any] | None:
+def target_of(s, intent: Intent) -> tuple[str, Any] | None:
     """What the question names: ``cell`` (1-based row, col), ``area``, ``likeliest``, ``direction``, ``here``."""
     slots = intent.slots
     cell = slots.get("cell") or Parser._cell(intent.text, True).get("cell")
@@ -90,7 +90,7 @@ def _target(s, intent: Intent) -> tuple[str, Any] | None:
     return None
 
 
-def _check_cell(s, rc: tuple[int, int], key_intent: str) -> int | None:
+def check_cell(s, rc: tuple[int, int], key_intent: str) -> int | None:
     """The state of a spoken (1-based) square, or None after saying why it cannot be one."""
     r, c = rc
     m = s.world.map
@@ -110,57 +110,77 @@ def _contrast(s, name: str, intent: Intent, target) -> None:
     if target is None:
         s._say("alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
         return
-    mdp = alt.human_model(w, s.domain.planner.human, s.goal)
+    mdp = s.human_model()
     mine = alt.recommended(w, mdp, s.rec)
+    named = named_plan(s, name, target, mdp)
+    if named is None:
+        return
+    plan, label = named
     kind, what = target
-    if kind == "direction":
-        plan = alt.step_then(w, mdp, what, s.rec, s.domain.planner.max_path)
-        if plan is None:
-            s._say("alt_blocked", intent=name, direction=what, **s._spoken(w.human))
-            return
-        label = _fixed(s, "label_direction", direction=what)
-    elif kind == "area":
-        plan = alt.best_in(w, mdp, alt.area_states(w.map, what))
-        area = _fixed(s, f"area_{what}")
-        if plan is None:
-            s._say("alt_area_empty", intent=name, area=area)
-            return
-        label = _fixed(s, "label_area", area=area)
-    else:
-        if kind == "cell":
-            state = _check_cell(s, what, name)
-            if state is None:
-                return
-        elif kind == "here":
-            state = w.human
-        else:
-            state = alt.likeliest(w)
-        if state is None or float(w.pmf[state]) <= 0.0:
-            s._say("alt_settled", intent=name, goal_past=s.goal_past, **s._spoken(state if state is not None
-                                                                                  else w.human))
-            return
-        plan = alt.to_square(w, mdp, state)
-        if plan is None:  # a square walled off from the human
-            s._say("alt_wall", intent=name, **s._spoken(state))
-            return
-        label = (_fixed(s, "label_here", goal_ing=_goal_ing(s)) if state == w.human
-                 else _fixed(s, "label_likeliest", target=s.target_word) if kind == "likeliest"
-                 else _fixed(s, "label_cell", goal_ing=_goal_ing(s), **s._spoken(state)))
     beta = s.domain.planner.human.beta
     gap = (mine.value - plan.value) / beta if beta > 0 else 0.0
     same = plan.path == mine.path and plan.goal == mine.goal
     d = s.domain
-    _record(s, name, intent, target=[kind, _target_id(what)], alternative=plan.to_data(w.map.cell_of),
+    _record(s, name, intent, target=[kind, target_id(what)], alternative=plan.to_data(w.map.cell_of),
             recommendation=mine.to_data(w.map.cell_of),
             points={"alternative": round(plan.expected_points(d.found_points, d.lost_points), 4),
                     "recommendation": round(mine.expected_points(d.found_points, d.lost_points), 4)},
             value_gap_targets=round(gap, 4), same=same)
-    fields = dict(label=label, alt=_plan(s, plan), rec=_plan(s, mine), target=s.target_word)
+    fields = dict(label=label, alt=plan_words(s, plan), rec=plan_words(s, mine), target=s.target_word)
     if name == "what_if":
         s._say("what_if_mine" if same else "what_if", intent=name, **fields)
         return
     key, how = _why_not_key(plan, mine, gap, same)
-    s._say(key, intent=name, how=_fixed(s, how) if how else "", costs=_fixed(s, _costs(plan, mine)), **fields)
+    s._say(key, intent=name, how=_fixed(s, how) if how else "", costs=_fixed(s, costs_key(plan, mine)), **fields)
+
+
+def named_plan(s, name: str, target, mdp, toward: int | None = None) -> tuple[alt.Plan, str] | None:
+    """The plan a question names and its label, or None after saying why there is none.
+
+    A direction is one move and then the recommendation's policy, an area its best square by the
+    plan's value; in a map-only condition (``toward``: the hottest square) a direction is one move
+    and then the careful route to ``toward``, an area its hottest square. A square, "here" and
+    "the mine" are the careful route to that square in both."""
+    w = s.world
+    kind, what = target
+    if kind == "direction":
+        plan = (alt.step_then(w, mdp, what, s.rec, s.domain.planner.max_path) if toward is None
+                else alt.step_to(w, mdp, what, toward))
+        if plan is None:
+            s._say("alt_blocked", intent=name, direction=what, **s._spoken(w.human))
+            return None
+        return plan, _fixed(s, "label_direction", direction=what)
+    if kind == "area":
+        states = alt.area_states(w.map, what)
+        if toward is None:
+            plan = alt.best_in(w, mdp, states)
+        else:
+            best = alt.likeliest(w, states)
+            plan = None if best is None else alt.to_square(w, mdp, best)
+        area = _fixed(s, f"area_{what}")
+        if plan is None:
+            s._say("alt_area_empty", intent=name, area=area)
+            return None
+        return plan, _fixed(s, "label_area", area=area)
+    if kind == "cell":
+        state = check_cell(s, what, name)
+        if state is None:
+            return None
+    elif kind == "here":
+        state = w.human
+    else:
+        state = alt.likeliest(w)
+    if state is None or float(w.pmf[state]) <= 0.0:
+        s._say("alt_settled", intent=name, goal_past=s.goal_past, **s._spoken(state if state is not None else w.human))
+        return None
+    plan = alt.to_square(w, mdp, state)
+    if plan is None:  # a square walled off from the human
+        s._say("alt_wall", intent=name, **s._spoken(state))
+        return None
+    label = (_fixed(s, "label_here", goal_ing=_goal_ing(s)) if state == w.human
+             else _fixed(s, "label_likeliest", target=s.target_word) if kind == "likeliest"
+             else _fixed(s, "label_cell", goal_ing=_goal_ing(s), **s._spoken(state)))
+    return plan, label
 
 
 def _why_not_key(plan: alt.Plan, mine: alt.Plan, gap: float, same: bool) -> tuple[str, str | None]:
@@ -173,26 +193,32 @@ def _why_not_key(plan: alt.Plan, mine: alt.Plan, gap: float, same: bool) -> tupl
         return "why_not_mine", None
     if gap < 0.01:
         return "why_not_tie", None
-    if plan.p_goal > mine.p_goal + 1e-9:
+    if alt.above(plan.p_goal, mine.p_goal):
         return "why_not_farther", None
-    quicker = plan.actions < mine.actions
-    safer = plan.p_hazard < mine.p_hazard - 1e-9
+    how = how_better(plan, mine)
+    return ("why_not_weaker", how) if how else ("why_not_worse", None)
+
+
+def how_better(plan: alt.Plan, other: alt.Plan) -> str | None:
+    """The "how" phrase of what ``plan`` has over ``other`` (quicker, safer, both), or None."""
+    quicker = plan.actions < other.actions
+    safer = alt.above(other.p_hazard, plan.p_hazard)
     if quicker or safer:
-        return "why_not_weaker", "how_both" if quicker and safer else ("how_quicker" if quicker else "how_safer")
-    return "why_not_worse", None
+        return "how_both" if quicker and safer else ("how_quicker" if quicker else "how_safer")
+    return None
 
 
-def _costs(plan: alt.Plan, mine: alt.Plan) -> str:
+def costs_key(plan: alt.Plan, mine: alt.Plan) -> str:
     """What the alternative costs more of: moves, risk or both; with neither, what Eq. 5.3 charges
     it for is leaving a likely square behind (and later finds are discounted)."""
     longer = plan.actions > mine.actions
-    riskier = plan.p_hazard > mine.p_hazard + 1e-9
+    riskier = alt.above(plan.p_hazard, mine.p_hazard)
     if longer or riskier:
         return "costs_both" if longer and riskier else ("costs_riskier" if riskier else "costs_longer")
     return "costs_leaves"
 
 
-def _plan(s, plan: alt.Plan) -> str:
+def plan_words(s, plan: alt.Plan) -> str:
     """A plan in words: moves, the goal square and its chance, and in Minesweeper the risk on the way."""
     w = s.world
     moves = _fixed(s, "moves_one") if plan.moves == 1 else _fixed(s, "moves_many", n=plan.moves)
@@ -215,7 +241,7 @@ def _names(s) -> tuple[str, ...]:
     return (*MOVE_NAMES, s.goal)
 
 
-def _act(s, action: str) -> str:
+def action_words(s, action: str) -> str:
     return _fixed(s, "action_goal", goal=s.goal) if action == s.goal else _fixed(s, "action_move", action=action)
 
 
@@ -235,12 +261,12 @@ def _when_do_you(s, intent: Intent, target) -> None:
     if target is not None and target[0] in ("direction", "here"):
         action = target[1] if target[0] == "direction" else s.goal
         yes, no = pq.states_taking(policy, _names(s).index(action), n)
-        fields: dict[str, Any] = dict(act=_act(s, action))
+        fields: dict[str, Any] = dict(act=action_words(s, action))
         prefix, over_key = "when_action", "desc_over_except"
     elif target is not None:
         kind, what = target
         if kind == "cell":
-            state = _check_cell(s, what, "when_do_you")
+            state = check_cell(s, what, "when_do_you")
             if state is None:
                 return
             goals, place = [state], _fixed(s, "pred_square", **s._spoken(state))
@@ -259,21 +285,21 @@ def _when_do_you(s, intent: Intent, target) -> None:
         s._say("when_what", intent="when_do_you", goal=s.goal)
         return
     if not yes or not no:
-        _record(s, "when_do_you", intent, target=[target[0], _target_id(target[1])], yes=len(yes), no=len(no))
+        _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], yes=len(yes), no=len(no))
         s._say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most squares qualify.
     except_ = len(yes) > len(no)
     described, rest = (no, yes) if except_ else (yes, no)
     update = pq.describe(w, _predicates(s), described, rest, s.templates)
-    _record(s, "when_do_you", intent, target=[target[0], _target_id(target[1])], complement=except_,
+    _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, over_key if except_ else "desc_over", act=fields["act"])
     s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _situation(s, intent: Intent, target) -> tuple[list[int], str] | None:
+def situation(s, intent: Intent, target) -> tuple[list[int], str] | None:
     """The squares a "what do you do when ..." question describes, and how to say them."""
     w = s.world
     if target is not None and target[0] == "area":
@@ -310,12 +336,12 @@ def _what_do_you_do(s, intent: Intent, target) -> None:
         s._say("policy_none", intent="what_do_you_do_when")
         return
     if target is not None and target[0] == "cell":
-        state = _check_cell(s, target[1], "what_do_you_do_when")
+        state = check_cell(s, target[1], "what_do_you_do_when")
         if state is None:
             return
         states, place = [state], ""
     else:
-        found = _situation(s, intent, target)
+        found = situation(s, intent, target)
         if found is None:
             s._say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
             return
@@ -331,15 +357,15 @@ def _what_do_you_do(s, intent: Intent, target) -> None:
     actions = list(by_action)
     if len(actions) == 1:
         _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()})
-        s._say("wdydw_one", intent="what_do_you_do_when", where=where, n=len(states), act=_act(s, actions[0]))
+        s._say("wdydw_one", intent="what_do_you_do_when", where=where, n=len(states), act=action_words(s, actions[0]))
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
     update = pq.describe(w, _predicates(s), top, rest, s.templates)
     _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()},
             **_cover_numbers(update, top, rest))
-    others = _join(s, [_fixed(s, "action_count", act=_act(s, a), n=len(by_action[a])) for a in actions[1:]])
-    s._say("wdydw", intent="what_do_you_do_when", where=where, act=_act(s, actions[0]), dnf=_dnf(s, update),
+    others = _join(s, [_fixed(s, "action_count", act=action_words(s, a), n=len(by_action[a])) for a in actions[1:]])
+    s._say("wdydw", intent="what_do_you_do_when", where=where, act=action_words(s, actions[0]), dnf=_dnf(s, update),
            n=len(top), m=len(states), others=others, over=_over(s, update, rest))
 
 
@@ -347,10 +373,10 @@ def _from_square(s, intent: Intent, state: int) -> None:
     """What the policy would recommend from one square: its rollout to the next goal action."""
     w = s.world
     states, _, reached = rollout_to_goal(w.map.succ, s.rec.policy, state, s.domain.planner.max_path)
-    mdp = alt.human_model(w, s.domain.planner.human, s.goal)
+    mdp = s.human_model()
     plan = alt.score(w, mdp, tuple(states), states[-1] if reached else None)
     _record(s, "what_do_you_do_when", intent, square=list(w.map.cell_of(state)), plan=plan.to_data(w.map.cell_of))
-    s._say("wdydw_from", intent="what_do_you_do_when", plan=_plan(s, plan), **s._spoken(state))
+    s._say("wdydw_from", intent="what_do_you_do_when", plan=plan_words(s, plan), **s._spoken(state))
 
 
 def _when_explain(s, intent: Intent) -> None:
@@ -384,7 +410,7 @@ def _goal_ing(s) -> str:
     return _fixed(s, key) if s.templates.has(key) else s.goal
 
 
-def _target_id(what: Any) -> str | None:
+def target_id(what: Any) -> str | None:
     if what is None:
         return None
     return f"{what[0]},{what[1]}" if isinstance(what, tuple) else str(what)

@@ -9,6 +9,10 @@
   compliance during justification (on the turns right after a justification; in ``none`` the
   turns VOI would have justified, as in the thesis), targets found, moves, and simulated seconds
   per move.
+- ``map-reader``: tick-only Minesweeper games on fields A-C, in ``heatmap`` (a tick is the map
+  reader's step, :func:`coachbot.search.alternatives.map_step`) and in ``combined`` (a tick follows
+  MARS) on the same seeds: mines found, set off, score and moves per game, and how often the map
+  reader's action was MARS's (the figures in ``docs/search.md``, "The heatmap condition").
 - ``hmars`` (5.7.3, Fig. 5.6): targets found within a fixed step budget on generated maps of
   increasing size, for H-MARS, H-MARS without phase 1, flat MARS and limited-horizon A*.
 
@@ -90,6 +94,47 @@ def voi_timing(args) -> dict:
             "notes": ["21-turn treasure-hunt playthroughs following every suggestion; thesis (6.4.3): always 21, "
                       "every 4 turns 5, VOI 5 justifications.",
                       "the same seeds for every strategy, so each strategy sees the same playthroughs."]}
+
+
+# --------------------------------------------------------------------------- map-reader
+MAP_READER_FIELDS = ("field_a", "field_b", "field_c")
+MAP_READER_PLAYERS = {"heatmap": "map reader (heatmap)", "combined": "MARS follower (combined)"}
+
+
+def _map_reader_task(task: tuple[int, str, str]) -> dict:
+    from coachbot.scenarios import open_scenario
+    from coachbot.session.turns import UserTurn
+
+    seed, field, condition = task
+    s = open_scenario(f"minesweeper:{field}", seed=seed, condition=condition)
+    s.start()
+    same = turns = 0
+    while not s.finished:
+        recommended = s.rec.next_action if s.rec is not None else None
+        action = next((e.data["action"] for e in s.step(UserTurn.tick()) if e.kind == "world_step"), None)
+        if action is None:  # nothing left to head for
+            break
+        turns += 1
+        same += action == recommended
+    w = s.world
+    return {"condition": condition, "found": w.found, "lost": w.lost, "score": s.score, "moves": s.played,
+            "turns": turns, "same": same}
+
+
+def map_reader(args) -> dict:
+    n = args.participants or 5
+    tasks = [(args.seed * 1000 + i, f, c) for i in range(n) for f in MAP_READER_FIELDS for c in MAP_READER_PLAYERS]
+    results = _pool_map(_map_reader_task, tasks, args.workers)
+    rows = []
+    for c, player in MAP_READER_PLAYERS.items():
+        rs = [r for r in results if r["condition"] == c]
+        mean = lambda k: round(float(np.mean([r[k] for r in rs])), 2)
+        rows.append({"player": player, "games": len(rs), "mines_found": mean("found"), "set_off": mean("lost"),
+                     "score": mean("score"), "moves": mean("moves"),
+                     "same_as_mars": round(sum(r["same"] for r in rs) / max(1, sum(r["turns"] for r in rs)), 3)})
+    return {"study": "map-reader", "rows": rows,
+            "notes": [f"tick-only games on {', '.join(MAP_READER_FIELDS)}, {n} seeds each, both players on the same seeds.",
+                      "same_as_mars: the share of turns whose action was the (hidden, in heatmap) MARS suggestion's."]}
 
 
 # --------------------------------------------------------------------------- justification
