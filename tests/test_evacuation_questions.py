@@ -116,7 +116,7 @@ def test_why_didnt_you(tutorial):
     quiet = open_scenario("evacuation", seed=0, condition="silent")
     quiet.start()
     said = ask(quiet, "why didn't you warn them?")
-    assert said["intent"] == "why_didnt_you" and "not interrupting" in said["text"]
+    assert said["intent"] == "why_didnt_you" and said["template"].startswith("why_observing")
 
 
 def test_unknown_places_and_missing_slots_get_a_helpful_reply(tutorial):

@@ -166,14 +166,14 @@ def test_why_didnt_you_after_a_warning_says_what_was_said(line):
     assert said["template"].startswith("why_didnt_warned") and "the red cells" in said["text"]
 
 
-def test_a_silence_is_explained_with_the_threshold_numbers():
+def test_a_silence_in_the_control_condition_gives_nothing_away():
     s = _session(NavigationSession, parse_navigation, LINE, condition="silent")
     _, said = _ask(s, "why didn't you say anything?")
-    n = s.withheld.numbers
-    assert said["template"].startswith("why_silent")
+    n = s.decision.numbers  # the withheld update is in the log, not in the answer
+    assert said["template"].startswith("why_observing")
     # The route straight east: -1 then -26, so it falls to -20 at step 2, and scores 71 over 4 steps.
-    assert (n["plan_return"], n["crossing_step"], n["threshold"]) == (71.0, 2, -20.0)
-    assert "threshold of -20 after 2 steps" in said["text"] and "71" in said["text"]
+    assert (s.decision.reason, n["plan_return"], n["crossing_step"], n["threshold"]) == ("condition_silent", 71.0, 2, -20.0)
+    assert "71" not in said["text"] and "-20" not in said["text"]
 
 
 def test_answers_are_deterministic_and_asking_never_changes_the_episode():

@@ -384,10 +384,11 @@ def test_why_when_the_plan_is_fine_says_so():
     assert why.data["template"].startswith("why_quiet") and "94" in why.data["text"]
 
 
-def test_silent_why_reports_the_update_it_held_back():
+def test_silent_why_only_says_it_is_observing_and_the_log_keeps_the_withheld_update():
     _, events = play("navigation", condition="silent", says=("why?",))
     why = next(e for e in events if e.kind == "coach_utterance" and e.data.get("intent") == "why")
-    assert why.data["template"].startswith("why_silent") and "37" in why.data["text"]
+    assert why.data["template"].startswith("why_observing") and not any(ch.isdigit() for ch in why.data["text"])
+    assert any(e.kind == "decision" and e.data["reason"] == "condition_silent" for e in events)
 
 
 def test_unknown_condition_and_step_before_start_are_clear_errors():
@@ -456,7 +457,7 @@ async def test_tui_plays_the_scenario_in_80x24(tmp_path, target):
         await pilot.press("n", "n")
         await pilot.press("slash", *"why?", "enter")
         chat = " ".join(" ".join(s.text for s in app.chat.lines).split())
-        assert "Because" in chat
+        assert "my threshold of" in chat  # every why_* variant says the threshold it crossed
         world = app.world
         rows = world.render().split("\n")
         assert len(rows) <= world.size.height and all(r.cell_len <= world.size.width for r in rows)

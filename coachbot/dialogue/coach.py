@@ -102,7 +102,7 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
 
 
 def _update(world: EvacuationWorld, predicates: PredicateSet, result: SpearResult, style: str) -> Update:
-    coords = world.grid.cells
+    coords = world.grid.cells + 1  # cells are spoken from 1
     if style == "C1":
         return raw_update(result.targets, coords)
     if style == "C2":

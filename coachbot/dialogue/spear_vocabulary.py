@@ -9,6 +9,8 @@ Entity ids are the ones the sessions resolve (:mod:`coachbot.session.spear_quest
   fires and the victims (``region`` ``fire`` / ``victims``), directions, and places relative to the
   rescuer's floor: the floor above / below (``floor@up``, ``floor@down``), the stairs up / down
   (``stairs@up``) and one stairwell's (``flight:north_stairs@down``); every stairwell (``stairs``);
+  floors the building has not got (``nofloor:4``), a floor not said (``floor:any``) and the rescuer's
+  own (``floor@here``);
 * cleaning: objects (``object`` ``red_cereal``), types and colours of objects (``object``
   ``type:cereal``, ``colour:red``), and the robot's two actions (``action`` ``throw away`` /
   ``leave``).
@@ -26,13 +28,19 @@ Example:
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
-from coachbot.dialogue.vocabulary import Entity, Vocabulary, direction_entities
+from coachbot.dialogue.vocabulary import (
+    STOPWORDS,
+    Entity,
+    Vocabulary,
+    direction_entities,
+)
 
 #: The scenarios this module builds vocabularies for.
 SCENARIOS = ("navigation", "fire-rescue", "cleaning")
-_ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth")
+ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth", "seventh", "eighth", "ninth", "tenth")
 _SIDES = {"north": ("north", "top", "upper"), "south": ("south", "bottom", "lower"),
           "east": ("east", "right"), "west": ("west", "left")}
 _NEAR = ("next to", "near", "beside", "adjacent to", "close to", "by", "alongside", "touching")
@@ -49,6 +57,36 @@ def spear_vocabulary(scenario: str, domain: Any) -> Vocabulary:
     """The vocabulary of one SPEAR study scenario (one of :data:`SCENARIOS`) and its loaded domain."""
     build = {"navigation": _navigation, "fire-rescue": _fire_rescue, "cleaning": _cleaning}[scenario]
     return Vocabulary(scenario, tuple(build(domain)))
+
+
+#: A thing named with a determiner: "the laptop", "a wrapper", "those two cups".
+_NAMED = re.compile(r"\b(?:the|a|an|that|this|those|these|my|your|its)\s+([a-z]+(?:\s+[a-z]+)?)")
+
+
+def unnamed(text: str, vocabulary: Vocabulary, fillers: frozenset[str] = frozenset()) -> str | None:
+    """The first thing ``text`` names with a determiner that no name in ``vocabulary`` has a word of
+    ("laptop" in "what if you throw away the laptop?"), or None when every such thing is known.
+
+    ``fillers`` are the other words a question may put after "the" ("rest", "robot", "table").
+
+    Example:
+        >>> from coachbot.dialogue.vocabulary import Entity, Vocabulary
+        >>> v = Vocabulary("cleaning", (Entity("object", "mug", ("mug",)),))
+        >>> unnamed("what if you leave the laptop?", v), unnamed("what if you leave the mug?", v)
+        ('laptop', None)
+    """
+    known = {w for e in vocabulary.entities for p in e.phrases for w in p.split()} | STOPWORDS | fillers
+    for m in _NAMED.finditer(text.lower().replace("-", " ")):
+        words = m.group(1).split()
+        if _known(words[0], known):
+            continue  # "the red one", "the energy drinks": known words first, whatever follows
+        words = words[:1] if len(words) > 1 and _known(words[1], known) else words
+        return " ".join(words)
+    return None
+
+
+def _known(word: str, known: set[str]) -> bool:
+    return word in known or (word.endswith("s") and word[:-1] in known)  # "the chips", "the cups"
 
 
 def _bare(phrase: str) -> str:
@@ -77,10 +115,18 @@ def _fire_rescue(domain) -> list[Entity]:
     for number, name in enumerate(domain.floors, start=1):
         bare = _bare(name)
         said = [bare, f"floor {number}", f"level {number}"]
-        if number <= len(_ORDINALS):
-            said.append(f"{_ORDINALS[number - 1]} floor")
+        if number <= len(ORDINALS):
+            said.append(f"{ORDINALS[number - 1]} floor")
         floors.append(said)
         ents.append(Entity("region", f"floor:{number}", tuple(dict.fromkeys(said))))
+    # Floors the building has not got, said exactly, so "the fourth floor" is not a typo of "the first
+    # floor" (the session says there is no such floor), and a bare "floor" asks which.
+    ents += [Entity("region", f"nofloor:{n}", (f"{ORDINALS[n - 1]} floor", f"floor {n}", f"level {n}",
+                                                f"{ORDINALS[n - 1]} level", f"{ORDINALS[n - 1]} storey"))
+             for n in range(len(domain.floors) + 1, len(ORDINALS) + 1)]
+    ents.append(Entity("region", "floor:any", ("floor", "floors", "level", "levels", "storey", "other floor",
+                                               "another floor", "different floor")))
+    ents.append(Entity("region", "floor@here", ("this floor", "current floor", "same floor", "this level")))
     for room in domain.rooms:
         bare, plural = _bare(room.phrase), _bare(room.plural)
         on = sorted({domain.floor_of[c] for c in room.cells if c in domain.floor_of})
@@ -122,6 +168,32 @@ def _fire_relative(domain) -> list[Entity]:
     return ents + [Entity("region", "stairs", _STAIRS)]
 
 
+def _part_names(domain) -> dict[str, tuple[str, ...]]:
+    """Words of an object's name that name it alone ("the banana" for the banana peel): each word of
+    its phrase that no other object's phrase has, and that is not a colour or a type of object (those
+    name groups, resolved on their own)."""
+    taken = {o.colour for o in domain.objects} | {w for k, p in domain.types.items()
+                                                  for w in (*k.split("_"), *p.lower().split())}
+    said = {o.id: _bare(o.phrase).split() for o in domain.objects}
+    counts: dict[str, int] = {}
+    for ws in said.values():
+        for w in set(ws):
+            counts[w] = counts.get(w, 0) + 1
+    return {oid: tuple(w for w in ws if counts[w] == 1 and w not in taken and len(w) > 2 and len(ws) > 1)
+            for oid, ws in said.items()}
+
+
+def _type_words(domain, kind: str) -> tuple[str, ...]:
+    """Each word of a two-word type ("the drink" for the energy drinks) that no other type, colour or
+    object's own name uses, and its plural."""
+    if "_" not in kind:
+        return ()
+    others = {w for k, p in domain.types.items() if k != kind for w in (*k.split("_"), *p.lower().split())}
+    others |= {o.colour for o in domain.objects} | {w for o in domain.objects if o.type != kind
+                                                     for w in _bare(o.phrase).split()}
+    return tuple(x for w in kind.split("_") if w not in others for x in (w, f"{w}s"))
+
+
 #: "the floor above", "up a floor" ({way}: up / down, {pos}: above / below).
 _FLOOR_WAYS = ("floor {pos}", "floor {pos} this one", "floor {pos} me", "next floor {way}", "floor {way}",
                "{way} floor", "{way} a floor", "one floor {way}", "{way} one floor", "level {pos}", "next level {way}",
@@ -136,13 +208,15 @@ _STAIRS = ("stairs", "staircase", "stairway", "stairwell", "stair")
 
 def _cleaning(domain) -> list[Entity]:
     ents: list[Entity] = []
+    words = _part_names(domain)
     for o in domain.objects:
         ents.append(Entity("object", o.id, tuple(dict.fromkeys(
-            (_bare(o.phrase), o.id.replace("_", " "), f"{o.colour} {o.type.replace('_', ' ')}")))))
+            (_bare(o.phrase), o.id.replace("_", " "), f"{o.colour} {o.type.replace('_', ' ')}", *words.get(o.id, ()))))))
     for kind, plural in domain.types.items():
         word = kind.replace("_", " ")
         ents.append(Entity("object", f"type:{kind}", tuple(dict.fromkeys((word, f"{word}s", plural.lower(),
-                                                                          f"{word} box", f"{word} boxes")))))
+                                                                          f"{word} box", f"{word} boxes",
+                                                                          *_type_words(domain, kind))))))
     for colour in dict.fromkeys(o.colour for o in domain.objects):
         ents.append(Entity("object", f"colour:{colour}", (f"{colour} things", f"{colour} ones", f"{colour} objects",
                                                            f"{colour} stuff", f"{colour} items", colour)))

@@ -18,6 +18,18 @@ def fixed(s, key: str, **fields: Any) -> str:
     return _FORMATTER.format(s.templates.variants[key][0], **fields)
 
 
+def count(s, noun: str, n: int) -> str:
+    """"1 cell", "4 cells", "no cells": ``count_<noun>`` with its ``_one`` / ``_zero`` forms when the
+    dialogue files have them (``dialogues/spear.toml``)."""
+    key = f"count_{noun}" + ("_zero" if n == 0 else "_one" if n == 1 else "")
+    return fixed(s, key if s.templates.has(key) else f"count_{noun}", n=n)
+
+
+def steps(s, n: float) -> str:
+    """"1 step", "12 steps", "11.5 steps" (``spear_steps_one`` / ``spear_steps``)."""
+    return fixed(s, "spear_steps_one") if n == 1 else fixed(s, "spear_steps", n=f"{n:g}")
+
+
 def join(s, items: list[str], and_key: str = "list_and") -> str:
     """``a``, ``a and b``, ``a, b and c``, with the dialogue file's joiner under ``and_key``."""
     if len(items) <= 1:

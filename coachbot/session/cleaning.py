@@ -13,10 +13,13 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any
 
+from coachbot.dialogue.intents import Intent
+from coachbot.dialogue.spear_vocabulary import unnamed
 from coachbot.dialogue.templates import Utterance
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
 from coachbot.explain.phrasing import dedupe_words, join_list
+from coachbot.session.answers import record
 from coachbot.session.spear_questions import Target
 from coachbot.session.spear_session import Agent, SpearDecision, SpearTaskSession
 from coachbot.sim.cleaning import (
@@ -34,6 +37,12 @@ from coachbot.sim.cleaning import (
 STATUSES = ("table", "trash", "left")
 #: The logged action of the step from an object's place to the next object (not a choice).
 NEXT_OBJECT = "next object"
+
+
+#: Words a cleaning question may put after "the" that name no object ("the rest", "the robot").
+FILLERS = frozenset(("rest", "others", "other", "robot", "table", "trash", "bin", "everything", "anything",
+                     "something", "all", "one", "ones", "thing", "things", "object", "objects", "item", "items",
+                     "stuff", "lot", "same", "first", "next", "last", "plan"))
 
 
 @dataclass(frozen=True)
@@ -60,6 +69,8 @@ class CleaningSession(SpearTaskSession):
     scenario = "cleaning"
     dialogue = "cleaning"
     prefix = "cleaning"
+    unit = "objects"
+    raw_unit = "states"
 
     def __init__(self, domain: CleaningDomain, *, seed: int, condition: str = "coach", templates=None):
         super().__init__(domain, seed=seed, condition=condition, templates=templates)
@@ -142,7 +153,9 @@ class CleaningSession(SpearTaskSession):
         members = self._members(ident)
         if not members:
             return None
-        if ident.startswith("type:"):
+        if ident.startswith("type:") and len(members) == 1:  # "the wrapper": this table's only one, by name
+            place = self.domain.objects[members[0]].phrase
+        elif ident.startswith("type:"):
             place = self._line("cleaning_type", plural=self.domain.types[ident[5:]])
         elif ident.startswith("colour:"):
             place = self._line("cleaning_colour", colour=ident[7:])
@@ -153,6 +166,16 @@ class CleaningSession(SpearTaskSession):
 
     def in_place(self, target: Target) -> str:
         return target.place  # "what do you do with the cereals?": the lines say "with", "of"
+
+    def answer_unknown_name(self, intent: Intent) -> bool:
+        """"What if you throw away the laptop?": there is no laptop on this table; say what there is."""
+        name = unnamed(intent.text, self.parser.vocabulary, FILLERS)
+        if name is None:
+            return False
+        record(self, intent.name, intent.slots, unknown=name)
+        objects = [o.phrase for o in self.domain.objects]
+        self._say("no_such_object", intent=intent.name, name=name, objects=self._join(objects))
+        return True
 
     def decision_states(self) -> list[int]:
         """Reaching for an object not already in the trash: the only states where the robot chooses."""
@@ -179,7 +202,8 @@ class CleaningSession(SpearTaskSession):
             return self.fixed("end_clean")
         first = self.domain.objects[self.world.pair(stats.first_bad)[0]].phrase
         n = int(stats.bad_entered)
-        return self.fixed("end_bad_one" if n == 1 else "end_bad", object=first, n=n - 1)
+        key = {1: "end_bad_one", 2: "end_bad_two"}.get(n, "end_bad")
+        return self.fixed(key, object=first, n=n - 1)
 
     def describe(self, targets, avoid) -> Update:
         # The predicates are about objects in the trash; a choice (reaching for i) is said by i's trash state.

@@ -20,6 +20,7 @@ from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import building_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
+from coachbot.session import answers
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
 from coachbot.sim.evacuation.building import Building, Cell
@@ -70,8 +71,9 @@ class EvacuationSession(EventStream):
         self.world = EvacuationWorld(building)
         self.templates = templates or load_templates("common", "spear", "evacuation")
         self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
-        rngs = np.random.default_rng(self.seed).spawn(4)
-        self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach = rngs
+        # The fifth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
+        rngs = np.random.default_rng(self.seed).spawn(5)
+        self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = rngs
         self.exploration: Exploration | None = None
         self.evacuee: EvacueeState | None = None
         self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief
@@ -115,7 +117,7 @@ class EvacuationSession(EventStream):
                                    "fallback": self.exploration.fallback})
         # The coach watched the exploration: its estimate is what the evacuee could have seen.
         self.estimate = Belief(frozenset(self.exploration.exits))
-        self._say("intro", n_exits=len(self.exploration.exits))
+        self._say("intro_silent" if self.condition == "silent" else "intro", n_exits=len(self.exploration.exits))
         self._coach_decides()
         return self._flush()
 
@@ -161,14 +163,14 @@ class EvacuationSession(EventStream):
         assert ev is not None and ev.outcome is not None
         self.highlight = frozenset()
         self._emit("episode_end", {"outcome": ev.outcome, "steps": ev.steps, "return": ev.total})
-        score = f"{ev.total:g}"
+        score, steps = f"{ev.total:g}", answers.steps(self, ev.steps)
         if ev.outcome == "exit":
             exit_ = self.world.exit_at(ev.position)
-            self._say("escaped", exit=exit_.phrase if exit_ else "an exit", steps=ev.steps, score=score)
+            self._say("escaped", exit=exit_.phrase if exit_ else "an exit", steps=steps, score=score)
         elif ev.outcome == "fire":
-            self._say("burned", place=self._place(ev.position), steps=ev.steps, score=score)
+            self._say("burned", place=self._place(ev.position), steps=steps, score=score)
         else:
-            self._say("timed_out", steps=ev.steps, score=score)
+            self._say("timed_out", steps=steps, score=score)
 
     # ----------------------------------------------------------------- coach
     def _coach_decides(self) -> None:
@@ -216,10 +218,10 @@ class EvacuationSession(EventStream):
             assert ev is not None
             exit_ = self.world.exit_at(ev.position)
             if exit_ is not None:
-                self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=ev.steps)
+                self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=answers.steps(self, ev.steps))
                 return
             self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0] + 1,
-                      col=ev.position[1] + 1, steps=ev.steps)  # spoken from 1, as in every scenario
+                      col=ev.position[1] + 1, steps=answers.steps(self, ev.steps))  # spoken from 1, as in every scenario
         elif name == "repeat":
             if self.last_line is None:
                 self._say("repeat_nothing", intent="repeat")
@@ -240,6 +242,9 @@ class EvacuationSession(EventStream):
             self._say("didnt_catch", intent="unknown", suggestions=questions.suggestions(self))
 
     def _why(self, intent: str = "why") -> None:
+        if self.condition == "silent":  # the control condition: what it would have said stays in the log only
+            self._say("why_observing", intent=intent)
+            return
         warning = self.last_warning
         if warning is not None and warning.update is not None:
             n = warning.numbers
@@ -249,22 +254,20 @@ class EvacuationSession(EventStream):
             else:
                 key = "why_update_raw" if warning.update.style == "C1" else "why_update"
             self._say(key, intent=intent, risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
-                      worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf, fire_step=n["fire_step"],
+                      worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf,
+                      fire_steps=answers.steps(self, n["fire_step"] or 0),
                       plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
-                      safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=n["safe_steps"],
-                      safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=n["targets"])
+                      safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
+                      safe_return=f"{n['safe_return']:g}", claimed=n["claimed"],
+                      targets=answers.count(self, "cells", n["targets"]))
             return
         decision = self.decision
-        if decision is not None and decision.reason == "condition_silent":
-            self._say("why_silent", intent=intent, place=self._place(decision.plan[-1]),
-                      steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
-            return
         if decision is None or decision.reason != "plan_safe":
             self._say("why_quiet_lost", intent=intent)
             return
         exit_ = self.world.exit_at(decision.plan[-1])
         self._say("why_quiet", intent=intent, exit=exit_.phrase if exit_ else "an exit",
-                  steps=decision.numbers["plan_steps"], plan_return=f"{decision.numbers['plan_return']:g}")
+                  steps=answers.steps(self, decision.numbers["plan_steps"]), plan_return=f"{decision.numbers['plan_return']:g}")
 
     # ----------------------------------------------------------------- helpers
     def _place(self, cell: Cell) -> str:

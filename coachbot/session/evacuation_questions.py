@@ -10,17 +10,20 @@ alternative, or explains a silence. Every sentence comes from ``dialogues/evacua
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from coachbot.dialogue.intents import Intent, Parser
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
+from coachbot.explain.describe import describe_cells
 from coachbot.session.answers import cover_numbers as _cover_numbers
 from coachbot.session.answers import dnf as _dnf
 from coachbot.session.answers import fixed as _fixed
 from coachbot.session.answers import join as _join
 from coachbot.session.answers import over as _over
 from coachbot.session.answers import record as _record
+from coachbot.session.answers import steps as _steps
 from coachbot.sim.evacuation import alternatives as alt
 from coachbot.sim.evacuation import policy_questions as pq
 
@@ -45,6 +48,11 @@ def answer(s: "EvacuationSession", intent: Intent) -> None:
         return
     if s.evacuee is None or s.finished:
         s._say("session_over", intent=name)
+        return
+    if s.condition == "silent" and name in ("why_not", "what_if", "why_didnt_you"):
+        s._say("observing_contrast", intent=name)  # the control condition compares nothing aloud
+        return
+    if _no_such_exit(s, intent, _target(s, slots)):
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         _contrast(s, name, slots)
@@ -88,6 +96,23 @@ def _cell_label(s, cell) -> str:
     return _fixed(s, "alt_label_cell", row=cell[0] + 1, col=cell[1] + 1)
 
 
+#: "the north exit", "the east door": a direction said as an exit's name.
+_EXIT_WORDS = r"(?:exit|door|doorway|entrance|way out|staircase|stairs)"
+
+
+def _no_such_exit(s, intent: Intent, target: tuple[str, Any] | None) -> bool:
+    """"Why not the north exit?" where no exit is the north one: say so and name the exits, rather
+    than answer for a step north."""
+    if target is None or target[0] != "direction":
+        return False
+    m = re.search(rf"\b{target[1]}(?:ern)?\s+{_EXIT_WORDS}\b", intent.text.lower())
+    if m is None:
+        return False
+    _record(s, intent.name, intent.slots, unknown=m.group(0))
+    s._say("no_such_exit", intent=intent.name, name=m.group(0), exits=_join(s, [e.phrase for e in s.building.exits]))
+    return True
+
+
 def _contrast(s, name: str, slots: dict[str, str]) -> None:
     target = _target(s, slots)
     if target is None:
@@ -103,17 +128,33 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
         phases, label = alt.via_cells(w, [what]), _cell_label(s, what)
     else:
         phases, label = alt.via_direction(w, what), _fixed(s, "alt_label_direction", direction=what)
-    rng = s._rng_coach
+    rng = s._rng_ask  # its own stream: asking never changes the episode
     other = alt.simulate(w, phases, here, rng)
     rec = alt.simulate(w, alt.recommendation(w), here, rng)
+    clear, numbers = _clear_of_fire(s, what, other) if kind == "region" else ("", {})
     _record(s, name, slots, target=[kind, _target_id(kind, what)], alternative=_stats(other),
-            recommendation=_stats(rec))
-    fields = dict(route=_route(s, "route_alt", other, label=label), mine=_route(s, "route_rec", rec))
+            recommendation=_stats(rec), **numbers)
+    route = _route(s, "route_alt", other, label=label)
+    fields = dict(route=f"{route} {clear}" if clear else route, mine=_route(s, "route_rec", rec))
     if name == "what_if":
         key = "what_if"
     else:
         key = "why_not_same" if other.expected_return >= rec.expected_return - 0.5 else "why_not_worse"
     s._say(key, intent=name, **fields)
+
+
+def _clear_of_fire(s, region, r: alt.RouteStats) -> tuple[str, dict[str, Any]]:
+    """"The fire in the lobby is only at (9, 12-13) (row, column), and that route keeps clear of it":
+    a route through a region the coach may have warned about, that does not burn there, says where
+    in it the fire is, so the answer does not seem to contradict the warning."""
+    w = s.world
+    burning = [c for c in region.cells if w.is_fire(c)]
+    if not burning or len(burning) == len(region.cells) or r.p_fire >= 1.0:
+        return "", {}
+    cells = describe_cells([w.grid.state_of(c) for c in burning], w.grid.cells + 1)  # spoken from 1
+    key = "alt_clear_of_fire" if r.p_fire == 0 else "alt_clear_of_fire_mostly"
+    text = _fixed(s, key, region=region.phrase, cells=cells, clear=f"{1.0 - r.p_fire:.0%}")
+    return text, {"region_fire": [list(c) for c in burning]}
 
 
 def _route(s, key: str, r: alt.RouteStats, **fields: Any) -> str:
@@ -128,7 +169,7 @@ def _route(s, key: str, r: alt.RouteStats, **fields: Any) -> str:
     else:
         end = _fixed(s, "alt_end_none")
     return _fixed(s, key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
-                  steps=f"{round(r.steps, 1):g}", fire=f"{r.p_fire:.0%}", samples=r.samples, end=end,
+                  steps=_steps(s, round(r.steps, 1)), fire=f"{r.p_fire:.0%}", samples=r.samples, end=end,
                   exit=exit_.phrase if exit_ else _fixed(s, "no_exit"), **fields)
 
 

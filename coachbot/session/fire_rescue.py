@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from coachbot.dialogue.spear_vocabulary import ORDINALS
 from coachbot.explain.phrasing import join_list, phrase
 from coachbot.explain.policy_queries import RouteStats
 from coachbot.session.answers import record
@@ -79,7 +80,7 @@ class FireRescueSession(SpearTaskSession):
         return self.world.cell(state)
 
     def coords(self) -> np.ndarray:
-        return self.world.grid.cells
+        return self.world.grid.cells + 1  # spoken from 1, as every cell the coach names
 
     def intro(self) -> tuple[str, dict[str, Any]]:
         d = self.domain
@@ -102,7 +103,7 @@ class FireRescueSession(SpearTaskSession):
     def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         r, c = self.world.cell(agent.state)
         return ("where_done" if agent.finished else "where"), {
-            "place": self._place(agent.state), "row": r, "col": c, "steps": self.steps(agent.steps),
+            "place": self._place(agent.state), "row": r + 1, "col": c + 1, "steps": self.steps(agent.steps),
             "score": f"{agent.total:g}"}
 
     # ----------------------------------------------------------------- what its names mean
@@ -118,6 +119,9 @@ class FireRescueSession(SpearTaskSession):
         if ident == "stairs":  # every stairwell, all its flights
             stairs = [f"rooms:{r.id}" for r in d.rooms if r.kind == "stairs"]
             return self._union(kind, ident, self._line("fire_stairs_word"), stairs)
+        if ident == "floor@here":  # "this floor": the rescuer's own (none on the stairs between floors)
+            here = d.floor_of.get(self.world.cell(self.agent.state)) if self.agent is not None else None
+            return None if here is None else self.predicate_target(kind, f"floor:{here}", f"floor:{here}")
         base, _, way = ident.rpartition("@")
         if way in WAYS:
             return self.relative_target(kind, base, way)
@@ -155,6 +159,8 @@ class FireRescueSession(SpearTaskSession):
     def answer_unresolved(self, intent: str, slots: dict[str, str]) -> bool:
         """"Why not go upstairs?" on the top floor: say there is no floor (or flight) that way."""
         ident = slots.get("alternative") or slots.get("region") or ""
+        if ident.startswith("nofloor:") or ident == "floor:any":
+            return self._no_such_floor(intent, slots, ident)
         base, _, way = ident.rpartition("@")
         if way not in WAYS or self.agent is None:
             return False
@@ -171,6 +177,19 @@ class FireRescueSession(SpearTaskSession):
             return False
         record(self, intent, slots, relative=way, floor=here, below=below, above=above, floors=len(d.floors))
         self._say(key, intent=intent, **fields)
+        return True
+
+    def _no_such_floor(self, intent: str, slots: dict[str, str], ident: str) -> bool:
+        """"What if I go to the fourth floor?" in a three-floor building, or a floor not said: name the floors."""
+        floors = self._join(list(self.domain.floors))
+        if ident == "floor:any":
+            record(self, intent, slots, floors=len(self.domain.floors))
+            self._say("which_floor", intent=intent, floors=floors)
+            return True
+        n = int(ident.partition(":")[2])
+        record(self, intent, slots, floor=n, floors=len(self.domain.floors))
+        self._say("no_such_floor", intent=intent, floor=self.fixed("floor_ordinal", ordinal=ORDINALS[n - 1]),
+                  floors=floors, n=len(self.domain.floors))
         return True
 
     def in_place(self, target: Target) -> str:

@@ -63,7 +63,7 @@ class NavigationSession(SpearTaskSession):
         return self.world.cell(state)
 
     def coords(self) -> np.ndarray:
-        return self.world.grid.cells
+        return self.world.grid.cells + 1  # spoken from 1, as every cell the coach names
 
     def outcome_of(self, state: int) -> str:
         return "goal" if self.world.true_enter[state] >= 0 else "trap"
@@ -86,7 +86,7 @@ class NavigationSession(SpearTaskSession):
     def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         r, c = self.world.cell(agent.state)
         key = "where_done" if agent.finished else "where"
-        return key, {"row": r, "col": c, "place": self._place((r, c)), "steps": self.steps(agent.steps),
+        return key, {"row": r + 1, "col": c + 1, "place": self._place((r, c)), "steps": self.steps(agent.steps),
                      "score": f"{agent.total:g}"}
 
     # ----------------------------------------------------------------- what its names mean

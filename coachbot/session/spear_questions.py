@@ -74,6 +74,8 @@ def parser_for(scenario: str, domain: Any) -> Parser:
 def answer(s: SpearTaskSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if s.agent is not None and not s.finished and s.answer_unknown_name(intent):
+        return  # the question names something this world has not got ("there's no laptop on this table")
     target = s.target(slots)
     if target is None and s.agent is not None and not s.finished and s.answer_unresolved(name, slots):
         return  # the session said why the name means nothing here ("there's no floor above this one")
@@ -82,6 +84,9 @@ def answer(s: SpearTaskSession, intent: Intent) -> None:
         return
     if s.agent is None or s.finished:
         s._say("session_over", intent=name)
+        return
+    if s.silent and name in ("why_not", "what_if", "why_didnt_you"):
+        s._say("observing_contrast", intent=name)  # the control condition compares nothing aloud
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         _contrast(s, name, slots, target)
@@ -174,6 +179,11 @@ class QuestionHooks:
     def answer_unresolved(self, intent: str, slots: dict[str, str]) -> bool:
         """Answer a question whose slots name nothing in this world when the session can say why
         ("there's no floor above this one"); False (the default) leaves it to "which do you mean?"."""
+        return False
+
+    def answer_unknown_name(self, intent: Intent) -> bool:
+        """Answer a question that names a thing this world has not got ("the laptop"), listing what
+        there is; False (the default) answers it from its slots."""
         return False
 
     def fell_short(self, target: Target, stats: pq.RouteStats) -> tuple[str, dict[str, Any]]:

@@ -16,7 +16,10 @@ state is written in events, what its names mean, its sentences); its words live 
 rescue); cleaning overrides them.
 
 Conditions: ``coach`` (relaxed cover, C3, natural words), ``baseline`` (the same cover in the
-thesis's template), ``exact`` (C2), ``raw`` (C1) and ``silent`` (never interrupts).
+thesis's template), ``exact`` (C2), ``raw`` (C1) and ``silent`` (never interrupts). ``silent`` is the
+study's no-update baseline, so there the coach gives nothing away: its intro (``<intro>_silent``)
+promises no help, and "why?" or a contrast question only says it is observing (its decisions are
+still logged).
 """
 
 from __future__ import annotations
@@ -72,6 +75,10 @@ class SpearTaskSession(QuestionHooks, EventStream):
     capability = "spear"
     dialogue = ""
     prefix = ""
+    #: What a cover's over- and understatement count (``count_<unit>`` in dialogues/spear.toml), and
+    #: what a C1 update lists.
+    unit = "cells"
+    raw_unit = "cells"
 
     def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
         super().__init__()  # the turn counter, output buffer and turn manager
@@ -88,7 +95,6 @@ class SpearTaskSession(QuestionHooks, EventStream):
         self.estimate: RewardBelief | None = None  # the coach's estimate of the agent's belief
         self.decision: SpearDecision | None = None
         self.last_update: SpearDecision | None = None
-        self.withheld: SpearDecision | None = None
         self.updates: list[SpearDecision] = []
         self.last_line: str | None = None
         self.trail: list[int] = []
@@ -114,7 +120,8 @@ class SpearTaskSession(QuestionHooks, EventStream):
         """How a state is written in events: a cell (row, col), or an object-location pair."""
 
     def coords(self) -> np.ndarray | None:
-        """Per-state coordinates for C1's raw description (a grid's cells), or None."""
+        """Per-state coordinates as the coach says them (a grid's cells counted from 1), or None: C1's
+        raw description and "what if it goes to row 3, column 2?" use them; events keep 0-based cells."""
         return None
 
     def intro(self) -> tuple[str, dict[str, Any]]:
@@ -180,6 +187,11 @@ class SpearTaskSession(QuestionHooks, EventStream):
     def finished(self) -> bool:
         return self.agent is not None and self.agent.finished
 
+    @property
+    def silent(self) -> bool:
+        """The no-update control condition: the coach only observes and explains nothing."""
+        return self.condition == "silent"
+
     def start(self) -> list[Event]:
         """Begin the session: the agent's prior belief, the coach's first decision."""
         if self._started:
@@ -194,7 +206,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
         self.trail = [s]
         self._emit("observation", {"what": "start", "cells": [list(self.label(s))], "belief": prior.to_data()})
         key, fields = self.intro()
-        self._say(key, **fields)
+        self._say(f"{key}_silent" if self.silent else key, **fields)
         if self.world.mdp.terminal[s]:
             self.agent = replace(self.agent, outcome=self.outcome_of(s))
             self._finish()
@@ -254,9 +266,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
                           style=STYLES[self.condition], k=c.rollouts, retrain=c.retrain,
                           rng=self._rng_coach if self.stochastic else None, max_steps=self.max_steps,
                           coords=self.coords())
-        if self.condition == "silent":
-            if decision.speak and self.withheld is None:
-                self.withheld = decision  # the first update held back, for "why didn't you say anything?"
+        if self.silent:  # the decision event still records what it would have said
             decision = decision.silenced()
         self.decision = decision
         self.plan = decision.plan
@@ -307,6 +317,9 @@ class SpearTaskSession(QuestionHooks, EventStream):
             self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
     def _why(self, intent: str = "why") -> None:
+        if self.silent:  # the control condition: what it would have said stays in the log only
+            self._say("why_observing", intent=intent)
+            return
         last = self.last_update
         if last is not None and last.update is not None:
             n = last.numbers
@@ -323,9 +336,10 @@ class SpearTaskSession(QuestionHooks, EventStream):
                       crossing_return=f"{returns[0]:g}", worst=f"{min(returns):g}", rollouts=len(returns),
                       risky=n["risky_rollouts"], dnf=self.said_dnf(last), plan_return=f"{n['plan_return']:g}",
                       after_return=f"{n['after_return']:g}", best_return=f"{n['best_return']:g}",
-                      targets=n["targets"], claimed=n["claimed"], cover=self._cover_clause(last))
+                      targets=answers.count(self, self.raw_unit, n["targets"]), claimed=n["claimed"],
+                      cover=self._cover_clause(last))
             return
-        decision = self.withheld or self.decision
+        decision = self.decision
         if decision is None:
             self._say("why_quiet_stuck", intent=intent, plan_return="?", threshold="?", crossing_steps="?")
             return
@@ -333,9 +347,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
         fields = dict(plan_return=f"{n['plan_return']:g}", steps=self.steps(n["plan_steps"]),
                       threshold=f"{n['threshold']:g}", lowest=f"{n.get('lowest', n['plan_return']):g}",
                       crossing_steps=self.steps(n["crossing_step"] or 0))
-        if decision is self.withheld:
-            self._say("why_silent", intent=intent, dnf=self.said_dnf(decision), **fields)
-        elif decision.reason == "plan_ok":
+        if decision.reason == "plan_ok":
             self._say("why_quiet", intent=intent, **fields)
         else:
             self._say("why_quiet_stuck", intent=intent, **fields)
@@ -345,9 +357,11 @@ class SpearTaskSession(QuestionHooks, EventStream):
         n, update = decision.numbers, decision.update
         assert update is not None
         objective = n.get("objective")
-        return self.fixed("why_cover", style=update.style, case=n["case"], k=len(update.predicates),
-                          objective="?" if objective is None else f"{objective:g}", over=update.overstatement,
-                          under=update.understatement)
+        return self.fixed("why_cover", style=update.style, case=n["case"],
+                          predicates=answers.count(self, "predicates", len(update.predicates)),
+                          objective="?" if objective is None else f"{objective:g}",
+                          over=answers.count(self, self.unit, update.overstatement),
+                          under=answers.count(self, self.unit, update.understatement))
 
     def suggestions(self) -> str:
         """What can be asked, with this domain's own names in the examples."""

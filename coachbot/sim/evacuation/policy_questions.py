@@ -69,5 +69,5 @@ def describe_states(world: EvacuationWorld, predicates, targets: list[int], avoi
     A cover that claims more wrong states than there are targets says more false than true, so
     the cells themselves are listed instead (thesis case 2's raw fallback).
     """
-    return pq.describe_states(predicates, targets, avoid, coords=world.grid.cells, templates=templates,
+    return pq.describe_states(predicates, targets, avoid, coords=world.grid.cells + 1, templates=templates,  # spoken from 1
                               time_limit=TIME_LIMIT)
