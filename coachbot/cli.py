@@ -8,15 +8,77 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from coachbot import __version__
-from coachbot.errors import CoachbotError
+from coachbot.errors import CoachbotError, LogError
 
 
 def _print_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(obj, sort_keys=True, default=str) + "\n")
+
+
+def _counted(n: int, noun: str) -> str:
+    """``1 user turn``, ``2 user turns``."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
+# --------------------------------------------------------------------------- argument checks
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (rc 2) in the same shape as every other coachbot error."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _int_at_least(low: int, expected: str) -> Callable[[str], int]:
+    """An argparse ``type`` for a whole number >= ``low``; ``expected`` words the rule for the error."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {value}")
+        return value
+
+    return parse
+
+
+_count = _int_at_least(0, "a whole number, 0 or more")
+_seed = _count
+_positive = _int_at_least(1, "a whole number, 1 or more")
+
+
+def _log_target(path: Path, overwrite: bool) -> Path:
+    """Check a session log can go to ``path`` before anything runs; with ``overwrite``, clear the old one."""
+    from coachbot.session.recorder import check_log_path
+
+    try:
+        check_log_path(path, overwrite=overwrite)
+    except LogError as exc:
+        raise LogError(f"--log {exc}") from None
+    if overwrite:
+        path.unlink(missing_ok=True)
+    return path
+
+
+def _logs_folder(folder: str | None, overwrite: bool) -> None:
+    """``study --logs DIR``: refuse a folder that already holds session logs, unless ``overwrite``."""
+    if folder is None:
+        return
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise CoachbotError(f"--logs {folder}: is a file; expected a folder for the session logs")
+    old = sorted(path.glob("*.mcap")) if path.is_dir() else []
+    if old and not overwrite:
+        raise CoachbotError(f"--logs {folder}: already holds {len(old)} session log(s) (e.g. {old[0].name}); "
+                            "refusing to overwrite them (give an empty folder, or --overwrite to replace them)")
+    for log in old:
+        log.unlink()
 
 
 # --------------------------------------------------------------------------- play / demo
@@ -36,7 +98,7 @@ def _play(args: argparse.Namespace) -> int:
         if target is None:
             return 0
     session = open_scenario(target, seed=args.seed, condition=args.condition)
-    log = Path(args.log) if args.log else default_log_path(session.scenario, args.seed)
+    log = _log_target(Path(args.log) if args.log else default_log_path(session.scenario, args.seed), args.overwrite)
     if args.headless or not sys.stdout.isatty():
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
@@ -98,12 +160,12 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
 
         console = Console()
         if report.truncated:
-            console.print(f"[yellow]log is truncated: {report.truncated}; compared what was read[/yellow]")
+            console.print(f"[yellow]{report.truncated}; compared what was read[/yellow]")
         if report.wordnet_note:
             console.print(f"[yellow]{report.wordnet_note}: answers that ground names may differ[/yellow]")
         if report.identical:
-            console.print(f"[green]identical[/green]: {report.compared} events reproduced exactly "
-                          f"from {report.user_turns} user turns")
+            console.print(f"[green]identical[/green]: {_counted(report.compared, 'event')} reproduced exactly "
+                          f"from {_counted(report.user_turns, 'user turn')}")
         else:
             diff = report.first_difference or {}
             console.print(f"[red]diverged[/red] at event {diff.get('index')}")
@@ -122,7 +184,8 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
 
     transcript = load_transcript(path)
     scenario = transcript.scenario.partition(":")[0]
-    log = Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed)
+    log = _log_target(Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed),
+                      args.overwrite)
     console = Console(stderr=args.json)
     console.rule(f"{path} · {transcript.scenario} · seed {transcript.seed}")
     results, failed = [], None
@@ -169,6 +232,7 @@ def _study(args: argparse.Namespace) -> int:
     from coachbot.bench import print_rows
     from coachbot.studies import STUDIES
 
+    _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
     result = getattr(importlib.import_module(module), func)(args)
     if args.json:
@@ -219,7 +283,10 @@ def _generate(args: argparse.Namespace) -> int:
                              name=args.name or f"Generated building (seed {args.seed})")
     b = parse_building(text, args.output or "<generated>")
     if args.output:
-        Path(args.output).write_text(text, encoding="utf-8")
+        try:
+            Path(args.output).write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise CoachbotError(f"-o {args.output}: cannot write the building: {exc.strerror or exc}") from exc
     else:
         sys.stdout.write(text)
     if args.json:
@@ -250,8 +317,8 @@ def _inspect(args: argparse.Namespace) -> int:
         from coachbot.session.printer import print_events
 
         console = Console()
-        console.print(f"{contents.path}: {len(contents.events)} events, "
-                      + ("complete" if contents.complete else f"[yellow]incomplete: {contents.error}[/yellow]"))
+        console.print(f"{contents.path}: {_counted(len(contents.events), 'event')}, "
+                      + ("complete" if contents.complete else f"[yellow]{contents.error}[/yellow]"))
         console.print(f"metadata: {contents.metadata.get('coachbot', {})}")
         print_events(console, [e for _, e in contents.events])
     return 0
@@ -263,9 +330,11 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
 
     events = [e for _, e in contents.events if e.turn == turn]
     if not events:
-        last = max((e.turn for _, e in contents.events), default=None)
-        print(f"coachbot: {contents.path}: no turn {turn} in this log (turns 0-{last})", file=sys.stderr)
-        return 2
+        turns = sorted({e.turn for _, e in contents.events})
+        held = f"turns {turns[0]}-{turns[-1]}" if turns else "it holds no events"
+        if not contents.complete:
+            held += f"; {contents.error}"
+        raise LogError(f"{contents.path}: no turn {turn} in this log ({held})")
     plan = next((e.data for e in events if e.kind == "turn_plan"), None)
     if as_json:
         _print_json({"path": contents.path, "turn": turn, "events": [{"kind": e.kind, "data": e.data} for e in events],
@@ -311,14 +380,15 @@ def _parse(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="coachbot", description="A robot coach that explains itself, in your terminal.")
+    p = _Parser(prog="coachbot", description="A robot coach that explains itself, in your terminal.")
     p.add_argument("--version", action="version", version=f"coachbot {__version__}")
     sub = p.add_subparsers(dest="command")
 
     play = sub.add_parser("play", help="play a scenario in the TUI (headless demo when stdout is not a terminal)")
     play.add_argument("scenario", nargs="?", help="scenario id, id:name (evacuation:office) or a domain .toml file")
-    play.add_argument("--seed", type=int, default=0)
+    play.add_argument("--seed", type=_seed, default=0)
     play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
+    play.add_argument("--overwrite", action="store_true", help="replace the file at --log if there is one")
     play.add_argument("--condition", help="study condition, e.g. coach or silent")
     play.add_argument("--headless", action="store_true", help="print a demo session instead of opening the TUI")
     play.add_argument("--pick", action="store_true", help="choose the scenario from a list (needs a terminal)")
@@ -330,6 +400,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--check", action="store_true", help="transcripts: exit non-zero at the first divergence")
     rep.add_argument("--update", action="store_true", help="transcripts: rewrite the expected coach lines")
     rep.add_argument("--log", help="transcripts: where to write the session log")
+    rep.add_argument("--overwrite", action="store_true", help="transcripts: replace the file at --log if there is one")
     rep.add_argument("--json", action="store_true")
     rep.set_defaults(func=_replay)
 
@@ -349,11 +420,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("study", help="simulated studies with the thesis's conditions")
     st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"])
-    st.add_argument("--participants", type=int, default=None, help="simulated participants (study default if unset)")
-    st.add_argument("--sessions", type=int, default=None, help="sessions, for the soak run")
-    st.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
-    st.add_argument("--seed", type=int, default=0)
+    st.add_argument("--participants", type=_positive, default=None, help="simulated participants (study default if unset)")
+    st.add_argument("--sessions", type=_positive, default=None, help="sessions, for the soak run")
+    st.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    st.add_argument("--seed", type=_seed, default=0)
     st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play sessions)")
+    st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
     st.add_argument("--json", action="store_true")
     st.set_defaults(func=_study)
 
@@ -361,8 +433,8 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("task", help="handoff, pouring or cleaning")
     ps.add_argument("--explanation", required=True, help="what the user says went wrong")
     ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"])
-    ps.add_argument("--trials", type=int, default=100)
-    ps.add_argument("--seed", type=int, default=0)
+    ps.add_argument("--trials", type=_positive, default=100)
+    ps.add_argument("--seed", type=_seed, default=0)
     ps.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
                     help="equal scores: first what could change the plan (default), or the thesis's shuffled order")
     ps.add_argument("--json", action="store_true")
@@ -384,12 +456,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     gen = sub.add_parser("generate", help="generate a random evacuation building in the domain format")
     gen.add_argument("kind", choices=["evacuation"])
-    gen.add_argument("--seed", type=int, default=0)
-    gen.add_argument("--size", type=int, default=40)
-    gen.add_argument("--rooms", type=int, default=10)
-    gen.add_argument("--hallways", type=int, default=40)
-    gen.add_argument("--exits", type=int, default=5)
-    gen.add_argument("--fires", type=int, default=6)
+    gen.add_argument("--seed", type=_seed, default=0)
+    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40)
+    gen.add_argument("--rooms", type=_count, default=10)
+    gen.add_argument("--hallways", type=_count, default=40)
+    gen.add_argument("--exits", type=_positive, default=5)
+    gen.add_argument("--fires", type=_count, default=6)
     gen.add_argument("--name")
     gen.add_argument("-o", "--output")
     gen.add_argument("--json", action="store_true")
@@ -404,7 +476,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ins = sub.add_parser("inspect", help="summarise a session log, even a truncated one")
     ins.add_argument("log")
-    ins.add_argument("--turn", type=int, help="show one turn: its events and why the coach spoke or stayed silent")
+    ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent")
     ins.add_argument("--json", action="store_true")
     ins.set_defaults(func=_inspect)
     return p
@@ -412,9 +484,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        args = parser.parse_args(["play", *(argv or [])])
+    try:
+        args = parser.parse_args(argv)
+        if args.command is None:
+            args = parser.parse_args(["play", *(argv or [])])
+    except SystemExit as exc:  # --help, --version, or a bad argument (argparse has printed why)
+        return exc.code if isinstance(exc.code, int) else 0
     try:
         return int(args.func(args) or 0)
     except CoachbotError as exc:

@@ -61,5 +61,9 @@ class LogError(CoachbotError):
     """An MCAP session log cannot be used (not MCAP at all, or missing what replay needs)."""
 
 
+class GenerationError(CoachbotError, ValueError):
+    """A generator cannot build what was asked (e.g. more rooms than fit); says what to ask for instead."""
+
+
 class SolverFailed(CoachbotError):
     """An optimisation solver is missing or failed; the message carries the fix."""

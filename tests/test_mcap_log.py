@@ -249,7 +249,7 @@ def test_truncation_every_37th_byte(sample: tuple[Path, list[tuple[int, Event]]]
         assert got == original[: len(got)], cut
         assert log.events == events[: len(got)]
         assert log.complete is False, cut
-        assert log.error is not None and f"byte {cut}" in log.error, (cut, log.error)
+        assert log.error is not None and (f"byte {cut}" in log.error or f"{cut}-byte file" in log.error), (cut, log.error)
         if cut > meta_end:
             assert log.metadata == {METADATA_NAME: META}
             assert log.attachments.get("domain.toml") == DOMAIN_TOML
@@ -273,8 +273,10 @@ def test_truncation_inside_last_message_loses_only_it(
         log = read_log(cut_path)
         assert log.events == events[:-1]
         assert log.error is not None
-        assert f"truncated at byte {cut}" in log.error
-        assert f"record (starting at byte {record_start})" in log.error or "record header" in log.error
+        assert log.error.startswith(f"truncated: the log breaks off at byte {record_start}")
+        assert f"past the end of the {cut}-byte file" in log.error
+        if cut >= record_start + 9:  # the record's length was read: the message says where it would end
+            assert f"a Message record there runs to byte {record_start + 9 + 22 + len(payload)}," in log.error
     cut_path.write_bytes(data[: at + len(payload)])  # exactly the whole last message
     log = read_log(cut_path)
     assert log.events == events and not log.complete and "without a footer" in (log.error or "")
@@ -285,7 +287,7 @@ def test_truncation_right_after_magic(tmp_path: Path) -> None:
     p.write_bytes(MAGIC)
     log = read_log(p)
     assert log.events == [] and log.metadata == {} and not log.complete
-    assert log.error is not None and "byte 8" in log.error
+    assert log.error == "truncated: the 8-byte file ends right after the magic bytes (no Header record)"
 
 
 # --------------------------------------------------------------------------- corruption
@@ -320,7 +322,7 @@ def test_corrupt_record_length_keeps_prefix(sample: tuple[Path, list[tuple[int, 
     bad.write_bytes(bytes(data))
     log = read_log(bad)
     assert log.events == events[:index]
-    assert log.error is not None and f"starting at byte {record_start}" in log.error
+    assert log.error is not None and f"breaks off at byte {record_start} (a Message record there" in log.error
 
 
 def test_corrupt_timestamp_caught_by_data_crc(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:

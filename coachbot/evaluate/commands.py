@@ -2,8 +2,9 @@
 
 Prints a rich table per session and one pooled per scenario x condition, or with ``--json``
 one object ``{"sessions": [...], "pooled": [...], "truncated": N, "errors": [...]}``. Truncated
-logs are evaluated as far as they go and counted; unreadable files are listed in ``errors``
-(exit status 1 only if no log at all could be read).
+logs are evaluated as far as they go and counted; unreadable files among readable ones are listed in
+``errors``. A target that does not exist, a folder without logs, or no readable log at all is an
+error (exit status 2).
 """
 
 from __future__ import annotations
@@ -13,9 +14,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from coachbot.errors import CoachbotError
+
 SESSION_COLUMNS = ["path", "scenario", "condition", "seed", "outcome", "moves", "compliance", "compliance_justified",
                    "seconds_per_move", "seconds_per_move_justified", "targets_found", "interruptions", "terminations",
-                   "justifications", "questions_per_repair", "return", "coach_utterances", "truncated"]
+                   "justifications", "updates_spoken", "questions_per_repair", "return", "coach_utterances", "truncated"]
 POOLED_COLUMNS = ["scenario", "condition", "sessions", "truncated", "moves", "compliance", "compliance_justified",
                   "seconds_per_move", "seconds_per_move_justified", "targets_found", "interruptions",
                   "interruptions_per_session", "heeded", "terminations", "justifications", "updates_spoken",
@@ -23,11 +26,23 @@ POOLED_COLUMNS = ["scenario", "condition", "sessions", "truncated", "moves", "co
 
 
 def _expand(targets: list[str]) -> list[Path]:
-    """Log files; a directory stands for the ``*.mcap`` files in it (sorted)."""
+    """Log files; a directory stands for the ``*.mcap`` files in it (sorted).
+
+    Raises:
+        CoachbotError: A target does not exist, or is a folder with no ``.mcap`` file in it.
+    """
     out: list[Path] = []
     for t in targets:
         p = Path(t)
-        out.extend(sorted(p.glob("*.mcap")) if p.is_dir() else [p])
+        if p.is_dir():
+            logs = sorted(p.glob("*.mcap"))
+            if not logs:
+                raise CoachbotError(f"{t}: no .mcap session logs in this folder")
+            out.extend(logs)
+        elif p.exists():
+            out.append(p)
+        else:
+            raise CoachbotError(f"{t}: no such file or folder (expected a .mcap session log, or a folder of them)")
     return out
 
 
@@ -75,6 +90,13 @@ def _print_tables(result: dict[str, Any]) -> None:
         console.print(f"[red]{e['error']}[/red]")
 
 
+def _write(flag: str, path: str, text: str) -> None:
+    try:
+        Path(path).write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise CoachbotError(f"{flag} {path}: cannot write the report: {exc.strerror or exc}") from exc
+
+
 def eval_command(args) -> int:
     """Entry point for ``coachbot eval LOG...`` (see the module docstring)."""
     from coachbot.evaluate.logs import evaluate_logs
@@ -83,14 +105,16 @@ def eval_command(args) -> int:
     paths = _expand(list(args.targets))
     want_report = bool(getattr(args, "svg", None) or getattr(args, "html", None))
     result = evaluate_logs(paths, workers=getattr(args, "workers", None), with_domain=want_report)
+    if not result["sessions"]:
+        raise CoachbotError("no session log could be read: " + "; ".join(e["error"] for e in result["errors"]))
     if getattr(args, "svg", None):
-        Path(args.svg).write_text(svg_report(result["sessions"]), encoding="utf-8")
+        _write("--svg", args.svg, svg_report(result["sessions"]))
     if getattr(args, "html", None):
-        Path(args.html).write_text(html_report(result), encoding="utf-8")
+        _write("--html", args.html, html_report(result))
     for s in result["sessions"]:
         s.pop("domain_toml", None)
     if getattr(args, "json", False):
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
     else:
         _print_tables(result)
-    return 0 if result["sessions"] or not paths else 1
+    return 0

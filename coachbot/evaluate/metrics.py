@@ -18,7 +18,8 @@ months ago by another build evaluates the same way:
 - **interruptions** (RARE): ``episode_end.interruptions``, else speaking ``decision`` events;
   **terminations**: episodes ending ``unsolvable``; **questions per repair**: ``repair_end``.
 - **justifications**: ``justification`` events (search), warnings with a reason (RARE condition
-  ``justification``), spoken updates (evacuation).
+  ``justification``), spoken updates (the SPEAR scenarios: evacuation, navigation, fire rescue,
+  cleaning; also counted as **updates spoken**).
 - **where the coach spoke** (``coach_cells``): the human's (or agent's) square at each utterance;
   utterances before the first known square are put on it (the start); Sudoku: the highlighted square.
 
@@ -40,6 +41,8 @@ from coachbot.session.events import Event
 
 SEARCH = ("treasure", "minesweeper")
 RARE = ("sudoku", "two-rewards")
+#: SPEAR scenarios: a spoken ``decision`` is a corrective update (evacuation's warnings included).
+SPEAR = ("evacuation", "navigation", "fire-rescue", "cleaning")
 NS = 1e9
 
 
@@ -166,7 +169,7 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
         justifications = interruptions if condition == "justification" else 0
     else:
         interruptions = None
-        justifications = counts["justifications"] if search else (counts["spoken"] if scenario == "evacuation" else None)
+        justifications = counts["justifications"] if search else (counts["spoken"] if scenario in SPEAR else None)
     questions = [int(r.get("questions", 0)) for r in repairs]
     return {
         "scenario": scenario, "condition": condition, "seed": None if seed is None else int(seed),
@@ -184,7 +187,7 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
         "warnings": warnings if rare else None, "learned": learned if rare else None,
         "terminations": (int(end is not None and end.get("outcome") == "unsolvable")) if rare else None,
         "justifications": justifications,
-        "updates_spoken": counts["spoken"] if scenario == "evacuation" else None,
+        "updates_spoken": counts["spoken"] if scenario in SPEAR else None,
         "repairs": len(repairs) if scenario == "tabletop" else None,
         "questions_per_repair": _mean(questions) if repairs else None,
         "repair_outcomes": [r.get("outcome") for r in repairs] if repairs else None,

@@ -115,20 +115,20 @@ class _Parser:
         pos = len(MAGIC)
         try:
             if pos == size:
-                raise _Broken(f"truncated at byte {size}: no Header record after the magic bytes")
+                raise _Broken(f"truncated: the {size}-byte file ends right after the magic bytes (no Header record)")
             while pos < size:
                 if size - pos < _RECORD_PREFIX:
                     raise _Broken(
-                        f"truncated at byte {size} while reading a record header at byte {pos} "
-                        f"(needs {_RECORD_PREFIX} bytes, {size - pos} present)"
+                        f"truncated: the log breaks off at byte {pos}, where a record starts "
+                        f"(its {_RECORD_PREFIX}-byte header runs past the end of the {size}-byte file)"
                     )
                 opcode = self.data[pos]
                 (length,) = struct.unpack_from("<Q", self.data, pos + 1)
                 end = pos + _RECORD_PREFIX + length
                 if end > size:
                     raise _Broken(
-                        f"truncated at byte {size} of {end} while reading a {_record_name(opcode)} record "
-                        f"(starting at byte {pos})"
+                        f"truncated: the log breaks off at byte {pos} (a {_record_name(opcode)} record there "
+                        f"runs to byte {end}, past the end of the {size}-byte file)"
                     )
                 if pos == len(MAGIC) and opcode != Opcode.HEADER:
                     raise _Broken(
@@ -236,7 +236,7 @@ class _Parser:
                 )
         tail = self.data[end:]
         if len(tail) < len(MAGIC) and MAGIC.startswith(tail):
-            raise _Broken(f"truncated at byte {size} while reading the closing magic bytes at byte {end}")
+            raise _Broken(f"truncated: the {size}-byte file ends inside the closing magic bytes at byte {end}")
         if tail[: len(MAGIC)] != MAGIC:
             raise _Broken(f"bad closing magic bytes at byte {end}")
         if len(tail) > len(MAGIC):

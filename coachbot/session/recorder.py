@@ -22,6 +22,7 @@ from typing import BinaryIO
 
 from mcap.writer import CompressionType, Writer
 
+from coachbot.errors import LogError
 from coachbot.session.events import Event, schema_for
 
 #: Name of the Metadata record holding the session's metadata.
@@ -43,6 +44,22 @@ def media_type_for(name: str) -> str:
     return "application/toml" if name.lower().endswith(".toml") else "application/octet-stream"
 
 
+def check_log_path(path: str | Path, *, overwrite: bool = False) -> Path:
+    """Check a new session log can be written at ``path``, before a session starts.
+
+    Raises:
+        LogError: If ``path`` is a folder, or a file is already there and ``overwrite`` is false
+            (a log is research data: it is never replaced silently).
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise LogError(f"{path}: is a folder; expected a file path for the session log, e.g. {path / 'session.mcap'}")
+    if path.exists() and not overwrite:
+        raise LogError(f"{path}: a file is already there; refusing to overwrite it "
+                       "(give a new path, or --overwrite to replace it)")
+    return path
+
+
 def _check_metadata(metadata: dict[str, str]) -> None:
     for key, value in metadata.items():
         if not isinstance(key, str) or not isinstance(value, str):
@@ -56,7 +73,8 @@ class SessionRecorder:
     """Append-only MCAP recorder for one session.
 
     Args:
-        path: The ``.mcap`` file to create (overwritten if it exists).
+        path: The ``.mcap`` file to create.
+        overwrite: Replace a file already at ``path`` (otherwise that is an error).
         metadata: String-to-string session facts (scenario, domain, seed, condition, version),
             stored as the Metadata record named ``"coachbot"``.
         attachments: Optional name -> bytes files to embed (e.g. the domain TOML).
@@ -66,7 +84,7 @@ class SessionRecorder:
 
     Raises:
         TypeError: If ``metadata`` is not string-to-string.
-        OSError: If the file cannot be created.
+        LogError: If ``path`` exists (and not ``overwrite``), is a folder, or cannot be created.
 
     Example:
         >>> with SessionRecorder("s.mcap", metadata={"seed": "1"}) as rec:  # doctest: +SKIP
@@ -80,10 +98,16 @@ class SessionRecorder:
         *,
         metadata: dict[str, str],
         attachments: dict[str, bytes] | None = None,
+        overwrite: bool = False,
     ) -> None:
         _check_metadata(metadata)
-        self.path = Path(path)
-        self._file: BinaryIO = open(self.path, "wb")
+        self.path = check_log_path(path, overwrite=overwrite)
+        try:  # "x": even a file that appeared since the check is not replaced
+            self._file: BinaryIO = open(self.path, "wb" if overwrite else "xb")
+        except FileExistsError:
+            raise LogError(f"{self.path}: a file is already there; refusing to overwrite it") from None
+        except OSError as exc:
+            raise LogError(f"{self.path}: cannot create the session log: {exc.strerror or exc}") from exc
         self._closed = False
         self._channels: dict[str, int] = {}  # event kind -> channel id
         self._sequence: dict[int, int] = {}  # channel id -> next sequence number

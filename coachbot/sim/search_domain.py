@@ -31,11 +31,13 @@ A file is TOML::
 
 Every section but ``[scenario]`` and ``[map]`` is optional. Unknown keys are errors, and every
 error is a :class:`~coachbot.errors.DomainError` naming the file, line and key: a sensor rate
-outside [0, 1], a map with no target the human can reach, more targets than the reachable open squares.
+outside [0, 1], a reward weight outside [0, 1e6], a map with no target the human can reach, more
+targets than the reachable open squares.
 """
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass
 from typing import Any
@@ -48,8 +50,13 @@ from coachbot.explain.voi import VOIParams
 from coachbot.search.grid import SearchMap
 from coachbot.search.mars import PlannerConfig
 from coachbot.search.rewards import HumanParams, RobotParams
+from coachbot.sim.evacuation.building import key_lines
 
 Cell = tuple[int, int]
+
+#: Largest reward weight or score a file may give: far above any sensible value, and small enough
+#: that values summed over a game's turns stay far from float overflow.
+MAX_WEIGHT = 1e6
 
 _SECTIONS: dict[str, set[str]] = {
     "scenario": {"id", "name"},
@@ -112,8 +119,11 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
     except tomllib.TOMLDecodeError as exc:
         raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
 
+    lines = key_lines(text)
+
     def err(msg: str, key: str) -> DomainError:
-        return DomainError(path, msg, line=_line(text, key.split(".")[-1]), key=key)
+        line = lines.get(key) or lines.get(key.split(".")[0]) or _line(text, key.split(".")[-1])
+        return DomainError(path, msg, line=line, key=key)
 
     for section, table in data.items():
         if section not in _SECTIONS:
@@ -129,6 +139,8 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
     if sid != scenario:
         raise err(f"[scenario] id must be {scenario!r}, got {sid!r}", "scenario.id")
     name = data["scenario"].get("name", path)
+    if not isinstance(name, str) or not name.strip():
+        raise err(f"expected a non-empty string, got {name!r}", "scenario.name")
 
     def get(section: str, key: str, kind: type, check=None):
         raw = data.get(section, {}).get(key, defaults.get(section, {}).get(key))
@@ -139,6 +151,8 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
             raw, ok = float(raw), True
         if not ok:
             raise err(f"expected {kind.__name__}, got {raw!r}", f"{section}.{key}")
+        if kind is float and not math.isfinite(raw):
+            raise err(f"expected a finite number, got {raw!r}", f"{section}.{key}")
         if check is not None:
             problem = check(raw)
             if problem:
@@ -148,6 +162,8 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
     prob = lambda v: None if 0.0 <= v <= 1.0 else "must be a probability in [0, 1]"  # noqa: E731
     positive = lambda v: None if v > 0 else "must be > 0"  # noqa: E731
     discount = lambda v: None if 0.0 < v < 1.0 else "must be in (0, 1)"  # noqa: E731
+    weight = lambda v: None if 0.0 <= v <= MAX_WEIGHT else f"must be a weight in [0, {MAX_WEIGHT:.0f}]"  # noqa: E731
+    points = lambda v: None if abs(v) <= MAX_WEIGHT else f"must be a score in [-{MAX_WEIGHT:.0f}, {MAX_WEIGHT:.0f}]"  # noqa: E731
 
     rows = data.get("map", {}).get("rows")
     if not isinstance(rows, list) or not rows or not all(isinstance(r, str) and r for r in rows):
@@ -193,15 +209,16 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         raise err(f"{len(starts)} 'D' in the map for drones.count = {n_drones}", "drones.count")
 
     planner = PlannerConfig(
-        robot=RobotParams(get("mars", "robot_alpha", float), get("mars", "robot_beta", float),
+        robot=RobotParams(get("mars", "robot_alpha", float, weight), get("mars", "robot_beta", float, weight),
                           get("mars", "robot_gamma", float, discount)),
-        human=HumanParams(get("mars", "human_alpha", float), get("mars", "human_beta", float),
+        human=HumanParams(get("mars", "human_alpha", float, weight), get("mars", "human_beta", float, weight),
                           get("mars", "human_gamma", float, discount)),
         outside=get("mars", "outside", float, prob), goal_action=goal_action)
     timing = get("voi", "timing", str, lambda v: None if v in ("always", "every", "voi") else
                  "must be 'always', 'every' or 'voi'")
-    voi = VOIParams(get("voi", "alpha", float), get("voi", "beta", float), get("voi", "gamma", float),
-                    get("voi", "kappa", float), get("voi", "cost", float), get("voi", "discount", float, prob),
+    voi = VOIParams(get("voi", "alpha", float, weight), get("voi", "beta", float, weight),
+                    get("voi", "gamma", float, weight), get("voi", "kappa", float, weight),
+                    get("voi", "cost", float, weight), get("voi", "discount", float, prob),
                     timing, get("voi", "every", int, positive))
     chooser = ChooserParams(get("chooser", "threshold", float, positive), get("chooser", "prior_hits", float, positive),
                             get("chooser", "prior_misses", float, positive),
@@ -212,5 +229,5 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         n_targets=n_targets, human_start=human, drone_starts=tuple(starts),
         fp=get("sensor", "false_positive", float, prob), fn=get("sensor", "false_negative", float, prob),
         drones=n_drones, speed=get("drones", "speed", int, positive), max_turns=get("game", "max_turns", int, positive),
-        found_points=get("game", "found_points", float), lost_points=get("game", "lost_points", float),
+        found_points=get("game", "found_points", float, points), lost_points=get("game", "lost_points", float, points),
         planner=planner, voi=voi, chooser=chooser)

@@ -39,6 +39,11 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def _shown(value: Any) -> str:
+    """A number for a one-liner; a dash when the decision did not compute it."""
+    return "\u2014" if value is None else _fmt(value)
+
+
 def summary(numbers: dict) -> str | None:
     """A scenario-aware one-liner for a decision's numbers, or None when the shape is unknown.
 
@@ -50,10 +55,10 @@ def summary(numbers: dict) -> str | None:
         return line("inspector_voi", V=_fmt(numbers["V"]), C=_fmt(numbers["C"]))
     if "case" in numbers and "targets" in numbers:
         return line("inspector_spear", case=numbers["case"], targets=numbers["targets"],
-                    objective=_fmt(numbers.get("objective")))
+                    objective=_shown(numbers.get("objective")))
     if "benefit" in numbers and "cost" in numbers:
         return line("inspector_rare", benefit=_fmt(numbers["benefit"]), cost=_fmt(numbers["cost"]),
-                    p_missing=_fmt(numbers.get("p_missing")))
+                    p_missing=_shown(numbers.get("p_missing")))
     return None
 
 
@@ -61,6 +66,8 @@ def inspector_lines(events: list[Event]) -> list[Text]:
     """The inspector's lines for a session's events so far (newest decision and details)."""
     last: dict[str, Event] = {}
     for event in events:
+        if event.kind == "recommendation" and event.data.get("shown") is False:
+            continue  # a suggestion the condition hides (minesweeper heatmap) stays in the log, off the screen
         if event.kind in ("decision", "turn_plan") or event.kind in DETAIL_KINDS:
             last[event.kind] = event
     out = [Text(line("inspector_title"), style="bold")]

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coachbot.errors import GenerationError
 from coachbot.sim.evacuation.building import REGION_KEY_CHARS, _sector, ordinal, parse_building
 
 Cell = tuple[int, int]
@@ -99,7 +100,7 @@ class _Layout:
                             self.reserved[r][c] = True
                 break
             else:
-                raise ValueError(f"cannot fit {n} rooms in a {self.h}x{self.w} building; ask for fewer rooms")
+                raise GenerationError(f"cannot fit {n} rooms in a {self.h}x{self.w} building; ask for fewer rooms")
         for r in range(self.h):  # a cell can be one room's wall and another's floor only with gap 0
             for c in range(self.w):
                 if self.room_of[r][c] >= 0:
@@ -185,7 +186,7 @@ class _Layout:
         border = ([(0, c) for c in range(1, w - 1)] + [(h - 1, c) for c in range(1, w - 1)]
                   + [(r, 0) for r in range(1, h - 1)] + [(r, w - 1) for r in range(1, h - 1)])
         if n > len(border) // 2:
-            raise ValueError(f"cannot place {n} exits on the outer wall of a {h}x{w} building")
+            raise GenerationError(f"cannot place {n} exits on the outer wall of a {h}x{w} building")
 
         def inward(cell: Cell) -> Cell:
             r, c = cell
@@ -430,7 +431,7 @@ def generate_building(
     Args:
         rng: The only source of randomness: the same seed gives the same text.
         height, width: Map size including the outer wall (at least 7 each).
-        rooms: Number of rooms (raises ValueError if they cannot fit).
+        rooms: Number of rooms (raises GenerationError, a ValueError, if they cannot fit).
         hallways: Number of straight corridor segments carved.
         exits: Exact number of exits, all on the outer wall and reachable from the start.
         fires: Number of fire cells (fewer only if no more can be placed safely).
@@ -443,11 +444,11 @@ def generate_building(
         TOML text that :func:`~coachbot.sim.evacuation.building.parse_building` accepts.
     """
     if height < 7 or width < 7:
-        raise ValueError(f"a generated building must be at least 7x7, got {height}x{width}")
+        raise GenerationError(f"a generated building must be at least 7x7, got {height}x{width}")
     if rooms < 0 or hallways < 0 or fires < 0:
-        raise ValueError("rooms, hallways and fires must be >= 0")
+        raise GenerationError("rooms, hallways and fires must be >= 0")
     if exits < 1:
-        raise ValueError(f"a building needs at least one exit, got exits={exits}")
+        raise GenerationError(f"a building needs at least one exit, got exits={exits}")
     lay = _Layout(rng, height, width)
     lay.place_rooms(rooms)
     lay.carve_hallways(hallways)

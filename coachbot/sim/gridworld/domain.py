@@ -110,6 +110,8 @@ def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
         sc.fail("id", f"expected id = {SCENARIO_ID!r}, got {sc.table.get('id')!r}")
     name = sc.string("name")
     description = sc.table.get("description", "")
+    if not isinstance(description, str):
+        sc.fail("description", f"expected a string, got {description!r}")
 
     m = Reader(text, path, table(data, "map", path, text), "map", {"rows"})
     rows = m.table.get("rows")
@@ -138,7 +140,7 @@ def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
     if player.lacks is not None and next(f for f in factors if f.factor.id == player.lacks).factor.imagined:
         raise DomainError(path, f"[player] lacks must name a real factor, {player.lacks!r} is imagined",
                           line=line_of(text, "lacks"), key="player.lacks")
-    return TwoRewardsDomain(name, path, text, description if isinstance(description, str) else "", passable,
+    return TwoRewardsDomain(name, path, text, description, passable,
                             starts[0], factors, step_reward, slip, gamma, max_steps, player, parse_belief(data, path, text),
                             parse_costs(data, path, text, failure_default=0.0), parse_coach(data, path, text),
                             parse_compliance(data, path, text))

@@ -113,6 +113,8 @@ def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
         sc.fail("id", f"expected id = {SCENARIO_ID!r}, got {sc.table.get('id')!r}")
     name = sc.string("name")
     description = sc.table.get("description", "")
+    if not isinstance(description, str):
+        sc.fail("description", f"expected a string, got {description!r}")
 
     col = Reader(text, path, table(data, "colours", path, text), "colours", {"letters", "names"})
     letters = col.string("letters", DEFAULT_LETTERS)
@@ -137,7 +139,7 @@ def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
     if player.lacks is not None and next(f for f in factors if f.factor.id == player.lacks).factor.imagined:
         raise DomainError(path, f"[player] lacks must name a real factor, {player.lacks!r} is imagined",
                           line=line_of(text, "lacks"), key="player.lacks")
-    return SudokuDomain(name, path, text, description if isinstance(description, str) else "", board, letters,
+    return SudokuDomain(name, path, text, description, board, letters,
                         names, robot_every, max_beats, factors, player, belief, costs, phrasing, compliance)
 
 

@@ -124,6 +124,15 @@ class TabletopDomain:
     max_rounds: int
 
 
+def _range(low: float | None, high: float | None) -> str:
+    """``at least 0``, ``at most 1``, ``in [0, 1]``: the allowed range in words."""
+    if high is None:
+        return f"at least {low:g}"
+    if low is None:
+        return f"at most {high:g}"
+    return f"in [{low:g}, {high:g}]"
+
+
 class _Check:
     """Raises DomainErrors that point into one file."""
 
@@ -169,7 +178,7 @@ class _Check:
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
             self.fail(key, f"{key} must be a finite number, got {v!r}")
         if (low is not None and v < low) or (high is not None and v > high):
-            self.fail(key, f"{key} must be in [{low}, {high}], got {v!r}")
+            self.fail(key, f"{key} must be {_range(low, high)}, got {v!r}")
         return float(v)
 
     def string(self, t: dict, key: str, default: str | None = None, choices: tuple[str, ...] | None = None) -> str:
