@@ -115,13 +115,48 @@ def test_when_do_you_go_up_is_a_cover_of_the_policy():
 
 
 def test_silence_is_explained_with_the_decisions_numbers():
-    s = _grid(seed=0, condition="none")
+    s = _grid(seed=0)
     assert key(said(s.step(UserTurn.say("why?")))[-1]) == "grid_why_silent"
-    events = s.step(UserTurn.say("left"))
+    events = s.step(UserTurn.say("up"))
     decision = next(e.data for e in events if e.kind == "decision")
     line = said(s.step(UserTurn.say("why didn't you say anything?")))[-1]
-    assert decision["reason"] == "condition_none"
-    assert f"{decision['numbers']['benefit']:.0f} points" in line["text"] and line["intent"] == "why_didnt_you"
+    assert decision["reason"] == "estimate_fine" and line["intent"] == "why_didnt_you"
+    assert f"about {decision['numbers']['value_estimate']:g} points" in line["text"]
+
+
+@pytest.mark.parametrize("condition", ["control", "none"])
+def test_control_conditions_keep_the_reasons_to_themselves(condition):
+    s = _grid(seed=0, condition=condition)
+    events = s.step(UserTurn.say("left"))  # the justification condition warns here
+    assert any(e.kind == "decision" for e in events)
+    for text in ("why?", "why didn't you say anything?", "why not go to the +100?", "what if I go right?",
+                 "when do you go up?", "what do you do in row 3, column 2?", "what do you think I know?", "whyy"):
+        line = said(s.step(UserTurn.say(text)))[-1]
+        assert key(line) == f"grid_why_{condition}", text
+        assert not any(w in line["text"] for w in ("+100", "+10", "points", "%"))
+
+
+@pytest.mark.parametrize("text, typed", [("why not go to the +1000?", "+1000"), ("why not go to the -10?", "-10"),
+                                         ("what if I go to the 50?", "50")])
+def test_rewards_the_grid_does_not_have_are_named_as_missing(text, typed):
+    s = _grid()
+    line = said(s.step(UserTurn.say(text)))[-1]
+    assert key(line) == "grid_no_such_reward" and typed in line["text"] and "+100 in the top-right" in line["text"]
+
+
+def test_points_and_steps_agree_in_number():
+    s = _grid()
+    assert (s.points(1), s.points(94), s.points(-1), s.steps_phrase(1), s.steps_phrase(6.43)) == (
+        "1 point", "94 points", "-1 point", "1 step", "6.4 steps")
+
+
+def test_play_mode_says_its_your_move_once_per_wait():
+    s = _grid()
+    s.step(UserTurn.say("up"))
+    lines = [d["text"] for _ in range(4) for d in said(s.step(UserTurn.tick()))]
+    assert len(lines) == 1 and "your move" in lines[0]
+    s.step(UserTurn.say("left"))
+    assert sum(len(said(s.step(UserTurn.tick()))) for _ in range(3)) == 1  # once again after the move
 
 
 def test_unknown_alternatives_and_cells_get_a_clear_reply():

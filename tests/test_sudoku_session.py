@@ -59,7 +59,78 @@ def test_control_names_the_failure_only_and_none_stays_silent():
     said = coach(events)
     assert not any(d["template"].startswith("warn") for d in said)
     assert s.game.outcome == "unsolvable" and any(d["template"].startswith("halt") for d in said)
-    assert said[-1]["template"].startswith("why_halt_silent")
+    assert said[-1]["template"].startswith("why_none")  # the reason stays unsaid
+
+
+QUESTIONS = ["why?", "why didn't you warn me?", "why not blue?", "what if I put 5 in row 2, column 3?",
+             "when do you interrupt?", "what do you think I know?", "whyy"]
+
+
+@pytest.mark.parametrize("condition", ["control", "none"])
+def test_control_conditions_never_reveal_what_the_coach_would_have_said(condition):
+    # Seed 3: row 6, column 5 already has a red at column 6; staging red there dooms the board.
+    s, events = play(["stage red", *QUESTIONS], condition=condition, seed=3)
+    said = coach(events)
+    intro = said[0]["text"]
+    assert "which rule" not in intro and ("only observing" in intro) == (condition == "none")
+    answers = said[-len(QUESTIONS):]
+    assert [d["template"].rsplit(".", 1)[0] for d in answers] == [f"why_{condition}"] * len(QUESTIONS)
+    for d in answers:
+        assert not any(w in d["text"] for w in ("red", "row rule", "warned", "worth", "%"))
+    assert len({d["text"] for d in answers}) > 1  # several variants
+
+
+def test_a_repeated_mistake_is_explained_with_the_rule_it_breaks():
+    # The red goes back after the warning, and is staged again: still the row rule, with the
+    # posterior of the decision that warned (not the rule Algorithm 1 would add to h*).
+    s, events = play(["stage red", "return", "stage RED", "why?", "why didn't you warn me?"], seed=3)
+    decisions = [e.data for e in events if e.kind == "decision"]
+    assert [d["rule"]["factor"] for d in decisions] == ["row", "row"]
+    why, didnt = coach(events)[-2:]
+    p = f"{100 * decisions[-1]['rule']['p_missing']:.0f}%"
+    for line in (why, didnt):
+        assert "the row rule" in line["text"] and p in line["text"] and "finishing rule" not in line["text"]
+
+
+def test_watching_the_reasons_speak_of_the_players_rows():
+    s = open_scenario("sudoku", seed=3)
+    s.start()
+    for _ in range(40):
+        if s.last_warning is not None:
+            break
+        s.step(UserTurn.tick())
+    assert s.last_warning is not None
+    line = coach(s.step(UserTurn.say("why?")))[-1]["text"]
+    assert "the player's" in line and " your " not in f" {line.lower()} "
+
+
+def test_after_the_game_where_says_it_is_over():
+    s, events = play(["stage red", "place", "where am I?"], condition="none")
+    line = coach(events)[-1]
+    assert line["template"].startswith("where_over") and "over" in line["text"]
+
+
+@pytest.mark.parametrize("text,template,typed", [
+    ("stage -1", "unknown_colour", "-1"),
+    ("stage 2.5", "unknown_colour", "2.5"),
+    ("what if I put 2.5 in row 2, column 3?", "sd_not_whole", "2.5"),
+    ("what if I put 9 in row 0, column 3?", "sd_bad_cell", "row 0, column 3"),
+    ("what if I put 9 in row 2, column 3?", "sd_no_such_colour", "9"),
+])
+def test_numbers_that_name_nothing_are_rejected_as_typed(text, template, typed):
+    _, events = play([text], seed=3)
+    line = coach(events)[-1]
+    assert line["template"].rsplit(".", 1)[0] == template and typed in line["text"].lower()
+    assert "1 to 6" in line["text"]
+
+
+def test_typos_in_colours_and_question_words_are_tolerated():
+    s, events = play(["stage rde"], seed=3)
+    assert s.game.staged == 0  # red
+    s, events = play(["stage 3"], seed=3)
+    assert s.game.staged == 2  # yellow, as key 3 in the TUI
+    _, events = play(["whyy"], seed=3)
+    assert coach(events)[-1]["intent"] == "why"
 
 
 def test_heeding_the_warning_return_and_go_on():

@@ -85,3 +85,16 @@ def test_at_80_columns_labels_wrap_or_end_in_an_ellipsis_instead_of_being_cut():
     g.start()
     grid = render_grid(g.view(), max_width=37, max_height=19).plain.split("\n")
     assert grid[2].count(".") == 7  # empty floor is drawn, so the grid's edge shows
+
+
+async def test_two_rewards_play_mode_prompts_once_per_wait(tmp_path):
+    # Ticks while you think (n here; autoplay sends the same turns): "it's your move" once.
+    app = CoachApp(open_scenario("two-rewards", seed=1), tmp_path / "t.mcap")
+    async with app.run_test(size=(110, 36)) as pilot:
+        await pilot.pause()
+        await pilot.press("up")
+        for _ in range(4):
+            await pilot.press("n")
+        await pilot.pause()
+        said = [e.data["template"] for e in app.runner.events if e.kind == "coach_utterance"]
+        assert app.session.mode == "play" and sum(t.startswith("grid_your_move") for t in said) == 1

@@ -9,11 +9,13 @@ are; text that is not a move at all gives None, and the session tries the shared
 
 from __future__ import annotations
 
+import difflib
 import re
 from dataclasses import dataclass
 
 from coachbot.dialogue.intents import normalise
 from coachbot.dialogue.search_moves import parse_direction
+from coachbot.dialogue.vocabulary import FUZZY_CUTOFF
 
 
 @dataclass(frozen=True)
@@ -46,6 +48,7 @@ _RETURN = re.compile(r"^(return( it| the block)?|put it back|back|undo|cancel|ta
 _PLACE_STAGED = re.compile(r"^(place|put|drop|play|set)( it)?( down| there)?$|^put it down$")
 _WAIT = re.compile(r"^(wait|pass|skip|hold on)$")
 _CELL = re.compile(r"\s+(?:at|in|on|to)\s+(?:row\s+)?(\d+)\s*(?:column\s+|col\s+)?(\d+)$")
+_ODD_NUMBER = re.compile(r"(?<![\w.])(?:[-+]\d+(?:[.,]\d+)?|\d+[.,]\d+)")
 _QUESTION = re.compile(r"^(what do(es)? (you think )?(i|the player|they|he|she|the agent|it) know|what am i missing"
                        r"|guess|your guess|belief|what do you think)\b")
 
@@ -99,23 +102,39 @@ def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") ->
         if len(rest) == 1 and _colour(rest[0], colours, "") is not None:
             return SudokuMove("stage", _colour(rest[0], colours, ""), cell)
         return None
+    odd = _ODD_NUMBER.search(text)
+    if kind is not None and odd:  # normalising would read "-1" as 1 and "2.5" as two words
+        return MoveError("unknown_colour", odd.group(0))
     if not rest:
         return MoveError("no_colour", "")
     if len(rest) != 1:
         return MoveError("unknown_colour", " ".join(rest))
-    colour = _colour(rest[0], colours, letters)
+    colour = _colour(rest[0], colours, letters, fuzzy=True)
     if colour is None:
         return MoveError("unknown_colour", rest[0])
     return SudokuMove(kind, colour, cell)
 
 
-def _colour(word: str, colours: tuple[str, ...], letters: str) -> int | None:
+def _colour(word: str, colours: tuple[str, ...], letters: str, *, fuzzy: bool = False) -> int | None:
+    """The colour ``word`` names. After a verb (``fuzzy``) also a colour number, 1-based ("stage 5"),
+    and a typo ("stage rde"): two letters swapped, or a close spelling (the vocabulary's fuzzy
+    threshold); a bare word never, so "read", "blur" or "5" on their own are not moves."""
     names = [c.lower() for c in colours]
     if word in names:
         return names.index(word)
     if len(word) == 1 and letters and word.upper() in letters:
         return letters.index(word.upper())
-    return None
+    if not fuzzy:
+        return None
+    if word.isdigit():  # "stage 5": colours by number, as the TUI's keys and the questions have them
+        return int(word) - 1 if 1 <= int(word) <= len(names) else None
+    if len(word) < 3 or not word.isalpha():
+        return None
+    swapped = [n for n in names if len(n) == len(word) and n[0] == word[0] and sorted(n) == sorted(word)]
+    if len(swapped) == 1:
+        return names.index(swapped[0])
+    close = difflib.get_close_matches(word, names, n=2, cutoff=FUZZY_CUTOFF)
+    return names.index(close[0]) if close else None
 
 
 _STAY = ("stay", "wait", "stay put", "stop")

@@ -9,6 +9,10 @@ make the board impossible to finish, the coach interrupts according to the condi
 - ``justification`` (default): names the failure and the constraint that would break;
 - ``control``: names the failure only;
 - ``none``: never interrupts (the robot halts the game when it becomes unsolvable).
+
+In the two control conditions the coach keeps its reasoning to itself: every question about its
+reasons (why, why not, what if, when do you, what do you think I know) gets "I'm only observing"
+(``why_control`` / ``why_none``), so nothing it says reveals the justification it would have given.
 """
 
 from __future__ import annotations
@@ -50,6 +54,10 @@ from coachbot.sim.sudoku.solver import Solver
 SUDOKU_CONDITIONS = ("justification", "control", "none")
 assert set(SUDOKU_CONDITIONS) == set(CONDITIONS)
 _WARN_KEY = {"row_unique": "warn_row", "neighbours_distinct": "warn_adjacency", "completable": "warn_victory"}
+#: The rule a direct break violates (a block that dooms the board only later breaks "victory").
+_BROKEN_KIND = {"row": "row_unique", "adjacent": "neighbours_distinct"}
+#: Questions about the coach's reasons: answered only in the justification condition.
+REASON_QUESTIONS = ("why", "guess", *questions.HANDLED)
 
 
 @dataclass(frozen=True)
@@ -97,6 +105,7 @@ class SudokuSession(EventStream):
         self.excluded: set[int] = set()
         self.pending: StagingDecision | None = None  # a warning about the block now staged
         self.last_warning: StagingDecision | None = None
+        self.warning_rule: tuple[int, float] | None = None  # (factor, P(missing)) the warning was about
         self.halt: Breakage | None = None
         self.last_said = "none"  # "warning" or "halt": what "why?" is about
         self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
@@ -133,13 +142,13 @@ class SudokuSession(EventStream):
         self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
                                        "condition": self.condition, "mode": self.mode})
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.player.comprehension))})
-        self._say("intro_watch", board=self.domain.name)
+        self._say(self._key("intro_watch"), board=self.domain.name)
         self._emit_belief()
         return self._flush()
 
     def _on_tick(self) -> None:
         if self.finished:
-            self._say("session_over")
+            self._say(self._key("session_over"))
         elif self.mode == "watch":
             self._beat_watch()
         else:
@@ -277,17 +286,22 @@ class SudokuSession(EventStream):
                                             "cell": list(cell_of(index))}}
         if factor is not None:
             data["factor"] = self.domain.factors[factor].factor.id
+        posterior = self.mind.posterior()
         if d.breakage is not None:
             data["breakage"] = d.breakage.to_data()
+        rule = self._rule_at_stake(d, posterior)
+        if rule is not None:
+            data["rule"] = {"factor": self.domain.factors[rule[0]].factor.id, "p_missing": round(rule[1], 4)}
         self._emit("decision", data)
         self.decisions += 1
         self.doomed_seen += bool(d.doomed)
-        self.last_decision = {"decision": d, "speak": speak, "reason": reason, "posterior": self.mind.posterior(),
+        self.last_decision = {"decision": d, "speak": speak, "reason": reason, "posterior": posterior,
                               "colour": self._colour(staged), "cell": index}
         if not speak:
             return
         self.interruptions += 1
         self.pending = self.last_warning = d
+        self.warning_rule = rule
         self.last_said = "warning"
         colour = self._colour(staged)
         highlight = [cell_of(index)]
@@ -295,7 +309,7 @@ class SudokuSession(EventStream):
             self._say("warn_control", colour=colour, highlight=highlight)
             return
         f = self.domain.factors[factor]
-        reason_text = self._reason(d.breakage)
+        reason_text = self._reason(d.breakage, watcher=False)  # said to the player, whoever plays
         if self.domain.phrasing == "algorithm1":
             self._say("algorithm1", highlight=highlight, action=phrase(self.templates, "action_place", colour=colour,
                                                                         cell=self._cell(index)),
@@ -308,19 +322,39 @@ class SudokuSession(EventStream):
         self.mind.explained(factor)
         self._emit_belief()
 
-    def _reason(self, b: Breakage | None) -> str:
+    def _rule_at_stake(self, d: StagingDecision, posterior) -> tuple[int, float] | None:
+        """The factor a doomed staged block is about, with P(the player lacks it) under ``posterior``.
+
+        A direct break names the rule it breaks (the row or the adjacency rule), whichever factor
+        Algorithm 1 chose to correct; a block that only dooms the board later is about the
+        correction's factor (victory, or a rule the propagation runs into)."""
+        if not d.doomed:
+            return None
+        kind = _BROKEN_KIND.get(d.breakage.kind) if d.breakage is not None else None
+        factor = next((i for i, f in enumerate(self.domain.factors) if f.kind == kind), None)
+        if factor is None:
+            factor = d.intervention.correction.factor
+        if factor is None:
+            return None
+        hs = np.arange(len(posterior))
+        return factor, float(posterior[(hs >> factor & 1) == 0].sum())
+
+    def _reason(self, b: Breakage | None, *, watcher: bool | None = None) -> str:
+        """Why the board breaks, in words. ``watcher``: said to someone watching the simulated player
+        (its rows are "the player's"); by default, whenever the session is in watch mode."""
         t = self.templates
+        watcher = self.mode == "watch" if watcher is None else watcher
         if b is None:
             return phrase(t, "reason_deep")
         if b.kind == "row":
-            return phrase(t, "reason_row", row=self._row(b.other[0]), colour=self._colour(b.colour),
+            return phrase(t, "reason_row", row=self._row(b.other[0], watcher), colour=self._colour(b.colour),
                           other=self._cell(b.other))
         if b.kind == "adjacent":
             return phrase(t, "reason_adjacent", colour=self._colour(b.colour), other=self._cell(b.other))
         if b.kind == "no_room":
-            return phrase(t, "reason_no_room", row=self._row(b.row), need=self._colour(b.need))
+            return phrase(t, "reason_no_room", row=self._row(b.row, watcher), need=self._colour(b.need))
         if b.kind == "stuck_cell" and b.repeat is not None:
-            return phrase(t, "reason_stuck_repeat", row=self._row(b.row), repeat=self._colour(b.repeat))
+            return phrase(t, "reason_stuck_repeat", row=self._row(b.row, watcher), repeat=self._colour(b.repeat))
         if b.kind == "stuck_cell":
             return phrase(t, "reason_stuck", target=self._cell(b.target))
         return phrase(t, "reason_deep")
@@ -331,23 +365,28 @@ class SudokuSession(EventStream):
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
-            self._say("guess_reply", intent="guess", guess=self._guess())
+            if not self._observing("guess"):
+                self._say("guess_reply", intent="guess", guess=self._guess())
             return
         move = parse_sudoku_move(text, self.domain.colours, self.domain.letters)
         if isinstance(move, MoveError):
             if move.reason == "no_colour":
                 self._say("which_colour", intent="move", colours=self._colours())
             else:
-                self._say("unknown_colour", intent="move", word=move.word, colours=self._colours())
+                self._say("unknown_colour", intent="move", word=move.word, colours=self._colours(),
+                          n=len(self.domain.colours))
             return
         if move is not None:
             self._typed_move(move)
             return
         intent = questions.parser_for(self.domain).parse(text)
-        if intent.name in questions.HANDLED:
+        # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
+        name = intent.name if intent.name != "unknown" else parse(text).name
+        if name in REASON_QUESTIONS and self._observing(name):
+            return
+        if name in questions.HANDLED:
             questions.answer(self, intent)
             return
-        name = parse(text).name
         if name == "why":
             self._why()
         elif name == "where_are_you":
@@ -358,7 +397,7 @@ class SudokuSession(EventStream):
             else:
                 self._say("repeat", intent="repeat", remember=False, text=self.last_line)
         elif name == "help":
-            self._say("help", intent="help", suggestions=phrase(self.templates, "suggestions"),
+            self._say("help", intent="help", suggestions=phrase(self.templates, self._key("suggestions")),
                       keys=phrase(self.templates, "keys"))
         elif name == "quit":
             if not self.finished:
@@ -371,12 +410,12 @@ class SudokuSession(EventStream):
         elif name in ("yes", "no"):
             self._say("yes_no_nothing", intent=name)
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=phrase(self.templates, "suggestions"))
+            self._say("didnt_catch", intent="unknown", suggestions=phrase(self.templates, self._key("suggestions")))
 
     def _typed_move(self, move: SudokuMove) -> None:
         game = self.game
         if self.finished:
-            self._say("game_over", intent="move", outcome=phrase(self.templates, f"outcome_{game.outcome}"))
+            self._say(self._key("game_over"), intent="move", outcome=phrase(self.templates, f"outcome_{game.outcome}"))
             return
         if self.mode == "watch":
             self.mode = "play"
@@ -384,7 +423,7 @@ class SudokuSession(EventStream):
             # A new player: what the coach learned about the simulated one does not carry over.
             self.mind = SudokuMind(self.domain, self.solver, backend=self.mind.filter.backend)
             self.excluded.clear()
-            self.last_warning, self.last_said, self.last_decision = None, "none", None
+            self.last_warning, self.warning_rule, self.last_said, self.last_decision = None, None, "none", None
             nxt = self._cell(game.human_cell) if game.human_cell is not None else phrase(self.templates, "row_6")
             if game.staged is not None:  # the simulated player's block goes back; it is not a move of yours
                 colour = game.staged
@@ -408,26 +447,25 @@ class SudokuSession(EventStream):
             return
         self._beat_play(move)
 
+    def _observing(self, intent: str) -> bool:
+        """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
+        if self.condition == "justification":
+            return False
+        self._say(f"why_{self.condition}", intent=intent)
+        return True
+
     def _why(self) -> None:
-        watch = self.mode == "watch"
         if self.last_said == "halt" and self.halt is not None:
-            if self.condition == "control":
-                self._say("why_control", intent="why")
-            elif self.condition == "none":
-                self._say("why_halt_silent", intent="why", reason=self._reason(self.halt))
-            else:
-                self._say("why_halt", intent="why", reason=self._reason(self.halt))
+            self._say("why_halt", intent="why", reason=self._reason(self.halt))
             return
         w = self.last_warning
-        if self.last_said == "warning" and w is not None:
-            if self.condition == "control":
-                self._say("why_control", intent="why")
-                return
+        if self.last_said == "warning" and w is not None and self.warning_rule is not None:
             inter = w.intervention
-            f = self.domain.factors[inter.correction.factor]
-            self._say("why_warning_watch" if watch else "why_warning", intent="why", factor=f.factor.name,
-                      p_missing=percent(inter.p_missing), reason=self._reason(w.breakage),
-                      failure=f"{self.domain.costs.failure:g}", cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
+            factor, p_missing = self.warning_rule
+            self._say(self._watch_key("why_warning"), intent="why",
+                      factor=self.domain.factors[factor].factor.name, p_missing=percent(p_missing),
+                      reason=self._reason(w.breakage), failure=f"{self.domain.costs.failure:g}",
+                      cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
             return
         questions.why_silent(self)
 
@@ -437,16 +475,30 @@ class SudokuSession(EventStream):
 
     def _where(self) -> None:
         game = self.game
-        robot = self._cell(game.robot_cell) if game.robot_cell is not None else phrase(self.templates, "row_1")
         placed = sum(1 for v in game.board if v != EMPTY)
         empty = game.board.count(EMPTY)
+        if self.finished:
+            self._say("where_over", intent="where_are_you", outcome=phrase(self.templates, f"outcome_{game.outcome}"),
+                      placed=placed, empty=empty)
+            return
+        robot = (phrase(self.templates, "where_robot", cell=self._cell(game.robot_cell)) if game.robot_cell is not None
+                 else phrase(self.templates, "where_robot_done"))
         if game.human_cell is None:
-            self._say("where_done", intent="where_are_you", robot=robot, empty=empty)
+            self._say(self._watch_key("where_done"), intent="where_are_you", robot=robot, empty=empty)
         else:
-            self._say("where", intent="where_are_you", cell=self._cell(game.human_cell), robot=robot, placed=placed,
+            self._say(self._watch_key("where"), intent="where_are_you", cell=self._cell(game.human_cell), robot=robot, placed=placed,
                       empty=empty)
 
     # ----------------------------------------------------------------- helpers
+    def _key(self, key: str) -> str:
+        """``key_<condition>`` when the dialogue file has one: intros, help and "the game is over"
+        promise only what the coach does in this condition (the default condition uses ``key``)."""
+        return f"{key}_{self.condition}" if self.templates.has(f"{key}_{self.condition}") else key
+
+    def _watch_key(self, key: str) -> str:
+        """``key_watch`` while you watch the simulated player (its rows, not yours), when there is one."""
+        return f"{key}_watch" if self.mode == "watch" and self.templates.has(f"{key}_watch") else key
+
     def _colour(self, c: int) -> str:
         return self.domain.colours[c]
 
@@ -457,8 +509,11 @@ class SudokuSession(EventStream):
         r, c = cell_of(index_or_cell) if isinstance(index_or_cell, int) else index_or_cell
         return phrase(self.templates, "cell", row=r + 1, col=c + 1)
 
-    def _row(self, r: int) -> str:
-        return phrase(self.templates, f"row_{r + 1}")
+    def _row(self, r: int, watcher: bool = False) -> str:
+        # Said to someone watching, the bottom rows are the simulated player's, not theirs.
+        key = f"row_{r + 1}"
+        watch = f"{key}_watch"
+        return phrase(self.templates, watch if watcher and self.templates.has(watch) else key)
 
     def _emit_step(self, p: Placement) -> None:
         self._emit("world_step", {"position": list(p.cell), "action": f"place {self._colour(p.colour)}",

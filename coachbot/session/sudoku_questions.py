@@ -18,9 +18,11 @@ numbers logs a ``question`` event first.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
+from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import Intent, Parser
 from coachbot.dialogue.vocabulary import sudoku_vocabulary
 from coachbot.session.answers import fixed as _fixed
@@ -55,17 +57,18 @@ def answer(s: SudokuSession, intent: Intent) -> None:
     elif name == "why_didnt_you" and "colour" not in slots and slots.get("kind") != "colour":
         why_silent(s, intent=name, didnt=True)
     else:
-        _contrast(s, name, slots)
+        _contrast(s, name, slots, intent.text)
 
 
 # ---------------------------------------------------------------------- silences
 def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) -> None:
     """Explain the last decision to stay quiet with its numbers (the warning, for "why didn't you?")."""
     ld = s.last_decision
-    if didnt and s.last_warning is not None and (ld is None or ld["speak"]):
+    if didnt and s.last_warning is not None and s.warning_rule is not None and (ld is None or ld["speak"]):
         w = s.last_warning
-        f = s.domain.factors[w.intervention.correction.factor]
-        s._say("sd_why_didnt_warned", intent=intent, factor=f.factor.name, reason=s._reason(w.breakage),
+        factor, p_missing = s.warning_rule
+        s._say(s._watch_key("sd_why_didnt_warned"), intent=intent, factor=s.domain.factors[factor].factor.name,
+               p_missing=percent(p_missing), reason=s._reason(w.breakage),
                benefit=f"{w.intervention.benefit:.0f}", cost=f"{w.intervention.cost:g}")
         return
     if ld is None:
@@ -86,19 +89,30 @@ def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) ->
 
 
 # ---------------------------------------------------------------------- contrasts
-def _contrast(s, name: str, slots: dict[str, str]) -> None:
-    ident = slots.get("colour") or (slots.get("alternative") if slots.get("kind") == "colour" else None)
-    colours = [c.lower() for c in s.domain.colours]
-    if ident is None or ident not in colours:
-        s._say("sd_alt_unknown", intent=name, colours=s._colours())
+def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
+    fraction = _FRACTION.search(text)
+    if fraction:  # "2.5" would otherwise be read as the colour 2
+        s._say("sd_not_whole", intent=name, number=fraction.group(0), n=len(s.domain.colours), size=SIZE)
         return
-    colour = colours.index(ident)
-    if "cell" in slots:
+    cell = None
+    if "cell" in slots:  # a cell off the board first: "row 0" is the mistake, whatever the colour
         r, c = (int(v) - 1 for v in slots["cell"].split(","))
         if not (0 <= r < SIZE and 0 <= c < SIZE):
             s._say("sd_bad_cell", intent=name, row=r + 1, col=c + 1, size=SIZE)
             return
-        index = cell_index((r, c))
+        cell = (r, c)
+    ident = slots.get("colour") or (slots.get("alternative") if slots.get("kind") == "colour" else None)
+    colours = [c.lower() for c in s.domain.colours]
+    if ident is None or ident not in colours:
+        number = _stray_number(text)
+        if number is not None:
+            s._say("sd_no_such_colour", intent=name, number=number, n=len(colours), colours=s._colours())
+        else:
+            s._say("sd_alt_unknown", intent=name, colours=s._colours(), n=len(colours))
+        return
+    colour = colours.index(ident)
+    if cell is not None:
+        index = cell_index(cell)
     elif s.game.human_cell is not None:
         index = s.game.human_cell
     else:
@@ -127,10 +141,23 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
         fields["share"] = percent(check.after.count / check.before.count) if check.before.count else "0"
         outcome = "fine"
     prefix = "sd_what_if" if name == "what_if" else "sd_why_not"
-    if outcome == "fine" and prefix == "sd_why_not" and s.game.staged is not None and index == s.game.human_cell:
+    if (outcome == "fine" and prefix == "sd_why_not" and s.game.staged not in (None, colour)
+            and index == s.game.human_cell):
         fields["staged"] = s._colour(s.game.staged)
         outcome = "fine_staged"
-    s._say(f"{prefix}_{outcome}", intent=name, highlight=[divmod(index, SIZE)], **fields)
+    s._say(s._watch_key(f"{prefix}_{outcome}"), intent=name, highlight=[divmod(index, SIZE)], **fields)
+
+
+_FRACTION = re.compile(r"[-+]?\d+[.,]\d+")
+
+
+def _stray_number(text: str) -> str | None:
+    """A number in ``text`` outside its cell ("9" in "what if I put 9 in row 2, column 3?")."""
+    low = text.lower()
+    for pattern in CELL_PATTERNS:
+        low = pattern.sub(" ", low)
+    m = re.search(r"[-+]?\d+", low)
+    return m.group(0) if m else None
 
 
 def _before(s, board) -> Completions:
@@ -156,8 +183,7 @@ def _policy(s, name: str) -> None:
     staged = s.decisions
     _record(s, name, {}, decisions=staged, interruptions=s.interruptions, doomed_seen=s.doomed_seen,
             cost=s.domain.costs.interrupt, failure=s.domain.costs.failure, condition=s.condition)
-    key = "sd_policy_none" if s.condition == "none" else "sd_policy"
-    s._say(key, intent=name, cost=f"{s.domain.costs.interrupt:g}", failure=f"{s.domain.costs.failure:g}",
+    s._say("sd_policy", intent=name, cost=f"{s.domain.costs.interrupt:g}", failure=f"{s.domain.costs.failure:g}",
            staged=staged, doomed=s.doomed_seen, interruptions=s.interruptions)
 
 

@@ -5,7 +5,9 @@ factor walks (``tick`` turns), or you move it with typed directions (the first o
 After every move the coach updates its belief over the 2^n comprehension hypotheses and decides,
 with Algorithm 1 and the RARE-POMDP's cost of interrupting, whether to tell the agent about a
 reward it seems to be missing. Conditions as in the Sudoku: ``justification`` (default),
-``control`` (says the route is poor, not why) and ``none``.
+``control`` (says the route is poor, not why) and ``none``. In the two control conditions every
+question about the coach's reasons (why, why not, what if, when do you, what do you do when,
+what do you think it knows) gets "I'm only observing" (``grid_why_control`` / ``grid_why_none``).
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ from coachbot.sim.rare_params import (
 )
 
 GRID_CONDITIONS = ("justification", "control", "none")
+#: Questions about the coach's reasons: answered only in the justification condition.
+REASON_QUESTIONS = ("why", "guess", *questions.HANDLED)
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
 
 
@@ -72,6 +76,7 @@ class TwoRewardsSession(EventStream):
         self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
         self._predicates: PredicateSet | None = None
         self.last_action: str | None = None
+        self.prompted = False  # "it's your move" said since the last move (said once per wait)
         self.interruptions = 0
         self.last_line: str | None = None
 
@@ -101,16 +106,17 @@ class TwoRewardsSession(EventStream):
         self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
                                        "condition": self.condition, "mode": self.mode})
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.comprehension))})
-        self._say("grid_intro_watch", start=self._cell(self.position))
+        self._say(self._key("grid_intro_watch"), start=self._cell(self.position))
         self._emit("comprehension", self.mind.summary())
         return self._flush()
 
     def _on_tick(self) -> None:
         if self.finished:
-            self._say("grid_session_over")
+            self._say(self._key("grid_session_over"))
         elif self.mode == "watch":
             self._agent_step()
-        else:
+        elif not self.prompted:  # a clock ticking while you think: say it once, not every tick
+            self.prompted = True
             self._say("grid_your_move")
 
     def _on_say(self, text: str) -> None:
@@ -156,7 +162,7 @@ class TwoRewardsSession(EventStream):
         nxt, reward, outcome = mdp_step(self.grid.mdp, state, ACTION_NAMES.index(action), self._rng_world)
         cell = self.grid.cell_of(nxt)
         self.position, self.steps, self.score = cell, self.steps + 1, self.score + reward
-        self.last_action = action
+        self.last_action, self.prompted = action, False
         self.trail.append(cell)
         self._emit("world_step", {"position": list(cell), "action": action, "reward": reward,
                                   "slipped": outcome != ACTION_NAMES.index(action) and self.domain.slip > 0,
@@ -184,9 +190,9 @@ class TwoRewardsSession(EventStream):
                                    "interruptions": self.interruptions})
         if outcome == "terminal":
             place = next(f.place for f in self.domain.factors if f.cell == self.position)
-            self._say("grid_arrived", place=place, steps=self.steps, score=f"{self.score:g}")
+            self._say("grid_arrived", place=place, steps=self.steps_phrase(self.steps), score=self.points(self.score))
         elif outcome == "timeout":
-            self._say("grid_timeout", steps=self.steps, score=f"{self.score:g}")
+            self._say("grid_timeout", steps=self.steps_phrase(self.steps), score=self.points(self.score))
 
     # ----------------------------------------------------------------- the coach
     def _coach_decides(self) -> None:
@@ -229,12 +235,13 @@ class TwoRewardsSession(EventStream):
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
-            self._say("guess_reply", intent="guess", guess=self._guess())
+            if not self._observing("guess"):
+                self._say("guess_reply", intent="guess", guess=self._guess())
             return
         action = parse_grid_move(text)
         if action is not None:
             if self.finished:
-                self._say("grid_session_over", intent="move")
+                self._say(self._key("grid_session_over"), intent="move")
                 return
             if self.mode == "watch":
                 self.mode = "play"
@@ -247,15 +254,18 @@ class TwoRewardsSession(EventStream):
             self._move(action, reply=True)
             return
         intent = questions.parser_for(self.domain).parse(text)
-        if intent.name in questions.HANDLED:
+        # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
+        name = intent.name if intent.name != "unknown" else parse(text).name
+        if name in REASON_QUESTIONS and self._observing(name):
+            return
+        if name in questions.HANDLED:
             questions.answer(self, intent)
             return
-        name = parse(text).name
         if name == "why":
             self._why()
         elif name == "where_are_you":
-            self._say("grid_where", intent="where_are_you", cell=self._cell(self.position), steps=self.steps,
-                      score=f"{self.score:g}")
+            self._say("grid_where_over" if self.finished else "grid_where", intent="where_are_you",
+                      cell=self._cell(self.position), steps=self.steps_phrase(self.steps), score=self.points(self.score))
         elif name == "repeat":
             if self.last_line is None:
                 self._say("repeat_nothing", intent="repeat")
@@ -279,25 +289,29 @@ class TwoRewardsSession(EventStream):
             else:
                 self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
+    def _observing(self, intent: str) -> bool:
+        """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
+        if self.condition == "justification":
+            return False
+        self._say(f"grid_why_{self.condition}", intent=intent)
+        return True
+
     def _why(self) -> None:
         w = self.last_warning
         if w is None:
             questions.why_silent(self)
             return
-        if self.condition == "control":
-            self._say("grid_why_control", intent="why")
-            return
         inter = w.intervention
         f = self.domain.factors[inter.correction.factor]
         c = inter.correction
         self._say("grid_why_warning_watch" if self.mode == "watch" else "grid_why_warning", intent="why",
-                  factor=f.factor.name, p_missing=percent(inter.p_missing), value_estimate=f"{c.value_estimate:g}",
-                  value_corrected=f"{c.value_corrected:g}", cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
+                  factor=f.factor.name, p_missing=percent(inter.p_missing), value_estimate=self.points(c.value_estimate),
+                  value_corrected=self.points(c.value_corrected), cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
 
     def suggestions(self) -> str:
         """What can be asked, with this grid's own reward names in the examples."""
         real = [f for f in self.domain.factors if not f.factor.imagined]
-        return phrase(self.templates, "grid_suggestions", reward=real[0].factor.name if real else "")
+        return phrase(self.templates, self._key("grid_suggestions"), reward=real[0].factor.name if real else "")
 
     def question_predicates(self) -> PredicateSet:
         """The predicates SPEAR-IP describes the policy's state regions with (built once)."""
@@ -310,6 +324,23 @@ class TwoRewardsSession(EventStream):
                           watch=self.mode == "watch", prefix="grid_")
 
     # ----------------------------------------------------------------- helpers
+    def _key(self, key: str) -> str:
+        """``key_<condition>`` when the dialogue file has one: intros, help and "the episode is over"
+        promise only what the coach does in this condition (the default condition uses ``key``)."""
+        return f"{key}_{self.condition}" if self.templates.has(f"{key}_{self.condition}") else key
+
+    def points(self, x: float) -> str:
+        """``"1 point"``, ``"94 points"``, ``"2.5 points"`` (rounded to one decimal)."""
+        return self._count("grid_points", x)
+
+    def steps_phrase(self, x: float) -> str:
+        """``"1 step"``, ``"6 steps"``, ``"6.4 steps"`` (an average over sampled rollouts)."""
+        return self._count("grid_steps", x)
+
+    def _count(self, key: str, x: float) -> str:
+        n = f"{round(float(x), 1):g}"
+        return phrase(self.templates, f"{key}_one" if n in ("1", "-1") else key, n=n)
+
     def _cell(self, cell: Cell) -> str:
         return phrase(self.templates, "grid_cell", row=cell[0] + 1, col=cell[1] + 1)
 

@@ -14,11 +14,13 @@ comes from ``dialogues/rare.toml``; every answer with numbers logs a ``question`
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import Intent, Parser
 from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
@@ -47,12 +49,16 @@ def parser_for(domain) -> Parser:
 def answer(s: TwoRewardsSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    unknown = _unknown_reward(s, intent.text)
+    if unknown is not None:  # "the +1000" is not the +100, "the -10" not the +10
+        s._say("grid_no_such_reward", intent=name, reward=unknown, rewards=_rewards(s))
+        return
     if name == "why_didnt_you" and not _has_target(slots):
         why_silent(s, intent=name, didnt=True)
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         if s.finished:
-            s._say("grid_session_over", intent=name)
+            s._say(s._key("grid_session_over"), intent=name)
         else:
             _contrast(s, name, slots)
     elif name == "when_do_you":
@@ -80,13 +86,31 @@ def why_silent(s: TwoRewardsSession, *, intent: str = "why", didnt: bool = False
         if c.factor is not None:
             fields["factor"] = s.domain.factors[c.factor].factor.name
         fields.update(hypothesis=_hypothesis(s, c.estimate), p=percent(float(ld["posterior"][c.estimate])),
-                      value_estimate=f"{c.value_estimate:g}", gain=f"{c.value_corrected - c.value_estimate:g}")
+                      value_estimate=s.points(c.value_estimate), gain=s.points(c.value_corrected - c.value_estimate))
         reason = _fixed(s, f"grid_silent_{ld['reason']}", **fields)
     s._say("grid_why_silent", intent=intent, reason=reason, guess=s._guess())
 
 
 def _benefit(inter) -> dict[str, str]:
     return {"benefit": f"{inter.benefit:.0f}", "cost": f"{inter.cost:g}"}
+
+
+def _unknown_reward(s, text: str) -> str | None:
+    """A reward value named in ``text`` that no reward of the grid has ("+1000", "-10"), as typed.
+
+    Numbers inside a cell ("row 2, column 3") are not rewards; "+10", "10" and "10 points" all
+    name a +10, but "-10" does not."""
+    low = text.lower()
+    for pattern in CELL_PATTERNS:
+        low = pattern.sub(" ", low)
+    values = {float(f.reward) for f in s.domain.factors}
+    for m in _NUMBER.finditer(low):
+        if float(m.group(0)) not in values:
+            return m.group(0)
+    return None
+
+
+_NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?!\w|\.\d|\s+(?:steps?|moves?|times)\b)")
 
 
 def _hypothesis(s, h: int) -> str:
@@ -157,7 +181,7 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
     _record(s, name, slots, target=[kind, _target_id(s, kind, what)], alternative=_stats(other),
             recommendation=_stats(mine))
     fields = {"label": label, "route": _route(s, other), "mine": _route(s, mine),
-                  "diff": f"{round(mine.total - other.total, 1):g}"}
+              "diff": s.points(mine.total - other.total)}
     if name == "what_if":
         key = "grid_what_if"
     elif other.total > mine.total + 0.5:
@@ -174,7 +198,7 @@ def _route(s, r: q.RouteStats) -> str:
     else:
         end = s._cell(r.end)
     key = "grid_route_risk" if r.samples > 1 else "grid_route"
-    return _fixed(s, key, end=end, steps=f"{round(r.steps, 1):g}", total=f"{round(r.total, 1):g}",
+    return _fixed(s, key, end=end, steps=s.steps_phrase(r.steps), total=s.points(r.total),
                   p_reward=percent(r.p_reward), samples=r.samples)
 
 

@@ -57,7 +57,10 @@ class SudokuMind:
         """Condition the belief on the player staging ``colour`` for cell ``index``."""
         if self.space.n == 0:
             return  # nothing to learn about: the posterior stays uniform
-        lp = self.policies.log_policies(board, index, self._all, excluded)[:, colour]
+        # A colour put back after a warning is assumed not to be picked again; a player who picks it
+        # anyway shows that it was not excluded for them (and conditioning on a move every
+        # hypothesis gives probability 0 would say nothing at all).
+        lp = self.policies.log_policies(board, index, self._all, excluded - {colour})[:, colour]
         self.filter.observe(lp)
 
     def explained(self, factor: int) -> None:
