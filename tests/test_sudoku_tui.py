@@ -98,3 +98,13 @@ async def test_two_rewards_play_mode_prompts_once_per_wait(tmp_path):
         await pilot.pause()
         said = [e.data["template"] for e in app.runner.events if e.kind == "coach_utterance"]
         assert app.session.mode == "play" and sum(t.startswith("grid_your_move") for t in said) == 1
+
+
+def test_control_conditions_hide_the_belief_panel():
+    for scenario, render in (("sudoku", render_sudoku), ("two-rewards", render_grid)):
+        for condition in ("none", "control", "justification"):
+            s = open_scenario(scenario, seed=0, condition=condition)
+            s.start()
+            plain = render(s.view(), max_width=60, max_height=30).plain
+            hidden = condition != "justification"
+            assert ("P(knows)" not in plain and "hidden" in plain) == hidden, (scenario, condition)

@@ -126,7 +126,7 @@ class TwoRewardsSession(EventStream):
         """A plain snapshot for the world view."""
         return {"passable": self.domain.passable, "factors": self.domain.factors, "position": self.position,
                 "trail": tuple(self.trail), "steps": self.steps, "score": self.score, "outcome": self.outcome,
-                "belief": self.mind.summary(), "mode": self.mode, "name": self.domain.name,
+                "belief": self.mind.summary(), "mode": self.mode, "name": self.domain.name, "condition": self.condition,
                 "route": tuple(self.grid.cell_of(s) for s in self.pending.route.states) if self.pending else ()}
 
     # ----------------------------------------------------------------- moves

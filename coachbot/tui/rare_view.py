@@ -1,5 +1,6 @@
 """World views of the RARE scenarios: the colour-Sudoku board and the two-rewards grid, each with
-a belief panel showing the posterior over comprehension hypotheses, updated after every move.
+a belief panel showing the posterior over comprehension hypotheses, updated after every move
+(hidden from the participant in the ``none`` and ``control`` conditions).
 
 The render functions are pure (a session's ``view()`` snapshot in, a Rich ``Text`` no larger than
 the space out), so tests can check them without an app. The widgets warm up pomegranate in a
@@ -83,6 +84,18 @@ def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
     return out[:rows]
 
 
+#: Conditions whose participant must not see what the coach believes (the study's baselines): the
+#: panel says it is hidden; the log and the experimenter's F2 inspector keep the numbers.
+HIDDEN_BELIEF = ("none", "control")
+
+
+def belief_panel(belief: dict, condition: str | None, width: int, rows: int) -> list[Text]:
+    """:func:`belief_lines`, or one line saying the belief is hidden in a control condition."""
+    if condition in HIDDEN_BELIEF:
+        return _wrapped(_w("tui_belief_hidden", condition=condition), width, "dim")[:rows]
+    return belief_lines(belief, width, rows)
+
+
 def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
     """Draw a :class:`~coachbot.session.sudoku.SudokuView`: board, staged block, robot's blocks, belief."""
     if max_width < 1 or max_height < 1:
@@ -135,7 +148,7 @@ def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
     room = max_height - len(lines) - 1
     if room > 1:
         lines.append(Text(""))
-        lines.extend(belief_lines(view.belief, max_width, room))
+        lines.extend(belief_panel(view.belief, view.condition, max_width, room))
     return _assemble(lines, max_width, max_height)
 
 
@@ -177,7 +190,7 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
     room = max_height - len(lines) - 1
     if room > 1:
         lines.append(Text(""))
-        lines.extend(belief_lines(view["belief"], max_width, room))
+        lines.extend(belief_panel(view["belief"], view.get("condition"), max_width, room))
     return _assemble(lines, max_width, max_height)
 
 
