@@ -230,8 +230,11 @@ def _study(args: argparse.Namespace) -> int:
     import importlib
 
     from coachbot.bench import print_rows
-    from coachbot.studies import STUDIES
+    from coachbot.studies import STUDIES, WRITES_LOGS
 
+    if args.logs is not None and args.name not in WRITES_LOGS:
+        raise CoachbotError(f"--logs: the {args.name} study writes no session logs (only "
+                            f"{' and '.join(sorted(WRITES_LOGS))} do)")
     _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
     result = getattr(importlib.import_module(module), func)(args)

@@ -23,3 +23,6 @@ STUDIES: dict[str, tuple[str, str]] = {
     "spear-scenarios": ("coachbot.session.spear_studies:study",
                         "episodic reward before/after SPEAR updates in navigation, fire rescue and cleaning (C3/C2/C1)"),
 }
+
+#: The studies that play sessions and can write each one's log (``--logs DIR``).
+WRITES_LOGS = frozenset({"rare", "justification"})

@@ -49,6 +49,7 @@ _PLACE_STAGED = re.compile(r"^(place|put|drop|play|set)( it)?( down| there)?$|^p
 _WAIT = re.compile(r"^(wait|pass|skip|hold on)$")
 _CELL = re.compile(r"\s+(?:at|in|on|to)\s+(?:row\s+)?(\d+)\s*(?:column\s+|col\s+)?(\d+)$")
 _ODD_NUMBER = re.compile(r"(?<![\w.])(?:[-+]\d+(?:[.,]\d+)?|\d+[.,]\d+)")
+_BEFORE_CELL = re.compile(r"\b(?:at|in|on|to|into)\b", re.I)
 _QUESTION = re.compile(r"^(what do(es)? (you think )?(i|the player|they|he|she|the agent|it) know|what am i missing"
                        r"|guess|your guess|belief|what do you think)\b")
 
@@ -102,8 +103,9 @@ def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") ->
         if len(rest) == 1 and _colour(rest[0], colours, "") is not None:
             return SudokuMove("stage", _colour(rest[0], colours, ""), cell)
         return None
-    odd = _ODD_NUMBER.search(text)
-    if kind is not None and odd:  # normalising would read "-1" as 1 and "2.5" as two words
+    # normalising would read "-1" as 1 and "2.5" as two words; only the colour's part counts ("at 1,2" is a cell)
+    odd = _ODD_NUMBER.search(_BEFORE_CELL.split(text, maxsplit=1)[0])
+    if kind is not None and odd:
         return MoveError("unknown_colour", odd.group(0))
     if not rest:
         return MoveError("no_colour", "")

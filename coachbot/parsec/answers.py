@@ -6,6 +6,8 @@ that says both ("yes no", "no... yes") is not an answer: it is asked again.
 Example:
     >>> [yes_no(t) for t in ("Yes, the cup", "nope", "no idea", "I'm not sure", "banana", "yes no")]
     ['yes', 'no', 'unsure', 'unsure', None, None]
+    >>> [yes_no(t) for t in ("yes, no problem", "yeah no worries", "no, y is wrong")]
+    ['yes', 'yes', 'no']
 """
 
 from __future__ import annotations
@@ -36,8 +38,7 @@ def yes_no(text: str) -> str | None:
         return None
     if _UNSURE.search(t):
         return UNSURE
-    words = set(t.split())
-    if words & _BARE_YES and words & _BARE_NO:
+    if _contradicts(t):
         return None
     if any(t.startswith(p) for p in _NO_PHRASES):
         return NO
@@ -49,6 +50,16 @@ def yes_no(text: str) -> str | None:
     if first in _NO:
         return NO
     return None
+
+
+def _contradicts(t: str) -> bool:
+    """A reply made only of bare yes and no words, with both in it ("yes no", "no, yes", "yeah nope").
+
+    "Yes, no problem" or "no, y is wrong" say one thing and then talk on: not a contradiction.
+    """
+    words = t.split()
+    return (all(w in _BARE_YES or w in _BARE_NO for w in words)
+            and any(w in _BARE_YES for w in words) and any(w in _BARE_NO for w in words))
 
 
 def is_unsure(text: str) -> bool:

@@ -42,7 +42,9 @@ NEXT_OBJECT = "next object"
 #: Words a cleaning question may put after "the" that name no object ("the rest", "the robot").
 FILLERS = frozenset(("rest", "others", "other", "robot", "table", "trash", "bin", "everything", "anything",
                      "something", "all", "one", "ones", "thing", "things", "object", "objects", "item", "items",
-                     "stuff", "lot", "same", "first", "next", "last", "plan"))
+                     "stuff", "lot", "same", "first", "next", "last", "plan", "whole", "left", "right",
+                     "middle", "front", "back", "side", "end", "way", "moment", "time", "start", "opposite",
+                     "best", "usual", "rule", "reason", "robots", "kind", "type", "sort"))
 
 
 @dataclass(frozen=True)

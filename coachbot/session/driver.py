@@ -41,11 +41,12 @@ class SessionRunner:
         session: A not yet started session.
         log_path: Where to write the log; parent folders are created.
         clock: Nanosecond clock for log times (injected so tests and replays can fix it).
-        overwrite: Replace a file already at ``log_path`` (otherwise :class:`~coachbot.errors.LogError`).
+
+    Raises:
+        LogError: A file is already at ``log_path`` (the CLI's ``--overwrite`` removes it first).
     """
 
-    def __init__(self, session: Session, log_path: str | Path | None, *, clock: Callable[[], int] = time.time_ns,
-                 overwrite: bool = False):
+    def __init__(self, session: Session, log_path: str | Path | None, *, clock: Callable[[], int] = time.time_ns):
         self.session = session
         self.clock = clock
         self.events: list[Event] = []
@@ -55,8 +56,7 @@ class SessionRunner:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             metadata = dict(session.metadata())
             metadata.setdefault("wordnet", wordnet_status())  # grounding falls back to it: replays need the same
-            self.recorder = SessionRecorder(self.log_path, metadata=metadata, attachments=session.attachments(),
-                                            overwrite=overwrite)
+            self.recorder = SessionRecorder(self.log_path, metadata=metadata, attachments=session.attachments())
 
     def start(self) -> list[Event]:
         return self._record(self.session.start())

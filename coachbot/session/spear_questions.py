@@ -74,7 +74,8 @@ def parser_for(scenario: str, domain: Any) -> Parser:
 def answer(s: SpearTaskSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
-    if s.agent is not None and not s.finished and s.answer_unknown_name(intent):
+    named = any(k in slots for k in ("alternative", "object", "place", "region"))
+    if s.agent is not None and not s.finished and not named and s.answer_unknown_name(intent):
         return  # the question names something this world has not got ("there's no laptop on this table")
     target = s.target(slots)
     if target is None and s.agent is not None and not s.finished and s.answer_unresolved(name, slots):
@@ -94,6 +95,11 @@ def answer(s: SpearTaskSession, intent: Intent) -> None:
         _what_do_you_do(s, slots, target)
     else:
         _when_do_you(s, slots, target)
+
+
+def _relative(entity_id: str) -> bool:
+    """Names that stand for another place here ("upstairs", "this floor") or for none ("the fourth floor")."""
+    return "@" in entity_id or entity_id.startswith("nofloor:") or entity_id == "floor:any"
 
 
 class QuestionHooks:
@@ -215,8 +221,12 @@ class QuestionHooks:
     def _named(self) -> list[Target]:
         """The places and things this domain's vocabulary names, resolved (directions and verbs left out)."""
         found = (self.entity_target(e.kind, e.id) for e in self.parser.vocabulary.entities
-                 if e.kind not in ("direction", "action"))
-        return [t for t in found if t is not None]
+                 if e.kind not in ("direction", "action") and not _relative(e.id))
+        out: dict[str, Target] = {}
+        for t in found:
+            if t is not None:
+                out.setdefault(t.place, t)  # each place once, whatever name reached it
+        return list(out.values())
 
     def known(self) -> str:
         """Some of the names an alternative can be, for "which do you mean?"."""
