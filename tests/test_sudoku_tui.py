@@ -108,3 +108,19 @@ def test_control_conditions_hide_the_belief_panel():
             plain = render(s.view(), max_width=60, max_height=30).plain
             hidden = condition != "justification"
             assert ("P(knows)" not in plain and "hidden" in plain) == hidden, (scenario, condition)
+
+
+def test_control_conditions_do_not_draw_the_warned_route():
+    from coachbot.session.turns import UserTurn
+
+    for condition, drawn in (("control", False), ("justification", True)):
+        g = open_scenario("two-rewards", seed=0, condition=condition)
+        g.start()
+        for _ in range(30):  # watch until the coach warns (a route is pending)
+            g.step(UserTurn.tick())
+            if g.view()["route"]:
+                break
+        assert g.view()["route"], condition
+        rows = g.view()["passable"].shape[0]
+        grid = render_grid(g.view(), max_width=60, max_height=30).plain.split("\n")[1:1 + rows]  # the map only
+        assert any("·" in row for row in grid) == drawn, condition

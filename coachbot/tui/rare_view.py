@@ -1,6 +1,6 @@
 """World views of the RARE scenarios: the colour-Sudoku board and the two-rewards grid, each with
 a belief panel showing the posterior over comprehension hypotheses, updated after every move
-(hidden from the participant in the ``none`` and ``control`` conditions).
+(hidden from the participant in the ``none`` and ``control`` conditions, as is the grid's warned route).
 
 The render functions are pure (a session's ``view()`` snapshot in, a Rich ``Text`` no larger than
 the space out), so tests can check them without an app. The widgets warm up pomegranate in a
@@ -159,7 +159,9 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
     passable = view["passable"]
     h, w = passable.shape
     factors = {f.cell: f for f in view["factors"]}
-    trail, route = set(view["trail"]), set(view["route"])
+    # the warned route shows where the warning is about: an explanation the control conditions do not give
+    trail = set(view["trail"])
+    route = set(view["route"]) if view.get("condition") not in HIDDEN_BELIEF else set()
     steps = _w("tui_steps", steps=view["steps"], score=format(view["score"], "g"))
     lines = [Text(f"{view['name']} · {steps}"[:max_width], style="bold")]
     labels = [f"{f.reward:+g}" if not f.factor.imagined else "?" for f in view["factors"]]
