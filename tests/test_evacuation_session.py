@@ -219,3 +219,12 @@ def test_registry_lists_the_session_conditions():
     from coachbot.session.evacuation import CONDITIONS
 
     assert SCENARIOS["evacuation"].conditions == CONDITIONS
+
+
+def test_once_over_the_silent_condition_does_not_offer_why():
+    # "why?" only says "I'm only observing" in the silent condition, so its "it's over" doesn't offer it.
+    for condition, key in (("silent", "session_over_observing"), (None, "session_over")):
+        session, _ = play(seed=0, condition=condition, says=())
+        said = [e.data for e in session.step(UserTurn.tick()) if e.kind == "coach_utterance"]
+        assert [d["template"].rsplit(".", 1)[0] for d in said] == [key]
+        assert ("ask why" in said[0]["text"]) == (condition is None)

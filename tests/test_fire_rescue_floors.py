@@ -199,7 +199,7 @@ def test_upstairs_from_the_top_floor_and_a_stairwell_that_stops_short(tower):
     assert q["numbers"]["above"] is None and q["numbers"]["floor"] == 3
     q, said = _ask(s, "why didn't you take the south stairs down?")
     assert said["template"].startswith("no_flight_down")
-    assert said["text"].startswith("The south stairs don't go down to the second floor")
+    assert said["text"].startswith("The south stairs ") and "down to the second floor from here" in said["text"]
     q, said = _ask(s, "what if I went downstairs?")
     assert q["numbers"]["target"] == ["region", "floor:2"] and "Heading straight for the second floor" in said["text"]
 
@@ -260,3 +260,46 @@ def test_relative_floors_parse_to_their_ids(three_floors, text, intent, slots):
 
     parsed = parser_for("fire-rescue", three_floors).parse(text)
     assert (parsed.name, parsed.slots) == (intent, slots)
+
+
+
+BUNGALOW = '''
+[scenario]
+id = "fire-rescue"
+name = "Bungalow"
+
+[map]
+terrain = """
+#######
+#....S#
+#######
+"""
+rooms = """
+.......
+.kk....
+.......
+"""
+
+[floors]
+names = ["the ground floor"]
+
+[rooms.k]
+id = "kitchen"
+phrase = "the kitchen"
+
+[people]
+victims = ["kitchen@1"]
+
+[rewards]
+
+[coach]
+threshold = -25.0
+'''
+
+
+def test_a_floor_a_one_floor_building_has_not_got_is_said_in_the_singular():
+    s = _session(parse_fire_rescue(BUNGALOW, "<bungalow>"))
+    for text in ("what if I go to the second floor?", "why not go to the third floor?"):
+        _, said = _ask(s, text)
+        assert said["template"].startswith("no_such_floor_one") and "ground floor" in said["text"]
+        assert "floors" not in said["text"]

@@ -7,7 +7,9 @@ from coachbot.errors import DomainError
 from coachbot.mind.comprehension import ComprehensionFilter
 from coachbot.paths import domains_dir
 from coachbot.scenarios import open_scenario
+from coachbot.session import sudoku_questions, two_rewards_questions
 from coachbot.session.driver import SessionRunner
+from coachbot.session.observing import REASON_QUESTIONS
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.sim.gridworld.domain import load_two_rewards, parse_two_rewards
@@ -128,3 +130,15 @@ def test_loader_error_gives_the_line():
     with pytest.raises(DomainError) as err:
         parse_two_rewards(text, "bad.toml")
     assert err.value.line == next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("slip"))
+
+
+def test_once_over_the_control_conditions_offer_no_why_and_share_the_reason_questions():
+    for module in (sudoku_questions, two_rewards_questions):
+        assert REASON_QUESTIONS == ("why", "guess", *module.HANDLED)
+    for condition, key in (("none", "grid_session_over_observing"), ("control", "grid_session_over_observing"),
+                           ("justification", "grid_session_over")):
+        s, _ = run("two-rewards", condition, [UserTurn.tick()] * 40)
+        assert s.finished
+        over = coach(s.step(UserTurn.tick()))
+        assert [d["template"].rsplit(".", 1)[0] for d in over] == [key]
+        assert ("ask why" in over[0]["text"]) == (condition == "justification")

@@ -482,3 +482,12 @@ def test_docstring_examples_run(module):
 
     result = doctest.testmod(importlib.import_module(module))
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_once_over_the_silent_condition_does_not_offer_why():
+    session, _ = play("navigation", condition="silent")
+    while not session.finished:
+        session.step(UserTurn.tick())
+    said = [e.data for e in session.step(UserTurn.tick()) if e.kind == "coach_utterance"]
+    assert [d["template"].rsplit(".", 1)[0] for d in said] == ["session_over_observing"]
+    assert "why" not in said[0]["text"]

@@ -249,3 +249,19 @@ def test_no_factors_means_a_uniform_belief_and_a_silent_coach():
     belief = [e.data for e in events if e.kind == "comprehension"][-1]
     assert [h["p"] for h in belief["hypotheses"]] == [1.0]
     assert coach(s.step(UserTurn.say("what do you think I know?")))[-1]["text"].startswith("I have nothing to go on")
+
+
+@pytest.mark.parametrize("condition", ["control", "none"])
+def test_once_over_the_control_conditions_offer_no_why(condition):
+    # Both control conditions share the *_observing lines: no "ask why", and help lists no why-question.
+    s, _ = play(["stage red", "place"], condition=condition)
+    while not s.finished:
+        s.step(UserTurn.tick())
+    over = coach(s.step(UserTurn.tick()))
+    assert [d["template"].rsplit(".", 1)[0] for d in over] == ["session_over_observing"]
+    help_ = coach(s.step(UserTurn.say("help")))[-1]["text"]
+    assert "why" not in over[0]["text"] and "why" not in help_.lower()
+    s, _ = play(["stage red", "place"], condition="justification")
+    while not s.finished:
+        s.step(UserTurn.tick())
+    assert "ask why" in coach(s.step(UserTurn.tick()))[0]["text"]

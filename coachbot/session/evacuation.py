@@ -280,6 +280,8 @@ class EvacuationSession(EventStream):
 
     def _say(self, key: str, *, intent: str | None = None, highlight=frozenset(), remember: bool = True,
              **fields: Any) -> Utterance:
+        if key == "session_over" and self.condition == "silent":  # "why?" answers nothing here
+            key = "session_over_observing"
         return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
                            remember=remember)
 

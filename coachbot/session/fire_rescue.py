@@ -188,7 +188,8 @@ class FireRescueSession(SpearTaskSession):
             return True
         n = int(ident.partition(":")[2])
         record(self, intent, slots, floor=n, floors=len(self.domain.floors))
-        self._say("no_such_floor", intent=intent, floor=self.fixed("floor_ordinal", ordinal=ORDINALS[n - 1]),
+        key = "no_such_floor_one" if len(self.domain.floors) == 1 else "no_such_floor"  # "has 1 floors"
+        self._say(key, intent=intent, floor=self.fixed("floor_ordinal", ordinal=ORDINALS[n - 1]),
                   floors=floors, n=len(self.domain.floors))
         return True
 

@@ -388,6 +388,8 @@ class SpearTaskSession(QuestionHooks, EventStream):
 
     def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True,
              **fields: Any) -> Utterance:
+        if key == "session_over" and self.silent:  # "why?" answers nothing here
+            key = "session_over_observing"
         return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
                            remember=remember)
 

@@ -34,6 +34,7 @@ from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.session import sudoku_questions as questions
 from coachbot.session.events import Event
+from coachbot.session.observing import REASON_QUESTIONS, condition_key, observing
 from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
 from coachbot.sim.rare_params import (
@@ -56,8 +57,6 @@ assert set(SUDOKU_CONDITIONS) == set(CONDITIONS)
 _WARN_KEY = {"row_unique": "warn_row", "neighbours_distinct": "warn_adjacency", "completable": "warn_victory"}
 #: The rule a direct break violates (a block that dooms the board only later breaks "victory").
 _BROKEN_KIND = {"row": "row_unique", "adjacent": "neighbours_distinct"}
-#: Questions about the coach's reasons: answered only in the justification condition.
-REASON_QUESTIONS = ("why", "guess", *questions.HANDLED)
 
 
 @dataclass(frozen=True)
@@ -365,7 +364,7 @@ class SudokuSession(EventStream):
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
-            if not self._observing("guess"):
+            if not observing(self, "guess"):
                 self._say("guess_reply", intent="guess", guess=self._guess())
             return
         move = parse_sudoku_move(text, self.domain.colours, self.domain.letters)
@@ -382,7 +381,7 @@ class SudokuSession(EventStream):
         intent = questions.parser_for(self.domain).parse(text)
         # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
         name = intent.name if intent.name != "unknown" else parse(text).name
-        if name in REASON_QUESTIONS and self._observing(name):
+        if name in REASON_QUESTIONS and observing(self, name):
             return
         if name in questions.HANDLED:
             questions.answer(self, intent)
@@ -447,13 +446,6 @@ class SudokuSession(EventStream):
             return
         self._beat_play(move)
 
-    def _observing(self, intent: str) -> bool:
-        """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
-        if self.condition == "justification":
-            return False
-        self._say(f"why_{self.condition}", intent=intent)
-        return True
-
     def _why(self) -> None:
         if self.last_said == "halt" and self.halt is not None:
             self._say("why_halt", intent="why", reason=self._reason(self.halt))
@@ -491,9 +483,8 @@ class SudokuSession(EventStream):
 
     # ----------------------------------------------------------------- helpers
     def _key(self, key: str) -> str:
-        """``key_<condition>`` when the dialogue file has one: intros, help and "the game is over"
-        promise only what the coach does in this condition (the default condition uses ``key``)."""
-        return f"{key}_{self.condition}" if self.templates.has(f"{key}_{self.condition}") else key
+        """Intros, help and "the game is over" promise only what the coach does in this condition."""
+        return condition_key(self, key)
 
     def _watch_key(self, key: str) -> str:
         """``key_watch`` while you watch the simulated player (its rows, not yours), when there is one."""

@@ -25,7 +25,9 @@ from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session import two_rewards_questions as questions
+from coachbot.session.answers import count
 from coachbot.session.events import Event
+from coachbot.session.observing import REASON_QUESTIONS, condition_key, observing
 from coachbot.session.rare_words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
@@ -38,8 +40,6 @@ from coachbot.sim.rare_params import (
 )
 
 GRID_CONDITIONS = ("justification", "control", "none")
-#: Questions about the coach's reasons: answered only in the justification condition.
-REASON_QUESTIONS = ("why", "guess", *questions.HANDLED)
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
 
 
@@ -235,7 +235,7 @@ class TwoRewardsSession(EventStream):
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
-            if not self._observing("guess"):
+            if not observing(self, "guess", prefix="grid_"):
                 self._say("guess_reply", intent="guess", guess=self._guess())
             return
         action = parse_grid_move(text)
@@ -256,7 +256,7 @@ class TwoRewardsSession(EventStream):
         intent = questions.parser_for(self.domain).parse(text)
         # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
         name = intent.name if intent.name != "unknown" else parse(text).name
-        if name in REASON_QUESTIONS and self._observing(name):
+        if name in REASON_QUESTIONS and observing(self, name, prefix="grid_"):
             return
         if name in questions.HANDLED:
             questions.answer(self, intent)
@@ -289,13 +289,6 @@ class TwoRewardsSession(EventStream):
             else:
                 self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
-    def _observing(self, intent: str) -> bool:
-        """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
-        if self.condition == "justification":
-            return False
-        self._say(f"grid_why_{self.condition}", intent=intent)
-        return True
-
     def _why(self) -> None:
         w = self.last_warning
         if w is None:
@@ -325,21 +318,17 @@ class TwoRewardsSession(EventStream):
 
     # ----------------------------------------------------------------- helpers
     def _key(self, key: str) -> str:
-        """``key_<condition>`` when the dialogue file has one: intros, help and "the episode is over"
-        promise only what the coach does in this condition (the default condition uses ``key``)."""
-        return f"{key}_{self.condition}" if self.templates.has(f"{key}_{self.condition}") else key
+        """Intros, help and "the episode is over" promise only what the coach does in this condition."""
+        return condition_key(self, key)
 
     def points(self, x: float) -> str:
-        """``"1 point"``, ``"94 points"``, ``"2.5 points"`` (rounded to one decimal)."""
-        return self._count("grid_points", x)
+        """``"1 point"``, ``"-1 point"``, ``"94 points"``, ``"2.5 points"`` (rounded to one decimal)."""
+        n = round(float(x), 1)
+        return count(self, "points", n) if n != -1 else phrase(self.templates, "count_points_one", n=n)
 
     def steps_phrase(self, x: float) -> str:
         """``"1 step"``, ``"6 steps"``, ``"6.4 steps"`` (an average over sampled rollouts)."""
-        return self._count("grid_steps", x)
-
-    def _count(self, key: str, x: float) -> str:
-        n = f"{round(float(x), 1):g}"
-        return phrase(self.templates, f"{key}_one" if n in ("1", "-1") else key, n=n)
+        return count(self, "steps", round(float(x), 1))
 
     def _cell(self, cell: Cell) -> str:
         return phrase(self.templates, "grid_cell", row=cell[0] + 1, col=cell[1] + 1)

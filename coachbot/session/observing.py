@@ -1,0 +1,30 @@
+"""What the RARE sessions (``sudoku``, ``two-rewards``) say differently in their control conditions.
+
+In ``control`` and ``none`` the coach keeps its reasoning to itself: every question about its
+reasons gets "I'm only observing" (``<prefix>why_<condition>``), and intros, help and "it's over"
+promise only what it does there. A session ``s`` here has ``condition``, ``templates`` and ``_say``.
+"""
+
+from __future__ import annotations
+
+#: Questions about the coach's reasons, answered only in the justification condition: why, the
+#: best guess, and every intent the ``sudoku_questions`` / ``two_rewards_questions`` modules handle.
+REASON_QUESTIONS = ("why", "guess", "why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+
+
+def condition_key(s, key: str) -> str:
+    """The template for this condition: ``key_<condition>`` when the dialogue files have one, else
+    ``key_observing`` (shared by both control conditions) in a control condition, else ``key``."""
+    if s.templates.has(f"{key}_{s.condition}"):
+        return f"{key}_{s.condition}"
+    if s.condition != "justification" and s.templates.has(f"{key}_observing"):
+        return f"{key}_observing"
+    return key
+
+
+def observing(s, intent: str, prefix: str = "") -> bool:
+    """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
+    if s.condition == "justification":
+        return False
+    s._say(f"{prefix}why_{s.condition}", intent=intent)
+    return True
