@@ -50,8 +50,10 @@ class Intent:
 
 #: The intents every session shares (what ``parse(text)`` without a vocabulary returns, or unknown).
 INTENTS = ("why", "where_are_you", "help", "repeat", "quit", "yes", "no")
+#: The contrastive and policy questions each scenario's ``*_questions`` module answers.
+QUESTION_INTENTS = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
 #: Every intent name (issue 7's list); evaluations name these.
-ALL_INTENTS = ("why", "why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you", "where_are_you",
+ALL_INTENTS = ("why", *QUESTION_INTENTS, "where_are_you",
                "yes", "no", "help", "repeat", "quit", "explain", "move", "unknown")
 
 _PATTERNS: tuple[tuple[str, re.Pattern[str]], ...] = (

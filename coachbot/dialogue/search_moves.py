@@ -74,6 +74,16 @@ def looks_like_move(text: str) -> bool:
 
 
 _PERCENT = re.compile(r"(\d+(?:\.\d+)?)\s*(%|percent|per cent)")
+
+#: Situations named without a number, first match wins ("next to a found one" before "found").
+_SITUATIONS: tuple[tuple[str, re.Pattern[str]], ...] = tuple((name, re.compile(p)) for name, p in (
+    ("near_found", r"\b(next to|beside|near|by|around|adjacent to)\b.*\b(found|defused|dug|a|the)\b"),
+    ("unscanned", r"\b(unscanned|unsearched|unexplored|not (been )?(scanned|searched)|no drone)\b"),
+    ("settled", r"\b(already (defused|dug|searched)|defused|dug|settled|cleared)\b"),
+    ("scanned", r"\b(scanned|searched|explored)\b"),
+    ("hot", r"\b(hot|likely|probable|promising)\b"),
+    ("here", r"\b(here|where i am|where i stand|right now|now)\b"),
+))
 _ABOVE = re.compile(r"\b(above|over|more than|at least|greater than|higher than|bigger than|or more|hot|likely)\b")
 _BELOW = re.compile(r"\b(below|under|less than|lower than|at most|or less)\b")
 
@@ -94,16 +104,4 @@ def parse_situation(text: str) -> tuple[str, float] | None:
     if m:
         level = float(m.group(1)) / 100
         return ("under", level) if _BELOW.search(t) else ("at_least", level)
-    if re.search(r"\b(next to|beside|near|by|around|adjacent to)\b.*\b(found|defused|dug|a|the)\b", t):
-        return "near_found", 0.0
-    if re.search(r"\b(unscanned|unsearched|unexplored|not (been )?(scanned|searched)|no drone)\b", t):
-        return "unscanned", 0.0
-    if re.search(r"\b(already (defused|dug|searched)|defused|dug|settled|cleared)\b", t):
-        return "settled", 0.0
-    if re.search(r"\b(scanned|searched|explored)\b", t):
-        return "scanned", 0.0
-    if re.search(r"\b(hot|likely|probable|promising)\b", t):
-        return "hot", 0.0
-    if re.search(r"\b(here|where i am|where i stand|right now|now)\b", t):
-        return "here", 0.0
-    return None
+    return next(((name, 0.0) for name, pattern in _SITUATIONS if pattern.search(t)), None)

@@ -14,7 +14,7 @@ import re
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
 from coachbot.explain.describe import describe_cells
 from coachbot.session.answers import cover_numbers as _cover_numbers
@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     from coachbot.session.evacuation import EvacuationSession
 
 #: Intents answered here (the rest stay in EvacuationSession._on_say).
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 
 
 @lru_cache(maxsize=16)

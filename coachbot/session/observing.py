@@ -7,9 +7,11 @@ promise only what it does there. A session ``s`` here has ``condition``, ``templ
 
 from __future__ import annotations
 
+from coachbot.dialogue.intents import QUESTION_INTENTS
+
 #: Questions about the coach's reasons, answered only in the justification condition: why, the
 #: best guess, and every intent the ``sudoku_questions`` / ``two_rewards_questions`` modules handle.
-REASON_QUESTIONS = ("why", "guess", "why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS)
 
 
 def condition_key(s, key: str) -> str:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.search_moves import parse_situation
 from coachbot.dialogue.vocabulary import search_vocabulary
 from coachbot.search import alternatives as alt
@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from coachbot.session.search_game import SearchGameSession
 
 #: Intents answered here (the rest stay in SearchGameSession._answer).
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 #: Words that make a question about the coach's explanations rather than its suggestions.
 ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
 

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from coachbot.session.spear_session import SpearTaskSession
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 #: Within this much of the recommendation's expected score, an alternative "does as well".
 SAME = 0.5
 

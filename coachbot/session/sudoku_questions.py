@@ -23,7 +23,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import sudoku_vocabulary
 from coachbot.session.answers import fixed as _fixed
 from coachbot.session.answers import record as _record
@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from coachbot.session.sudoku import SudokuSession
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 
 
 @lru_cache(maxsize=8)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import tabletop_vocabulary
 from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from coachbot.session.tabletop import TabletopSession
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 
 
 def parser_for(s: TabletopSession) -> Parser:

@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
-from coachbot.dialogue.intents import Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
 from coachbot.session.answers import cover_numbers as _cover_numbers
@@ -37,7 +37,7 @@ if TYPE_CHECKING:
     from coachbot.session.two_rewards import TwoRewardsSession
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
-HANDLED = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
+HANDLED = QUESTION_INTENTS
 
 
 @lru_cache(maxsize=8)

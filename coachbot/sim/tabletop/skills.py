@@ -110,7 +110,7 @@ class TabletopTask:
         replacing = len(base) != len(constraints)
         for grounded in self._groundings(candidate):
             trial = base + (grounded,)
-            if not replacing and self.planner.allowed(trial)[list(current)].all():
+            if not replacing and self.planner.allowed(trial)[np.asarray(current)].all():
                 continue  # the current plan keeps it: the planner would return that plan again
             plan = self.planner.plan(trial)
             if plan.found and plan.states != current:
