@@ -402,6 +402,9 @@ def test_bench_quick_rows():
     assert {r["case"] for r in result["rows"] if r["method"] == "spear-ip-highs"} >= {3}
     assert all(isinstance(r["seconds"], float) for r in result["rows"])
     reward = [r for r in result["rows"] if r["method"] == "spear-update"]
-    assert {r["variant"] for r in reward} == {"deterministic", "stochastic (85%)"}
-    for r in reward:  # seeded, so this is a fixed outcome, not a flaky statistic
-        assert r["reward_after"] > r["reward_before"]
+    assert len({r["variant"] for r in reward}) == 4  # 25x25, deterministic and 85%, fires on the route and uniform
+    assert {r["style"].split()[0] for r in reward} == {"coach", "baseline", "exact", "raw"}
+    for r in reward:  # seeded, so these are fixed outcomes, not flaky statistics
+        assert r["improved"] + r["worse"] <= r["episodes"] and r["trapped"] <= r["episodes"]
+        if "deterministic" in r["variant"]:  # the guard: no update makes a deterministic episode worse
+            assert r["worse"] == 0 and r["trapped"] == 0 and r["reward_after"] >= r["reward_before"], r

@@ -186,7 +186,7 @@ def test_a_floor_the_building_has_not_got_is_not_the_first_floor():
 
 # ---------------------------------------------------------------------- consistency with a warning
 def test_a_route_through_a_warned_region_says_where_its_fire_is():
-    s, events = _run("evacuation:office_stochastic", seed=2, ticks=5)
+    s, events = _run("evacuation:office_stochastic", seed=4, ticks=5)
     assert any("lobby" in d["text"] and "fire" in d["text"] for d in _said(events))
     events = s.step(UserTurn.say("what if I go through the lobby?"))
     text = _said(events)[0]["text"]

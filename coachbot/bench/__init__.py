@@ -9,6 +9,8 @@ import sys
 BENCHMARKS: dict[str, tuple[str, str]] = {
     "mdp": ("coachbot.bench.mdp:run", "value iteration: vectorised vs a naive per-state loop, 1k-100k states"),
     "spear": ("coachbot.bench.spear:run", "SPEAR-IP set cover: runtime vs predicate count; vs Quine-McCluskey"),
+    "spear-reward": ("coachbot.bench.spear_reward:run",
+                     "SPEAR updates vs silence per style: improved, worse, trapped; 200 generated buildings a variant"),
     "mars": ("coachbot.bench.mars:run", "per-turn planning time: flat MARS vs H-MARS, 1k-100k states"),
     "hmars-human": ("coachbot.bench.hmars_human:run",
                     "H-MARS human phase 2: search bounded by what can still win vs the whole map, 10k-100k"),

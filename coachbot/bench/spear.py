@@ -272,6 +272,7 @@ def _qm_order(inst: Instance, full: PredicateSet) -> list[int]:
 def run(*, quick: bool = False) -> dict[str, Any]:
     """Run (a), (b) and (c); ``quick`` is a smoke test (one 25x25 map, 100 and 1,000 predicates, QM at 6
     and 8, 5 reward episodes per variant)."""
+    from coachbot.bench.spear_reward import NOTES as reward_notes
     from coachbot.bench.spear_reward import rows as reward_rows
 
     if quick:
@@ -300,8 +301,7 @@ def run(*, quick: bool = False) -> dict[str, Any]:
         f"(b) spear-ip seconds include building the composites (power set of the base predicates); "
         f"quine-mccluskey = sympy SOPform with don't-cares, in a worker process, bound {bound:g} s; "
         "ratio = QM seconds / SPEAR-IP seconds, same run.",
-        "(c) reward_before/after: mean episodic reward of the evacuee on fresh generated 25x25 buildings, "
-        "played through the evacuation session with the coach silent (before) and giving SPEAR updates (after).",
+        *reward_notes,
     ]
     return {"benchmark": "spear", "settings": {"L": L, "repeats": repeats, "seed": SEED, "quick": quick},
             "rows": _ordered(rows), "notes": notes}

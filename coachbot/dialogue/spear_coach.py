@@ -8,6 +8,12 @@ know of ("there's a good reward in ..."). The first sign with something to say w
 given in the condition's style (C1 raw, C2 exact, C3 relaxed: thesis 3.2.6.2) and every number
 behind it is recorded for "why?".
 
+Nothing is said before it is checked (:mod:`coachbot.explain.guard`): the agent's re-planned policy
+under each candidate update is rolled out in the true world, and an update is spoken only when that
+true return beats silence. The candidates are the condition's style, then the more literal ones (C2,
+then C1); a sign none of whose candidates helps gives way to the next sign, and when nothing helps
+the coach stays silent (``no_improvement``) with the numbers of every candidate in the log.
+
 Worlds are :class:`~coachbot.sim.reward_belief.BeliefWorld` s; the evacuation coach is
 :mod:`coachbot.dialogue.coach`.
 """
@@ -20,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.explain.describe import Update, exact_update, raw_update, relaxed_update
+from coachbot.explain.guard import first_improving
 from coachbot.explain.predicates import PredicateSet
 from coachbot.explain.spear import SpearResult, spear
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
@@ -27,6 +34,8 @@ from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 #: Update style per coach condition (thesis 3.2.6.2).
 STYLES = {"coach": "C3", "baseline": "C3", "exact": "C2", "raw": "C1", "silent": "C3"}
 SIGN_NAMES = {-1: "negative", 1: "positive"}
+#: The guard's fallbacks per style: never vaguer than the condition's own style.
+FALLBACKS = {"C3": ("C3", "C2", "C1"), "C2": ("C2", "C1"), "C1": ("C1",)}
 
 
 @dataclass(frozen=True)
@@ -36,8 +45,9 @@ class SpearDecision:
     Attributes:
         speak: Whether the coach speaks an update now.
         reason: ``spear_update``, ``no_cover`` (case 2, said with the raw states), ``plan_ok`` (the
-            plan never falls to R_L), ``nothing_to_say`` (it does, but no update would help) or
-            ``condition_silent``.
+            plan never falls to R_L), ``nothing_to_say`` (it does, but SPEAR finds nothing to
+            correct), ``no_improvement`` (no candidate update makes the true return better than
+            silence) or ``condition_silent``.
         sign: -1 negative update, +1 positive, 0 none.
         numbers: The figures behind it (plan return, its lowest running score, R_L, SPEAR's case and
             cover, over- and understatement, the plan's return after the update, the best possible).
@@ -84,7 +94,7 @@ def crossing_step(rewards, threshold: float) -> int | None:
 def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, state: int, *, threshold: float,
            signs=(-1, 1), style: str = "C3", k: int = 1, retrain: bool = False,
            rng: np.random.Generator | None = None, max_steps: int = 1_000,
-           coords: np.ndarray | None = None) -> SpearDecision:
+           coords: np.ndarray | None = None, horizon: int | None = None) -> SpearDecision:
     """Decide whether to tell the agent at ``state``, holding ``belief``, about a reward it has wrong.
 
     Args:
@@ -100,6 +110,7 @@ def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, s
         rng: Generator for sampled rollouts (stochastic worlds); None for most-likely rollouts.
         max_steps: Rollout cap.
         coords: Per-state coordinates for C1's raw description (a grid's ``cells``), or None.
+        horizon: Steps the agent has left (the guard's rollouts stop there); default ``max_steps``.
 
     Example:
         An agent about to walk through red cells it doesn't know cost 15 each: ``decide(world, preds,
@@ -111,24 +122,40 @@ def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, s
     lowest = float(np.min(np.cumsum(plan.rewards))) if len(plan.rewards) else 0.0
     numbers: dict[str, Any] = {"plan_return": round(plan.total, 3), "plan_steps": len(plan.actions),
                                "threshold": threshold, "crossing_step": cross, "lowest": round(lowest, 3)}
+    horizon = max_steps if horizon is None else int(horizon)
+    before = world.expected_return(belief, state, horizon)
+    numbers["before_return"] = round(before, 3)
+    tried: list[dict[str, Any]] = []
     for sign in signs:
         result = spear(world, belief, state, predicates, predicates.costs, threshold=threshold, k=k, rng=rng,
                        max_steps=max_steps, sign=sign, retrain=retrain)
         if result.case == 0:
             continue
-        update = _update(world, predicates, result, sign, style, coords)
-        told = [s for s in update.states if s != state]  # the agent sees the state it is in
-        after_belief = world.with_bad_states(belief, told) if sign < 0 else world.with_good_states(belief, told)
-        after = world.rollout_in_truth(after_belief, state, max_steps)
+        tell = world.with_bad_states if sign < 0 else world.with_good_states
+
+        def heard(update: Update) -> RewardBelief:
+            return tell(belief, [s for s in update.states if s != state])  # the agent sees the state it is in
+
+        updates = {(u.style, u.states): u for u in (_update(world, predicates, result, sign, st, coords)
+                                                    for st in FALLBACKS[style])}.values()
+        update, checked = first_improving(updates, before, lambda u: world.expected_return(heard(u), state, horizon),
+                                          lambda u: f"{SIGN_NAMES[sign]} {u.style}")
+        tried += checked
+        if update is None:
+            continue
+        after = world.rollout_in_truth(heard(update), state, max_steps)
         best = world.rollout_in_truth(world.true_belief, state, max_steps)
         numbers.update(result.numbers())
         numbers.update(sign=SIGN_NAMES[sign], style=update.style, overstatement=update.overstatement,
                        understatement=update.understatement, claimed=len(update.states),
                        after_return=round(after.total, 3), after_steps=len(after.actions),
                        best_return=round(best.total, 3), best_steps=len(best.actions),
-                       risky_rollouts=sum(1 for r in result.rollouts if r <= threshold))
+                       risky_rollouts=sum(1 for r in result.rollouts if r <= threshold), guard=tried)
         reason = "no_cover" if update.no_cover else "spear_update"
         return SpearDecision(True, reason, sign, numbers, plan.states, result.targets, tuple(update.states), update)
+    if tried:
+        numbers["guard"] = tried
+        return SpearDecision(False, "no_improvement", 0, numbers, plan.states)
     return SpearDecision(False, "plan_ok" if cross is None else "nothing_to_say", 0, numbers, plan.states)
 
 

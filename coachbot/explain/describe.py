@@ -198,14 +198,15 @@ def relaxed_update(pset: "PredicateSet", targets: Iterable[int], avoid: Iterable
 
 
 def update_text(update: Update, templates: "Templates", rng: np.random.Generator, *, baseline: bool = False,
-                negative: bool = True, key: str | None = None) -> "Utterance":
+                negative: bool = True, key: str | None = None, **fields) -> "Utterance":
     """The sentence for ``update``.
 
     ``baseline`` gives the thesis's wording ("There's a bad reward in {dnf}."); otherwise the
     natural one ("Keep out of the north hallway and the kitchen: there's fire there."), which
     lists a negative update's places with "and". ``negative=False`` is for good rewards
     ("Head for ..."). ``key`` picks another template with a ``{dnf}`` (or, for C1, ``{cells}``)
-    slot. ``templates`` must include ``dialogues/spear.toml`` (``load_templates(..., "spear")``).
+    slot; ``fields`` fill its other slots. ``templates`` must include ``dialogues/spear.toml``
+    (``load_templates(..., "spear")``).
 
     Raises:
         ValueError: The update claims no states (with an empty S-bar the coach stays quiet).
@@ -223,12 +224,12 @@ def update_text(update: Update, templates: "Templates", rng: np.random.Generator
                 key = "spear_no_cover_cells" if negative else "spear_no_cover_positive"
             else:
                 key = "spear_raw_negative" if negative else "spear_raw_positive"
-        said = templates.render(key, rng, cells=update.dnf)
+        said = templates.render(key, rng, cells=update.dnf, **fields)
     else:
         if key is None:
             key = f"spear_baseline{sign}" if baseline else ("spear_negative" if negative else "spear_positive")
         dnf = update.dnf
         if not baseline and negative and update.terms:
             dnf = join_list(list(update.terms), phrase("spear_and", templates if templates.has("spear_and") else None))
-        said = templates.render(key, rng, dnf=dnf)
+        said = templates.render(key, rng, dnf=dnf, **fields)
     return Utterance(dedupe_words(said.text), said.template)

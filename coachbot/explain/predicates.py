@@ -369,6 +369,18 @@ def building_predicates(building, grid, *, near_radius: int | None = None,
     return from_columns(preds, cols, len(cells))
 
 
+def exit_predicates(building, grid) -> PredicateSet:
+    """One predicate per exit of ``building``, true at the exit's cell only ("exit:back", "the back door").
+
+    The words of a positive evacuation update (the way out the evacuee never found); kept apart from
+    :func:`building_predicates`, whose covers describe where the fire is.
+    """
+    index = np.asarray(grid.index)
+    preds = [Predicate(f"exit:{e.id}", e.phrase, kind="exit") for e in building.exits]
+    cols = [np.array([index[e.cell]], dtype=np.int64) for e in building.exits]
+    return from_columns(preds, cols, len(grid.cells))
+
+
 def _adjacency(index: np.ndarray) -> sp.csr_matrix:
     """The 4-connected adjacency of passable cells (``index >= 0``) as a sparse matrix over states."""
     n = int(index.max()) + 1 if index.size else 0

@@ -7,6 +7,13 @@ rollouts (k > 1 in stochastic worlds), these states are S-bar. Algorithm 3 takes
 trajectory O-bar (the most likely path of the best policy the novice could then have) and solves
 SPEAR-IP for the cheapest predicate cover of S-bar that stays off O-bar.
 
+With ``reveal`` (the evacuation coach), S-bar also has a positive part: when the novice, told about
+S-bar, would still have no way to a goal (it knows only the exit that burns), the goals the desired
+path needs and the novice's belief lacks are positive discrepancies (thesis 3.2: R_h differs from R
+along what matters). O-bar is then planned with them known, and they are returned as ``revealed``
+for the coach to name ("the back door is clear, head there"). A desired path that reaches no goal
+counts as "no alternative path" from the first round. See docs/spear.md (deviations).
+
 Case 3 (the cover must overlap O-bar, objective >= L) triggers the re-penalise-and-retry loop of
 Algorithm 2, lines 20-28: the overlapping states are penalised and the desired policy recomputed,
 so that the new O-bar avoids them, and the cover is solved again, until case 1 or 2. The thesis
@@ -76,6 +83,8 @@ class SpearResult:
         rounds: SPEAR-IP solves (1 + case-3 retries).
         penalised: States penalised by the case-3 loop.
         rollouts: The cumulative true reward of each of the k novice rollouts when it stopped.
+        revealed: Goal states the desired path needs that the novice doesn't know (``reveal``).
+        no_alternative: True when no desired path reaches a goal, from the first round on.
     """
 
     case: int
@@ -86,6 +95,13 @@ class SpearResult:
     rounds: int = 0
     penalised: tuple[int, ...] = ()
     rollouts: tuple[float, ...] = field(default_factory=tuple)
+    revealed: tuple[int, ...] = ()
+    no_alternative: bool = False
+
+    @property
+    def speaks(self) -> bool:
+        """Whether there is anything to say: states to correct, or a goal to show."""
+        return self.case != 0 or bool(self.revealed)
 
     def numbers(self) -> dict[str, Any]:
         """The figures behind the decision, for the log and for "why?"."""
@@ -96,6 +112,7 @@ class SpearResult:
             "cost": None if c is None else round(float(c.cost), 3), "overlap": None if c is None else c.overlap,
             "approximate": False if c is None else c.approximate, "solver": None if c is None else c.solver,
             "rollout_returns": [round(r, 3) for r in self.rollouts],
+            "revealed": len(self.revealed), "no_alternative": self.no_alternative,
         }
 
 
@@ -148,9 +165,29 @@ def desired_path(world: SpearWorld, belief: Any, start: int, max_steps: int = 1_
     return most_likely_rollout(world.mdp, world.policy(belief), start, max_steps=max_steps).states
 
 
+def missing_goals(world: PositiveSpearWorld, belief: Any, start: int, max_steps: int = 1_000) -> tuple[int, ...]:
+    """The goals the novice holding ``belief`` needs to be shown: S-bar's positive part.
+
+    Empty when the belief's own plan reaches a goal in the true world. Otherwise the plan is made
+    again with every goal the belief lacks known; if that plan reaches a goal, the goals on it that
+    the belief lacks are returned (an exit it never found), else nothing (no goal can help).
+    """
+    n = world.mdp.n_states
+    if world.is_goal(desired_path(world, belief, start, max_steps)[-1]):
+        return ()
+    unknown = [s for s in range(n) if world.is_good(s) and world.undervalues(belief, s)]
+    if not unknown:
+        return ()
+    path = desired_path(world, world.with_good_states(belief, unknown), start, max_steps)
+    if not world.is_goal(path[-1]):
+        return ()
+    return tuple(dict.fromkeys(s for s in path[1:] if world.undervalues(belief, s)))
+
+
 def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray, *, threshold: float, k: int = 1,
           rng: np.random.Generator | None = None, L: float = 1e4, max_rounds: int = 8, time_limit: float = 2.0,
-          solver: str = "auto", max_steps: int = 1_000, sign: int = -1, retrain: bool = False) -> SpearResult:
+          solver: str = "auto", max_steps: int = 1_000, sign: int = -1, retrain: bool = False,
+          reveal: bool = False) -> SpearResult:
     """Run SPEAR (Algorithms 2 and 3) from state ``start`` for a novice holding ``belief``.
 
     Args:
@@ -169,6 +206,8 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
             one, SPEAR-IP inverted as thesis 3.2.4.3 allows (see :func:`spear_positive`).
         retrain: Retrain the novice's policy on R_h* between the k rollouts (see
             :func:`divergent_states`); False keeps Algorithm 2 as the evacuation coach runs it.
+        reveal: Also find S-bar's positive part (:func:`missing_goals`) when the rollouts fall to R_L
+            and the novice, told about S-bar, would reach no goal; needs a :class:`PositiveSpearWorld`.
 
     Example:
         A novice heading for a fire: ``spear(world, belief, s, preds.matrix, costs, threshold=-50)``
@@ -181,27 +220,40 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
                               time_limit=time_limit, solver=solver, max_steps=max_steps)
     targets, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps,
                                         retrain=retrain)
-    if not targets:
-        return SpearResult(0, (), (), None, rollouts=tuple(returns))
     corrected = world.with_bad_states(belief, targets)  # R_h*: the novice told only about S-bar
+    revealed: tuple[int, ...] = ()
+    if reveal and (targets or any(r <= threshold for r in returns)):
+        revealed = missing_goals(world, corrected, start, max_steps)
+        if revealed:
+            corrected = world.with_good_states(corrected, revealed)
+    if not targets:
+        desired = desired_path(world, corrected, start, max_steps) if revealed else ()
+        return SpearResult(0, (), desired, None, rollouts=tuple(returns), revealed=revealed)
     penalised: list[int] = []
     target_arr = np.asarray(targets, dtype=np.int64)
     cover: CoverResult | None = None
     desired: tuple[int, ...] = ()
     good: np.ndarray | None = None  # O-bar of the last round whose desired path reached a goal
+    no_alternative = False
     rounds = 0
     for rounds in range(1, max_rounds + 1):
         desired_belief = world.with_bad_states(corrected, penalised) if penalised else corrected
         path = desired_path(world, desired_belief, start, max_steps)
         avoid = np.asarray([s for s in path if s != start], dtype=np.int64)
-        if good is not None and not world.is_goal(path[-1]):
+        if not world.is_goal(path[-1]):
+            no_alternative = True
+            if good is None:
+                # No desired path reaches a goal, even in the first round: there is no path the cover
+                # could block, so it only has to cover S-bar.
+                desired = path
+                cover = solve_spear_ip(matrix, target_arr, np.zeros(0, np.int64), costs, L=L,
+                                       time_limit=time_limit, solver=solver)
+                break
             # Penalising the overlap left no way to a goal: there is no alternative desired path.
             # Keep the last one and allow only predicates that stay off it (the IP's hard variant).
             cover = _solve_off_path(matrix, target_arr, good, costs, L=L, time_limit=time_limit, solver=solver)
             break
-        desired = path
-        if world.is_goal(path[-1]):
-            good = avoid
+        desired, good = path, avoid
         cover = solve_spear_ip(matrix, target_arr, avoid, costs, L=L, time_limit=time_limit, solver=solver)
         if cover.case != 3:
             break
@@ -213,7 +265,7 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
     assert cover is not None
     claimed_states = tuple(sorted(_claimed(matrix, cover.selected))) if cover.case != 2 else ()
     return SpearResult(cover.case, tuple(targets), desired, cover, claimed_states, rounds, tuple(penalised),
-                       tuple(returns))
+                       tuple(returns), revealed, no_alternative)
 
 
 def spear_positive(world: PositiveSpearWorld, belief: Any, start: int, matrix, costs: np.ndarray, *,

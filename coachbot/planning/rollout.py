@@ -82,3 +82,31 @@ def step(mdp: TabularMDP, state: int, action: int, rng: np.random.Generator) -> 
     p = mdp.probs[action, state]
     k = int(rng.choice(p.shape[0], p=p))
     return int(mdp.next_states[action, state, k]), float(mdp.rewards[action, state, k]), k
+
+
+def expected_return(mdp: TabularMDP, policy: np.ndarray, start: int, *, horizon: int) -> float:
+    """The exact expected undiscounted return of following ``policy`` from ``start`` for ``horizon`` steps.
+
+    Backward induction over the true dynamics: V_0 = 0, V_t(s) = sum_k p_k (r_k + V_{t-1}(s'_k)), and
+    terminal states are worth 0. In a deterministic MDP this is the most likely rollout's total.
+    ``policy`` is actions ``[S]`` or probabilities ``[S, A]`` (the most probable action is taken).
+
+    Example:
+        >>> ns = np.array([[[1], [2], [2]]]); p = np.ones((1, 3, 1)); r = np.array([[[-1.0], [5.0], [0.0]]])
+        >>> mdp = TabularMDP(ns, p, r, np.array([False, False, True]), 0.9, ("go",))
+        >>> expected_return(mdp, np.zeros(3, int), 0, horizon=10), expected_return(mdp, np.zeros(3, int), 0, horizon=1)
+        (4.0, -1.0)
+    """
+    acts = np.asarray(policy)
+    acts = acts.argmax(axis=1) if acts.ndim == 2 else acts.astype(np.int64)
+    idx = np.arange(mdp.n_states)
+    probs, nexts = mdp.probs[acts, idx], mdp.next_states[acts, idx]  # [S, K]
+    reward = (probs * mdp.rewards[acts, idx]).sum(axis=1)
+    live = ~np.asarray(mdp.terminal, dtype=bool)
+    value = np.zeros(mdp.n_states)
+    for _ in range(max(0, int(horizon))):
+        new = np.where(live, reward + (probs * value[nexts]).sum(axis=1), 0.0)
+        if np.array_equal(new, value):
+            break  # every route from here has ended: more steps add nothing
+        value = new
+    return float(value[int(start)])

@@ -14,11 +14,10 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.coach import STYLES, Decision, decide
+from coachbot.dialogue.coach import STYLES, Decision, decide, utterance
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
-from coachbot.explain.describe import update_text
-from coachbot.explain.predicates import building_predicates, with_composites
+from coachbot.explain.predicates import building_predicates, exit_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.session import answers
 from coachbot.session.events import Event
@@ -71,6 +70,7 @@ class EvacuationSession(EventStream):
         self.world = EvacuationWorld(building)
         self.templates = templates or load_templates("common", "spear", "evacuation")
         self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
+        self.exit_words = exit_predicates(building, self.world.grid)
         # The fifth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
         rngs = np.random.default_rng(self.seed).spawn(5)
         self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = rngs
@@ -176,27 +176,23 @@ class EvacuationSession(EventStream):
     def _coach_decides(self) -> None:
         ev, estimate = self.evacuee, self.estimate
         assert ev is not None and estimate is not None
-        if self.condition == "silent":
-            decision = decide(self.world, self.predicates, estimate, ev.position, rng=self._rng_coach)
-            if decision.speak:
-                decision = replace(decision, speak=False, reason="condition_silent")
-        else:
-            decision = decide(self.world, self.predicates, estimate, ev.position, style=STYLES[self.condition],
-                              rng=self._rng_coach)
+        decision = decide(self.world, self.predicates, estimate, ev.position, style=STYLES.get(self.condition, "C3"),
+                          rng=self._rng_coach, exits=self.exit_words, horizon=self.building.max_steps - ev.steps)
+        if self.condition == "silent" and decision.speak:  # the log keeps what it would have said
+            decision = replace(decision, speak=False, reason="condition_silent")
         self.decision = decision
         self.plan = decision.plan
         self._emit("decision", decision.to_data())
         if not decision.speak:
             return
-        assert decision.update is not None
         self.last_warning = decision
         cells = frozenset(decision.claimed) - {ev.position}  # they can see their own cell is not burning
         self.highlight = cells
-        said = update_text(decision.update, self.templates, self._rng_talk, baseline=self.condition == "baseline")
+        said = utterance(decision, self.templates, self._rng_talk, baseline=self.condition == "baseline")
         self._utter(said, highlight=cells)
         # The simulated evacuee hears the update and re-plans; the coach updates its estimate the same way.
-        self.evacuee = replace(ev, belief=ev.belief.with_fires(cells))
-        self.estimate = estimate.with_fires(cells)
+        self.evacuee = replace(ev, belief=ev.belief.with_fires(cells).with_exits(decision.exits))
+        self.estimate = estimate.with_fires(cells).with_exits(decision.exits)
         plan = self.world.rollout_in_truth(self.estimate, ev.position)
         self.plan = tuple(self.world.cell(s) for s in plan.states)
         self._emit("belief", {"known_exits": sorted(self.estimate.exits),
@@ -246,22 +242,37 @@ class EvacuationSession(EventStream):
             self._say("why_observing", intent=intent)
             return
         warning = self.last_warning
-        if warning is not None and warning.update is not None:
+        if warning is not None:
             n = warning.numbers
             exit_ = next((e for e in self.building.exits if e.id == n.get("safe_exit")), None)
-            if n["fire_step"] is None:  # stochastic: the most likely route is safe, but too many are not
+            shown = self._join([self.building.exit_by_id(e).phrase for e in warning.exits])
+            if warning.update is None:
+                key = "why_update_exit"
+            elif n["fire_step"] is None:  # stochastic: the most likely route is safe, but too many are not
                 key = "why_update_risk"
+            elif not n.get("after_escapes", True):  # it helps, but it does not get them out: never say it does
+                key = "why_update_short"
             else:
                 key = "why_update_raw" if warning.update.style == "C1" else "why_update"
-            self._say(key, intent=intent, risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
-                      worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf,
-                      fire_steps=answers.steps(self, n["fire_step"] or 0),
-                      plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
-                      safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
-                      safe_return=f"{n['safe_return']:g}", claimed=n["claimed"],
-                      targets=answers.count(self, "cells", n["targets"]))
+            said = self.templates.render(
+                key, self._rng_talk, risky=n["risky_rollouts"], rollouts=len(n["rollout_returns"]),
+                worst=f"{min(n['rollout_returns']):g}", dnf=warning.update.dnf if warning.update else "",
+                exits=shown, fire_steps=answers.steps(self, n["fire_step"] or 0),
+                plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
+                safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
+                safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=answers.count(self, "cells", n["targets"]))
+            if warning.exits and warning.update is not None:
+                also = "why_also_exit" if n.get("exit_needed") else "why_also_better_exit"
+                said = Utterance(said.text + self._line(also).format(exits=shown), said.template)
+            self._utter(said, intent=intent)
             return
         decision = self.decision
+        if decision is not None and decision.reason == "no_improvement":
+            tried = decision.numbers["guard"]
+            self._say("why_quiet_guard", intent=intent, plan_return=f"{decision.numbers['before_return']:g}",
+                      tried=answers.count(self, "updates", len(tried)),
+                      best_after=f"{max(t['after_return'] for t in tried):g}")
+            return
         if decision is None or decision.reason != "plan_safe":
             self._say("why_quiet_lost", intent=intent)
             return
@@ -273,6 +284,9 @@ class EvacuationSession(EventStream):
     def _place(self, cell: Cell) -> str:
         region = self.building.region_of(cell)
         return region.phrase if region is not None else self._line("unnamed_place")
+
+    def _join(self, items: list[str]) -> str:
+        return answers.join(self, items)
 
     def _line(self, key: str) -> str:
         """A fixed phrase from the dialogue files (first variant; no randomness spent)."""

@@ -265,7 +265,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
         decision = decide(self.world, self.predicates, estimate, agent.state, threshold=c.threshold, signs=c.signs,
                           style=STYLES[self.condition], k=c.rollouts, retrain=c.retrain,
                           rng=self._rng_coach if self.stochastic else None, max_steps=self.max_steps,
-                          coords=self.coords())
+                          coords=self.coords(), horizon=self.max_steps - agent.steps)
         if self.silent:  # the decision event still records what it would have said
             decision = decision.silenced()
         self.decision = decision

@@ -37,6 +37,7 @@ from coachbot.planning import (
     Rollout,
     Solution,
     TabularMDP,
+    expected_return,
     most_likely_rollout,
     value_iteration,
 )
@@ -204,6 +205,10 @@ class BeliefWorld(ABC):
     def rollout_in_truth(self, belief: RewardBelief, start: int, max_steps: int = 1_000) -> Rollout:
         """Algorithm 2's forward rollout: the believed policy's actions, the true world's outcomes (most likely)."""
         return most_likely_rollout(self.mdp, self.policy(belief), int(start), max_steps=max_steps)
+
+    def expected_return(self, belief: RewardBelief, start: int, horizon: int) -> float:
+        """The true expected return of the policy of ``belief`` from ``start`` within ``horizon`` steps (exact)."""
+        return expected_return(self.mdp, self.policy(belief), int(start), horizon=horizon)
 
     def states_where(self, valence: int) -> np.ndarray:
         """The states whose true valence is ``valence`` (-1 bad, 0 neutral, +1 good)."""

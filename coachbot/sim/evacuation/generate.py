@@ -301,7 +301,7 @@ class _Layout:
         pool = room_cells + other
         return pool[self.rand(0, len(pool) - 1)]
 
-    def place_fires(self, start: Cell, n: int) -> list[Cell]:
+    def place_fires(self, start: Cell, n: int, placement: str = "route") -> list[Cell]:
         exits = set(self.exits)
         fires: list[Cell] = []
 
@@ -316,14 +316,10 @@ class _Layout:
         if n <= 0:
             return fires
         dist = self.bfs(start)
-        nearest = min(self.exits, key=lambda e: (dist[e], e))
-        to_exit = self.bfs(nearest)
-        total = dist[nearest]
-        levels: dict[int, list[Cell]] = {}
-        for cell, d in dist.items():
-            if d + to_exit.get(cell, 1 << 30) == total:
-                levels.setdefault(d, []).append(cell)
-        cuts = [cells[0] for d, cells in sorted(levels.items()) if len(cells) == 1 and allowed(cells[0])]
+        if placement == "uniform":
+            cuts: list[Cell] = []
+        else:
+            cuts = self._route_cuts(start, dist, allowed)
         while cuts:
             cell = cuts.pop(self.rand(0, len(cuts) - 1))
             if safe_with(cell):
@@ -337,6 +333,17 @@ class _Layout:
             if allowed(cell) and safe_with(cell):
                 fires.append(cell)
         return fires
+
+    def _route_cuts(self, start: Cell, dist: dict[Cell, int], allowed) -> list[Cell]:
+        """The cells every shortest route from the start to its nearest exit passes through."""
+        nearest = min(self.exits, key=lambda e: (dist[e], e))
+        to_exit = self.bfs(nearest)
+        total = dist[nearest]
+        levels: dict[int, list[Cell]] = {}
+        for cell, d in dist.items():
+            if d + to_exit.get(cell, 1 << 30) == total:
+                levels.setdefault(d, []).append(cell)
+        return [cells[0] for d, cells in sorted(levels.items()) if len(cells) == 1 and allowed(cells[0])]
 
     # -- regions ----------------------------------------------------------------------------
     def hallway_runs(self, min_len: int) -> list[tuple[str, list[Cell]]]:
@@ -425,6 +432,7 @@ def generate_building(
     exploration_episodes: int = 25,
     exploration_steps: int | None = None,
     rewards: tuple[float, float, float] = (100.0, -100.0, -1.0),
+    fire_placement: str = "route",
 ) -> str:
     """Generate a random building and return it as TOML text in the domain format.
 
@@ -439,6 +447,10 @@ def generate_building(
         slip, gamma, max_steps, threshold, exploration_episodes, exploration_steps, rewards: The
             other sections; ``max_steps`` defaults to max(100, height*width/4) and
             ``exploration_steps`` to 2*(height+width).
+        fire_placement: ``"route"`` (default) puts the first fire on a cell that every shortest route
+            from the start to its nearest exit passes through, so the evacuee's first plan meets it;
+            ``"uniform"`` places every fire uniformly at random, as the thesis does. Either way
+            each fire keeps some exit reachable from the start.
 
     Returns:
         TOML text that :func:`~coachbot.sim.evacuation.building.parse_building` accepts.
@@ -447,6 +459,8 @@ def generate_building(
         raise GenerationError(f"a generated building must be at least 7x7, got {height}x{width}")
     if rooms < 0 or hallways < 0 or fires < 0:
         raise GenerationError("rooms, hallways and fires must be >= 0")
+    if fire_placement not in ("route", "uniform"):
+        raise GenerationError(f"fire_placement must be 'route' or 'uniform', got {fire_placement!r}")
     if exits < 1:
         raise GenerationError(f"a building needs at least one exit, got exits={exits}")
     lay = _Layout(rng, height, width)
@@ -456,7 +470,7 @@ def generate_building(
     lay.place_exits(exits)
     lay.connect()
     start = lay.choose_start()
-    fire_cells = set(lay.place_fires(start, fires))
+    fire_cells = set(lay.place_fires(start, fires, fire_placement))
 
     exit_cells = set(lay.exits)
     rows = []

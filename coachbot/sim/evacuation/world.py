@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from coachbot.planning import GridMDP, Rollout, Solution, grid_mdp, most_likely_rollout, value_iteration
+from coachbot.planning import GridMDP, Rollout, Solution, expected_return, grid_mdp, most_likely_rollout, value_iteration
 from coachbot.sim.evacuation.building import Building, Cell
 
 
@@ -31,6 +31,10 @@ class Belief:
 
     def with_fires(self, cells) -> "Belief":
         return Belief(self.exits, self.fires | frozenset(cells))
+
+    def with_exits(self, ids) -> "Belief":
+        """The belief after hearing that these exits are there and clear."""
+        return Belief(self.exits | frozenset(ids), self.fires)
 
 
 class EvacuationWorld:
@@ -78,6 +82,10 @@ class EvacuationWorld:
         steps = self.building.max_steps if max_steps is None else max_steps
         return most_likely_rollout(self.grid.mdp, self.policy(belief), self.grid.state_of(start), max_steps=steps)
 
+    def expected_return(self, belief: Belief, start: Cell, horizon: int) -> float:
+        """The true expected return of the plan of ``belief`` from ``start`` within ``horizon`` steps (exact)."""
+        return expected_return(self.grid.mdp, self.policy(belief), self.grid.state_of(start), horizon=horizon)
+
     def cell(self, state: int) -> Cell:
         return self.grid.cell_of(state)
 
@@ -91,13 +99,27 @@ class EvacuationWorld:
         """The belief after hearing "there's fire in these states"."""
         return belief.with_fires(self.grid.cell_of(int(s)) for s in states)
 
+    def with_good_states(self, belief: Belief, states) -> Belief:
+        """The belief after hearing "the exits at these states are clear" (states that are no exit are ignored)."""
+        found = (self.exit_at(self.grid.cell_of(int(s))) for s in states)
+        return belief.with_exits(e.id for e in found if e is not None)
+
+    def undervalues(self, belief: Belief, state: int) -> bool:
+        """True if ``state`` is an exit the belief lacks: one they never found."""
+        exit_ = self.exit_at(self.grid.cell_of(int(state)))
+        return exit_ is not None and exit_.id not in belief.exits
+
+    def is_good(self, state: int) -> bool:
+        return self.is_goal(state)
+
     def diverges(self, belief: Belief, state: int) -> bool:
         """True if the believed reward of entering ``state`` is wrong: a fire they don't know of."""
         cell = self.grid.cell_of(int(state))
         return self.is_fire(cell) and cell not in belief.fires
 
     def is_goal(self, state: int) -> bool:
-        return self.exit_at(self.grid.cell_of(int(state))) is not None
+        cell = self.grid.cell_of(int(state))
+        return self.exit_at(cell) is not None and not self.is_fire(cell)
 
     def is_fire(self, cell: Cell) -> bool:
         return cell in self.true_belief.fires
