@@ -136,8 +136,8 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
     numbers.update(safe_return=round(safe.total, 3), safe_steps=len(safe.actions),
                    safe_exit=safe_exit.id if safe_exit else None, before_return=round(before, 3))
 
-    def heard(c: Candidate) -> Belief:
-        told = belief.with_fires(world.cell(s) for s in (c.update.states if c.update else ()))
+    def heard(c: Candidate) -> Belief:  # as the session tells it: they can see their own cell is not burning
+        told = belief.with_fires(world.cell(s) for s in (c.update.states if c.update else ()) if s != start)
         return world.with_good_states(told, c.reveal.states) if c.reveal is not None else told
 
     shown = [world.grid.state_of(safe_exit.cell)] if safe_exit and safe_exit.id not in belief.exits else []
