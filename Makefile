@@ -17,7 +17,7 @@ PIPQ   := -qq
 
 setup: $(STAMP)
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml setup.py
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) install $(PIPQ) $(TORCH)
 	$(PIP) install $(PIPQ) -e '.[test]'

@@ -143,7 +143,9 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
 
 # --------------------------------------------------------------------------- replay
 def _replay(args: argparse.Namespace) -> int:
-    path = Path(args.file)
+    from coachbot.paths import shipped
+
+    path = shipped(args.file, "transcripts")
     if path.suffix == ".mcap":
         return _replay_log(path, args)
     return _replay_transcript(path, args)
@@ -252,18 +254,29 @@ def _parsec(args: argparse.Namespace) -> int:
 
 
 def _eval(args: argparse.Namespace) -> int:
-    if args.targets and args.targets[0] == "parsec":
-        from coachbot.evaluate.parsec_commands import eval_command
+    import os
 
-        return eval_command(args)
     from coachbot.evaluate.commands import eval_command as eval_logs
 
+    if not args.targets:
+        args.targets = [os.environ.get("COACHBOT_LOG_DIR", "logs")]
     return eval_logs(args)
 
 
+def _eval_parsec(args: argparse.Namespace) -> int:
+    from coachbot.evaluate.parsec_commands import eval_command
+    from coachbot.paths import shipped
+
+    args.explanations = str(shipped(args.explanations))
+    return eval_command(args)
+
+
 def _scenarios(args: argparse.Namespace) -> int:
+    from coachbot.paths import MissingData, domains_dir, where
     from coachbot.scenarios import SCENARIOS
 
+    if not domains_dir().is_dir():
+        raise MissingData(f"{domains_dir()}: no domains folder{where(domains_dir())}")
     rows = [{"id": s.id, "title": s.title, "default": s.default_domain, "conditions": list(s.conditions),
              "domains": sorted(s.domain_files())} for s in SCENARIOS.values()]
     if args.json:
@@ -290,11 +303,13 @@ def _generate(args: argparse.Namespace) -> int:
             Path(args.output).write_text(text, encoding="utf-8")
         except OSError as exc:
             raise CoachbotError(f"-o {args.output}: cannot write the building: {exc.strerror or exc}") from exc
-    else:
+    elif not args.json:
         sys.stdout.write(text)
     if args.json:
+        # Without -o the building itself is in the JSON (stdout stays one JSON object).
         _print_json({"path": args.output, "height": b.height, "width": b.width, "exits": len(b.exits),
-                     "fires": len(b.fires), "regions": len(b.regions), "seed": args.seed})
+                     "fires": len(b.fires), "regions": len(b.regions), "seed": args.seed,
+                     **({} if args.output else {"toml": text})})
     elif args.output:
         print(f"wrote {args.output}: {b.height}x{b.width}, {len(b.exits)} exits, {len(b.regions)} regions")
     return 0
@@ -382,121 +397,268 @@ def _parse(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = _Parser(prog="coachbot", description="A robot coach that explains itself, in your terminal.")
-    p.add_argument("--version", action="version", version=f"coachbot {__version__}")
-    sub = p.add_subparsers(dest="command")
+class _Help(argparse.RawDescriptionHelpFormatter):
+    """Examples keep their lines; every option that takes a value shows its default."""
 
-    play = sub.add_parser("play", help="play a scenario in the TUI (headless demo when stdout is not a terminal)")
-    play.add_argument("scenario", nargs="?", help="scenario id, id:name (evacuation:office) or a domain .toml file")
-    play.add_argument("--seed", type=_seed, default=0)
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if ("%(default)" in text or "default" in text or action.default in (None, argparse.SUPPRESS)
+                or action.nargs == 0 or not action.option_strings):
+            return text
+        return f"{text} (default: %(default)s)"
+
+
+def _examples(*lines: str) -> str:
+    """An epilog of two or three example command lines."""
+    return "examples:\n" + "\n".join(f"  {line}" for line in lines)
+
+
+JSON_HELP = "print one JSON object on stdout instead of tables (messages go to stderr)"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="coachbot", description="A robot coach that explains itself, in your terminal.",
+                formatter_class=_Help,
+                epilog=_examples("coachbot                      # the TUI on the default scenario (evacuation)",
+                                 "coachbot play sudoku --condition control",
+                                 "coachbot scenarios            # every scenario, its domain files and conditions"))
+    p.add_argument("--version", action="version", version=f"coachbot {__version__}",
+                   help="print coachbot's version and exit")
+    sub = p.add_subparsers(dest="command", title="commands", metavar="COMMAND")
+
+    def command(name: str, text: str, *examples: str, **kw: Any) -> argparse.ArgumentParser:
+        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", formatter_class=_Help,
+                              epilog=_examples(*examples), **kw)
+
+    play = command("play", "play a scenario in the TUI (headless demo when stdout is not a terminal)",
+                   "coachbot play", "coachbot play evacuation:office --seed 3 --log run.mcap",
+                   "coachbot play sudoku --condition control --headless --json")
+    play.add_argument("scenario", nargs="?", help="scenario id, id:name (evacuation:office) or a domain .toml file "
+                      "(default: evacuation)")
+    play.add_argument("--seed", type=_seed, default=0, help="random seed of the session (the same seed replays the same)")
     play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
     play.add_argument("--overwrite", action="store_true", help="replace the file at --log if there is one")
-    play.add_argument("--condition", help="study condition, e.g. coach or silent")
+    play.add_argument("--condition", help="study condition, e.g. coach or silent (default: the scenario's first; "
+                      "`coachbot scenarios` lists them)")
     play.add_argument("--headless", action="store_true", help="print a demo session instead of opening the TUI")
     play.add_argument("--pick", action="store_true", help="choose the scenario from a list (needs a terminal)")
     play.add_argument("--json", action="store_true", help="headless only: print a JSON summary on stdout")
     play.set_defaults(func=_play)
 
-    rep = sub.add_parser("replay", help="replay a session log (.mcap) or a transcript (.toml)")
-    rep.add_argument("file")
+    rep = command("replay", "replay a session log (.mcap) or a transcript (.toml)",
+                  "coachbot replay run.mcap", "coachbot replay transcripts/evacuation_questions.toml --check",
+                  "coachbot replay evacuation_tutorial_warning --check --json   # a shipped transcript, by name")
+    rep.add_argument("file", help="a .mcap session log, or a transcript .toml (a relative path or bare name not "
+                     "found here is looked up in coachbot's shipped transcripts/)")
     rep.add_argument("--check", action="store_true", help="transcripts: exit non-zero at the first divergence")
     rep.add_argument("--update", action="store_true", help="transcripts: rewrite the expected coach lines")
-    rep.add_argument("--log", help="transcripts: where to write the session log")
+    rep.add_argument("--log", help="transcripts: where to write the session log (default logs/<scenario>-<time>.mcap)")
     rep.add_argument("--overwrite", action="store_true", help="transcripts: replace the file at --log if there is one")
-    rep.add_argument("--json", action="store_true")
+    rep.add_argument("--json", action="store_true", help=JSON_HELP)
     rep.set_defaults(func=_replay)
 
-    doc = sub.add_parser("doctor", help="check dependencies, WordNet, MILP solvers and the terminal")
-    doc.add_argument("--json", action="store_true")
+    doc = command("doctor", "check dependencies, coachbot's data, WordNet, MILP solvers and the terminal",
+                  "coachbot doctor", "coachbot doctor --json")
+    doc.add_argument("--json", action="store_true", help=JSON_HELP)
     doc.set_defaults(func=_doctor)
 
     from coachbot.bench import BENCHMARKS
 
-    bench = sub.add_parser("bench", help="side-by-side benchmarks against baselines")
-    bench.add_argument("name", choices=sorted(BENCHMARKS))
-    bench.add_argument("--json", action="store_true")
+    bench = command("bench", "side-by-side benchmarks against baselines",
+                    "coachbot bench mdp --quick", "coachbot bench rare --json > rare.json",
+                    "coachbot bench eval --quick --quiet")
+    bench.add_argument("name", choices=sorted(BENCHMARKS), metavar="NAME",
+                       help="the benchmark: " + ", ".join(sorted(BENCHMARKS)))
+    bench.add_argument("--json", action="store_true", help=JSON_HELP)
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
     bench.set_defaults(func=_bench)
 
     from coachbot.studies import STUDIES
 
-    st = sub.add_parser("study", help="simulated studies with the thesis's conditions")
-    st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"])
-    st.add_argument("--participants", type=_positive, default=None, help="simulated participants (study default if unset)")
-    st.add_argument("--sessions", type=_positive, default=None, help="sessions, for the soak run")
+    st = command("study", "simulated studies with the thesis's conditions",
+                 "coachbot study rare --participants 30 --workers 2",
+                 "coachbot study soak --sessions 100 --json > soak.json",
+                 "coachbot study justification --logs runs/ --overwrite")
+    st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"], metavar="NAME",
+                    help="the study: " + ", ".join(sorted(STUDIES)))
+    st.add_argument("--participants", type=_positive, default=None,
+                    help="simulated participants (default: the study's own number)")
+    st.add_argument("--sessions", type=_positive, default=None, help="sessions, for the soak run (default: 1000)")
     st.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
-    st.add_argument("--seed", type=_seed, default=0)
-    st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play sessions)")
+    st.add_argument("--seed", type=_seed, default=0, help="random seed of the whole study")
+    st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play "
+                    "sessions; default: no logs)")
     st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
-    st.add_argument("--json", action="store_true")
+    st.add_argument("--json", action="store_true", help=JSON_HELP)
     st.set_defaults(func=_study)
 
-    ps = sub.add_parser("parsec", help="PARSEC: repair a tabletop skill from an explanation, over shuffled trials")
-    ps.add_argument("task", help="handoff, pouring or cleaning")
-    ps.add_argument("--explanation", required=True, help="what the user says went wrong")
-    ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"])
-    ps.add_argument("--trials", type=_positive, default=100)
-    ps.add_argument("--seed", type=_seed, default=0)
+    ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
+                 'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
+                 'coachbot parsec pouring --explanation "pour slower" --method tree --trials 20 --json')
+    ps.add_argument("task", help="handoff, pouring or cleaning (or a tabletop domain .toml file)")
+    ps.add_argument("--explanation", required=True, help="what the user says went wrong (required)")
+    ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"],
+                    help="how questions are ranked: the tree and the words, the tree only, or the words only")
+    ps.add_argument("--trials", type=_positive, default=100, help="trials, each with the tree's children shuffled")
+    ps.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
     ps.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
-                    help="equal scores: first what could change the plan (default), or the thesis's shuffled order")
-    ps.add_argument("--json", action="store_true")
+                    help="equal scores: first what could change the plan, or the thesis's shuffled order")
+    ps.add_argument("--json", action="store_true", help=JSON_HELP)
     ps.set_defaults(func=_parsec)
 
-    ev = sub.add_parser("eval", help="evaluate session logs, or `eval parsec --explanations FILE`")
-    ev.add_argument("targets", nargs="+", help="LOG.mcap files, or the word parsec")
-    ev.add_argument("--explanations", help="eval parsec: TSV of task<TAB>explanation[<TAB>quality]")
-    ev.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
-                    help="eval parsec: equal scores first what could change the plan, or the thesis's shuffle")
-    ev.add_argument("--svg", help="write an SVG report here")
-    ev.add_argument("--html", help="write an HTML report here")
-    ev.add_argument("--json", action="store_true")
-    ev.set_defaults(func=_eval)
+    ev = command("eval", "evaluate session logs (eval logs), or PARSEC over a file of explanations (eval parsec)",
+                 "coachbot eval logs runs/ --html report.html",
+                 "coachbot eval parsec --explanations domains/tabletop/explanations_heldout.tsv",
+                 "coachbot eval logs --help")
+    ev_sub = ev.add_subparsers(dest="eval_command", title="what to evaluate", metavar="WHAT", required=True)
+    evl = ev_sub.add_parser("logs", help="the thesis's measures from session logs alone",
+                            description="The thesis's measures from session logs alone: a table per session and "
+                            "one pooled per scenario x condition. `coachbot eval LOG...` means the same.",
+                            formatter_class=_Help,
+                            epilog=_examples("coachbot eval logs              # every log in ./logs",
+                                             "coachbot eval logs a.mcap b.mcap --json",
+                                             "coachbot eval logs runs/ --svg report.svg --html report.html"))
+    evl.add_argument("targets", nargs="*", metavar="LOG",
+                     help="LOG.mcap files or folders of them (default: $COACHBOT_LOG_DIR, else ./logs)")
+    evl.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    evl.add_argument("--svg", help="write an SVG report here (default: none)")
+    evl.add_argument("--html", help="write an HTML report here (default: none)")
+    evl.add_argument("--json", action="store_true", help=JSON_HELP)
+    evl.set_defaults(func=_eval)
+    evp = ev_sub.add_parser("parsec", help="PARSEC's 4.4 evaluation over a file of explanations, per method",
+                            description="PARSEC's 4.4 evaluation: every explanation x method over shuffled trials, "
+                            "with the thesis's ANOVA and Tukey's HSD.", formatter_class=_Help,
+                            epilog=_examples("coachbot eval parsec --explanations domains/tabletop/explanations.tsv",
+                                             "coachbot eval parsec --explanations mine.tsv --ties shuffle --json",
+                                             "coachbot eval parsec --explanations mine.tsv --trials 20 --seed 1"))
+    evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
+                     "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
+    evp.add_argument("--trials", type=_positive, default=100, help="trials per explanation and method")
+    evp.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
+    evp.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
+                     help="equal scores: first what could change the plan, or the thesis's shuffled order")
+    evp.add_argument("--json", action="store_true", help=JSON_HELP)
+    evp.set_defaults(func=_eval_parsec)
 
-    sc = sub.add_parser("scenarios", help="list scenarios and their domain files")
-    sc.add_argument("--json", action="store_true")
+    sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",
+                 "coachbot scenarios --json", "coachbot --domains my_domains/ scenarios")
+    sc.add_argument("--json", action="store_true", help=JSON_HELP)
     sc.set_defaults(func=_scenarios)
 
-    gen = sub.add_parser("generate", help="generate a random evacuation building in the domain format")
-    gen.add_argument("kind", choices=["evacuation"])
-    gen.add_argument("--seed", type=_seed, default=0)
-    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40)
-    gen.add_argument("--rooms", type=_count, default=10)
-    gen.add_argument("--hallways", type=_count, default=40)
-    gen.add_argument("--exits", type=_positive, default=5)
-    gen.add_argument("--fires", type=_count, default=6)
-    gen.add_argument("--name")
-    gen.add_argument("-o", "--output")
-    gen.add_argument("--json", action="store_true")
+    gen = command("generate", "generate a random evacuation building in the domain format",
+                  "coachbot generate evacuation --seed 1 -o my_building.toml",
+                  "coachbot generate evacuation --size 25 --rooms 6 --fires 3 --json   # TOML inside the JSON",
+                  "coachbot play my_building.toml")
+    gen.add_argument("kind", choices=["evacuation"], help="what to generate (only evacuation buildings so far)")
+    gen.add_argument("--seed", type=_seed, default=0, help="random seed: the same seed gives the same building")
+    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40,
+                     help="side length of the square map, in cells (7 or more)")
+    gen.add_argument("--rooms", type=_count, default=10, help="rooms to carve")
+    gen.add_argument("--hallways", type=_count, default=40, help="straight corridor segments to carve")
+    gen.add_argument("--exits", type=_positive, default=5, help="exits on the outer wall")
+    gen.add_argument("--fires", type=_count, default=6, help="fires to place")
+    gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
+    gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")
+    gen.add_argument("--json", action="store_true", help="print a JSON summary; without -o the TOML is in it, "
+                     "under \"toml\"")
     gen.set_defaults(func=_generate)
 
-    pa = sub.add_parser("parse", help="show the intent and slots of a chat line (or of each line of --file)")
-    pa.add_argument("text", nargs="?", help="what the user types")
+    pa = command("parse", "show the intent and slots of a chat line (or of each line of --file)",
+                 'coachbot parse "why not the front door?"', 'coachbot parse "what if I put 5 in row 2, column 3?" '
+                 '--scenario sudoku --json', "coachbot parse --scenario treasure --file phrases.txt")
+    pa.add_argument("text", nargs="?", help="what the user types (or give --file)")
     pa.add_argument("--scenario", default="evacuation", help="scenario id, id:name or a domain .toml file")
-    pa.add_argument("--file", help="one phrase per line; prints a JSON list in the same order")
-    pa.add_argument("--json", action="store_true")
+    pa.add_argument("--file", help="one phrase per line; prints a JSON list in the same order (default: parse TEXT)")
+    pa.add_argument("--json", action="store_true", help=JSON_HELP)
     pa.set_defaults(func=_parse)
 
-    ins = sub.add_parser("inspect", help="summarise a session log, even a truncated one")
-    ins.add_argument("log")
-    ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent")
-    ins.add_argument("--json", action="store_true")
+    ins = command("inspect", "summarise a session log, even a truncated one",
+                  "coachbot inspect run.mcap", "coachbot inspect run.mcap --turn 12", "coachbot inspect run.mcap --json")
+    ins.add_argument("log", help="the .mcap session log")
+    ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent "
+                     "(default: a summary of the whole log)")
+    ins.add_argument("--json", action="store_true", help=JSON_HELP)
     ins.set_defaults(func=_inspect)
+
+    _add_common(p, sub)
     return p
+
+
+def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -> None:
+    """Options every command takes, before or after its name (``coachbot --domains D play`` or ``play --domains D``)."""
+    domains = ("a folder of your own domain files, laid out like the shipped domains/ (<scenario>/<name>.toml); "
+               "the same as $COACHBOT_DOMAINS (default: the shipped domains)")
+    top.add_argument("--domains", metavar="DIR", default=argparse.SUPPRESS, help=domains)
+    parsers = list(sub.choices.values())
+    while parsers:
+        parser = parsers.pop()
+        nested = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        if nested:
+            parsers += list(nested[0].choices.values())
+            continue
+        parser.add_argument("--domains", metavar="DIR", default=argparse.SUPPRESS, help=domains)
+
+
+def _with_eval_logs(argv: list[str]) -> list[str]:
+    """``coachbot eval LOG...`` (the form before ``eval logs``) still works: it means ``eval logs LOG...``."""
+    i = 0
+    while i < len(argv) and argv[i].startswith("-"):
+        i += 2 if argv[i] == "--domains" else 1
+    if (i + 1 < len(argv) and argv[i] == "eval" and argv[i + 1] not in ("logs", "parsec", "-h", "--help")):
+        return [*argv[:i + 1], "logs", *argv[i + 1:]]
+    return argv
+
+
+def _use_domains(args: argparse.Namespace) -> None:
+    """``--domains DIR``: a user's own domains folder, for this run and its worker processes."""
+    import os
+
+    from coachbot.paths import DOMAINS_ENV
+
+    folder = getattr(args, "domains", None)
+    if folder is None:
+        return
+    path = Path(folder)
+    if not path.is_dir():
+        raise CoachbotError(f"--domains {folder}: no such folder; expected a folder laid out like coachbot's "
+                            "domains/ (<scenario>/<name>.toml)")
+    os.environ[DOMAINS_ENV] = str(path.resolve())
+
+
+def _error_line(exc: CoachbotError) -> str:
+    """The one-line message; a missing file under coachbot's data says where it was looked for."""
+    text = str(exc)
+    path = getattr(exc, "path", None)
+    if path and not Path(path).exists():
+        from coachbot.paths import where
+
+        hint = where(path)
+        if hint and hint not in text:
+            text += hint
+    return text
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
+    argv = _with_eval_logs(list(sys.argv[1:] if argv is None else argv))
     try:
         args = parser.parse_args(argv)
         if args.command is None:
-            args = parser.parse_args(["play", *(argv or [])])
+            args = parser.parse_args(["play", *argv])
     except SystemExit as exc:  # --help, --version, or a bad argument (argparse has printed why)
         return exc.code if isinstance(exc.code, int) else 0
     try:
+        _use_domains(args)
         return int(args.func(args) or 0)
     except CoachbotError as exc:
-        print(f"coachbot: error: {exc}", file=sys.stderr)
+        print(f"coachbot: error: {_error_line(exc)}", file=sys.stderr)
+        return 2
+    except (FileNotFoundError, NotADirectoryError, IsADirectoryError) as exc:
+        # A file a command needs is not there (bad input or incomplete data): one line, never a traceback.
+        from coachbot.paths import where
+
+        name = exc.filename or "a file"
+        print(f"coachbot: error: {name}: {exc.strerror or exc}{where(name) if exc.filename else ''}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("coachbot: interrupted", file=sys.stderr)

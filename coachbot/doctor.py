@@ -1,4 +1,4 @@
-"""``coachbot doctor``: check every dependency and say how to fix what is wrong.
+"""``coachbot doctor``: check every dependency and coachbot's own data, and say how to fix what is wrong.
 
 Imports live inside the functions so that importing this module costs nothing; torch is never
 imported (its version and build come from package metadata).
@@ -147,6 +147,33 @@ def check_package(name: str, requirements: dict[str, str] | None = None) -> Chec
     return Check(name, True, version if fits or not spec else f"{version} (needs {spec}; not verified)")
 
 
+def check_data() -> Check:
+    """coachbot's own data: every scenario's default domain, the dialogue files, transcripts, the stylesheet."""
+    import os
+
+    from coachbot import paths
+
+    try:
+        source, root = paths.data_source()
+    except paths.MissingData as exc:
+        return Check("data", False, str(exc), "reinstall coachbot (`pip install --force-reinstall --no-deps coachbot-*.whl`)")
+    problems = paths.data_problems()
+    domains = os.environ.get(paths.DOMAINS_ENV)
+    where = f"{source}: {root}" + (f"; domains from ${paths.DOMAINS_ENV}={domains}" if domains else "")
+    if not problems:
+        return Check("data", True, f"{where} (domains, dialogues, transcripts, stylesheet)")
+    more = f" and {len(problems) - 1} more" if len(problems) > 1 else ""
+    if domains and problems[0].startswith(domains):
+        fix = f"point ${paths.DOMAINS_ENV} (or --domains) at a folder laid out like the shipped domains/, or unset it"
+    elif source == "checkout":
+        fix = "restore the data folders: `git checkout -- domains dialogues transcripts coachbot/tui/app.tcss`"
+    elif source == "installed":
+        fix = "reinstall coachbot (`pip install --force-reinstall --no-deps coachbot-*.whl`); the wheel ships the data"
+    else:
+        fix = f"point ${paths.HOME_ENV} at a folder holding domains/, dialogues/ and transcripts/, or unset it"
+    return Check("data", False, f"{where}: {problems[0]}{more}", fix)
+
+
 def check_wordnet() -> Check:
     from coachbot.wordnet_setup import FIX, find_wordnet
 
@@ -223,6 +250,7 @@ def run_checks() -> list[Check]:
     steps = [("python", check_python)]
     steps += [(name, lambda n=name: check_package(n, requirements)) for name in PACKAGES]
     steps += [
+        ("data", check_data),
         ("wordnet", check_wordnet),
         ("milp solvers", check_solvers),
         ("terminal size", check_terminal_size),

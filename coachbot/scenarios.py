@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from coachbot.errors import DomainError, UnknownScenario
-from coachbot.paths import domains_dir
+from coachbot.paths import domains_dir, where
 
 
 @dataclass(frozen=True)
@@ -139,14 +139,17 @@ def resolve(target: str) -> tuple[Scenario, Path]:
     path = Path(target)
     if target.endswith(".toml") or path.is_file():
         if not path.is_file():
-            raise DomainError(path, "domain file not found")
+            raise DomainError(path, f"domain file not found{where(path)}")
         return _scenario_of_file(path), path
     sid, _, name = target.partition(":")
     scenario = SCENARIOS.get(sid)
     if scenario is None:
         raise UnknownScenario(target, sorted(SCENARIOS))
     if not name:
-        return scenario, scenario.default_path()
+        path = scenario.default_path()
+        if not path.is_file():
+            raise DomainError(path, f"the {sid} scenario's default domain file is missing{where(path)}")
+        return scenario, path
     files = scenario.domain_files()
     if name not in files:
         raise UnknownScenario(target, [f"{sid}:{n}" for n in files])

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
 import re
 import tomllib
 from collections import deque
@@ -718,16 +717,10 @@ def load_building(path: str | Path) -> Building:
 
 
 def domains_root() -> Path:
-    """The ``domains`` directory: ``$COACHBOT_DOMAINS`` if set, else found by walking up from this file."""
-    env = os.environ.get("COACHBOT_DOMAINS")
-    if env:
-        return Path(env)
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        candidate = parent / "domains"
-        if (candidate / "evacuation").is_dir():
-            return candidate
-    return Path.cwd() / "domains"
+    """The ``domains`` directory: ``$COACHBOT_DOMAINS`` if set, else coachbot's data (:mod:`coachbot.paths`)."""
+    from coachbot.paths import domains_dir
+
+    return domains_dir()
 
 
 def default_building_path() -> Path:
