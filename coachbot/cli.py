@@ -223,9 +223,11 @@ def _doctor(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    from coachbot import progress
     from coachbot.bench import run_benchmark
 
-    return run_benchmark(args.name, json_output=args.json, quick=args.quick)
+    with progress.task(f"bench {args.name}"):  # a spinner and the elapsed time (terminal only)
+        return run_benchmark(args.name, json_output=args.json, quick=args.quick)
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -239,7 +241,18 @@ def _study(args: argparse.Namespace) -> int:
                             f"{' and '.join(sorted(WRITES_LOGS))} do)")
     _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
-    result = getattr(importlib.import_module(module), func)(args)
+    try:
+        result = getattr(importlib.import_module(module), func)(args)
+    except KeyboardInterrupt:
+        from coachbot.pool import remove_parts
+
+        # The workers are gone (coachbot.pool); the logs written so far are whole, the half-written go.
+        removed = remove_parts(args.logs, "*.mcap")
+        kept = len(list(Path(args.logs).glob("*.mcap"))) if args.logs else 0
+        if args.logs:
+            print(f"coachbot: {args.logs}: kept {_counted(kept, 'whole session log')}, removed "
+                  f"{_counted(len(removed), 'half-written one')}", file=sys.stderr)
+        raise
     if args.json:
         _print_json(result)
     else:
@@ -248,9 +261,11 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _parsec(args: argparse.Namespace) -> int:
+    from coachbot import progress
     from coachbot.evaluate.parsec_commands import parsec_command
 
-    return parsec_command(args)
+    with progress.task(f"parsec {args.task}: {args.trials} trials"):  # a spinner (terminal only)
+        return parsec_command(args)
 
 
 def _eval(args: argparse.Namespace) -> int:
@@ -414,6 +429,7 @@ def _examples(*lines: str) -> str:
 
 
 JSON_HELP = "print one JSON object on stdout instead of tables (messages go to stderr)"
+QUIET_HELP = "no progress bar (there is none anyway with --json, or when stderr is not a terminal)"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -471,6 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the benchmark: " + ", ".join(sorted(BENCHMARKS)))
     bench.add_argument("--json", action="store_true", help=JSON_HELP)
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
+    bench.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     bench.set_defaults(func=_bench)
 
     from coachbot.studies import STUDIES
@@ -490,6 +507,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "sessions; default: no logs)")
     st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
     st.add_argument("--json", action="store_true", help=JSON_HELP)
+    st.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     st.set_defaults(func=_study)
 
     ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
@@ -504,6 +522,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
                     help="equal scores: first what could change the plan, or the thesis's shuffled order")
     ps.add_argument("--json", action="store_true", help=JSON_HELP)
+    ps.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     ps.set_defaults(func=_parsec)
 
     ev = command("eval", "evaluate session logs (eval logs), or PARSEC over a file of explanations (eval parsec)",
@@ -524,6 +543,7 @@ def build_parser() -> argparse.ArgumentParser:
     evl.add_argument("--svg", help="write an SVG report here (default: none)")
     evl.add_argument("--html", help="write an HTML report here (default: none)")
     evl.add_argument("--json", action="store_true", help=JSON_HELP)
+    evl.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     evl.set_defaults(func=_eval)
     evp = ev_sub.add_parser("parsec", help="PARSEC's 4.4 evaluation over a file of explanations, per method",
                             description="PARSEC's 4.4 evaluation: every explanation x method over shuffled trials, "
@@ -538,6 +558,7 @@ def build_parser() -> argparse.ArgumentParser:
     evp.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
                      help="equal scores: first what could change the plan, or the thesis's shuffled order")
     evp.add_argument("--json", action="store_true", help=JSON_HELP)
+    evp.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     evp.set_defaults(func=_eval_parsec)
 
     sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",
@@ -649,6 +670,10 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 0
     try:
         _use_domains(args)
+        if hasattr(args, "quiet"):
+            from coachbot import progress
+
+            progress.configure(quiet=args.quiet or getattr(args, "json", False))
         return int(args.func(args) or 0)
     except CoachbotError as exc:
         print(f"coachbot: error: {_error_line(exc)}", file=sys.stderr)

@@ -9,7 +9,6 @@ raises for a bad log.
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -66,11 +65,10 @@ def evaluate_logs(paths: list[str | Path], *, workers: int | None = None,
     """
     tasks = [(str(p), with_domain) for p in paths]
     workers = workers or os.cpu_count() or 1
-    if workers <= 1 or len(tasks) < POOL_MIN:
-        results = [_task(t) for t in tasks]
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            results = list(ex.map(_task, tasks, chunksize=max(1, len(tasks) // (workers * 8))))
+    from coachbot.pool import pool_map
+
+    results = pool_map(_task, tasks, workers, chunksize=max(1, len(tasks) // (workers * 8)), serial_below=POOL_MIN,
+                       label="eval: logs")
     sessions = [r for r in results if "failed" not in r]
     errors = [{"path": r["path"], "error": r["failed"]} for r in results if "failed" in r]
     return {"sessions": sessions, "pooled": pool(sessions),

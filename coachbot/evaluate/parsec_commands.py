@@ -128,13 +128,14 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
     import numpy as np  # noqa: PLC0415
 
     from coachbot.parsec.evaluate import run_trials, trial_rng  # noqa: PLC0415
+    from coachbot.pool import iterate  # noqa: PLC0415
 
     rows = read_explanations(path)
     cache: dict[str, Any] = {}
     per: list[dict] = []
     questions: dict[tuple[str, str, str], list[int]] = {}
     repaired: dict[tuple[str, str, str], list[bool]] = {}
-    for index, (task, text, quality, line) in enumerate(rows):
+    for index, (task, text, quality, line) in iterate(enumerate(rows), "eval parsec: explanations", len(rows)):
         try:
             repair = _repair_for(task, cache)
         except CoachbotError as exc:

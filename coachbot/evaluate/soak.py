@@ -22,7 +22,6 @@ import resource
 import tempfile
 import traceback
 import warnings
-from concurrent.futures import ProcessPoolExecutor
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -150,10 +149,10 @@ def run_soak(sessions: int, seed: int = 0, workers: int | None = None) -> list[d
     workers = workers or os.cpu_count() or 1
     with tempfile.TemporaryDirectory(prefix="coachbot-soak-") as folder:
         tasks = [(i, seed, folder) for i in range(sessions)]
-        if workers <= 1:
-            return [run_one(t) for t in tasks]
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            return list(pool.map(run_one, tasks, chunksize=max(1, min(8, sessions // (workers * 4)))))
+        from coachbot.pool import pool_map
+
+        return pool_map(run_one, tasks, workers, chunksize=max(1, min(8, sessions // (workers * 4))),
+                        label="study soak: sessions")
 
 
 def memory_rows(results: list[dict[str, Any]], fractions=(0.25, 0.5, 0.75, 1.0)) -> list[dict[str, Any]]:

@@ -15,9 +15,9 @@ Games run in a local process pool (``--workers``); results do not depend on the 
 from __future__ import annotations
 
 import os
-from concurrent.futures import ProcessPoolExecutor
 
 from coachbot.paths import domains_dir
+from coachbot.pool import finish_part, part_path, pool_map
 from coachbot.sim.rare_params import compliance_path, load_compliance
 from coachbot.sim.sudoku.board import load_sudoku
 
@@ -37,10 +37,13 @@ def play_one(task: tuple[int, str, str, int]) -> dict:
     domain = domain.with_compliance(_compliance())
     session = SudokuSession(domain, seed=seed, condition=condition, backend="numpy")
     log = f"{log_dir[0]}/rare-{index:05d}-{condition}.mcap" if log_dir and log_dir[0] else None
-    with SessionRunner(session, log) as runner:
+    # written as .part and renamed when whole: an interrupted study leaves no half-written .mcap
+    with SessionRunner(session, part_path(log) if log else None) as runner:
         events = runner.start()
         while not session.finished:
             events += runner.step(UserTurn.tick())
+    if log:
+        finish_part(log)
     end = next(e.data for e in reversed(events) if e.kind == "episode_end")
     reactions = [e.data for e in events if e.kind == "observation" and e.data.get("what") == "reaction"]
     doomed_staged = sum(1 for e in events if e.kind == "decision" and e.data["numbers"].get("doomed"))
@@ -75,12 +78,9 @@ def run_games(participants: int, seed: int = 0, workers: int | None = None, logs
     With ``logs`` (a folder), every game's session is also written there as an MCAP log.
     """
     tasks = [(i, c, BOARDS[i % len(BOARDS)], seed * 1_000_003 + i, logs) for i in range(participants) for c in CONDITIONS]
-    workers = workers or os.cpu_count() or 1
-    if workers <= 1 or len(tasks) < 8:
-        results = [play_one(t) for t in tasks]
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(play_one, tasks, chunksize=max(1, len(tasks) // (workers * 8))))
+    n = workers or os.cpu_count() or 1
+    results = pool_map(play_one, tasks, workers, chunksize=max(1, len(tasks) // (n * 8)), serial_below=8,
+                       label="study rare: games")
     return sorted(results, key=lambda r: (r["index"], CONDITIONS.index(r["condition"])))
 
 

@@ -22,14 +22,13 @@ aggregated in task order, so the tables do not depend on the number of workers.
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
 
 from coachbot.paths import domains_dir
+from coachbot.pool import finish_part, part_path
 
 TIMING_TURNS = 21
 STRATEGIES = ("always", "every", "voi")
@@ -39,12 +38,11 @@ HMARS_RUNS = {1_000: 10, 3_000: 10, 10_000: 6, 30_000: 3, 100_000: 3}  # runs pe
 FLAT_MAX_STATES = 30_000  # flat MARS is left out of the study above this (its turns take seconds; see the bench)
 
 
-def _pool_map(fn: Callable, tasks: list, workers: int | None) -> list:
-    workers = workers or os.cpu_count() or 1
-    if workers <= 1 or len(tasks) <= 1:
-        return [fn(t) for t in tasks]
-    with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
-        return list(pool.map(fn, tasks))
+def _pool_map(fn: Callable, tasks: list, workers: int | None, label: str = "") -> list:
+    """:func:`coachbot.pool.pool_map` (progress on a terminal, a clean Ctrl-C), one task at a time."""
+    from coachbot.pool import pool_map
+
+    return pool_map(fn, tasks, workers, label=label or f"study: {fn.__name__.strip('_').replace('_task', '')}")
 
 
 def _treasure(seed: int, condition: str = "auto", timing: str | None = None):
@@ -150,7 +148,8 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
     # time, so `coachbot eval` recomputes every column of the table (seconds per move included).
     clock = [0.0]
     log = None if logs is None else Path(logs) / f"justification-{condition}-{seed}.mcap"
-    runner = SessionRunner(s, log, clock=lambda: round(clock[0] * 1e9))
+    # written as .part and renamed when whole: an interrupted study leaves no half-written .mcap
+    runner = SessionRunner(s, None if log is None else part_path(log), clock=lambda: round(clock[0] * 1e9))
     runner.start()
     person = Participant(load_participants(model_path), np.random.default_rng([seed, 7]))
     w = s.world
@@ -184,6 +183,8 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
             j_moves += 1
             j_complied += ok
     runner.close()
+    if log is not None:
+        finish_part(log)
     return {"condition": condition, "seed": seed, "moves": s.played, "found": w.found,
             "compliance": complied / max(1, moves), "j_moves": j_moves, "j_complied": j_complied,
             "seconds": seconds / max(1, moves), "trust": person.trust}
