@@ -429,6 +429,7 @@ def _examples(*lines: str) -> str:
 
 
 JSON_HELP = "print one JSON object on stdout instead of tables (messages go to stderr)"
+CSV_HELP = "print CSV on stdout instead of tables: the rows of --json's object, nested values as JSON text"
 QUIET_HELP = "no progress bar (there is none anyway with --json, or when stderr is not a terminal)"
 
 
@@ -618,6 +619,34 @@ def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -
             parsers += list(nested[0].choices.values())
             continue
         parser.add_argument("--domains", metavar="DIR", default=argparse.SUPPRESS, help=domains)
+        if any("--json" in a.option_strings for a in parser._actions):
+            parser.add_argument("--csv", action="store_true", help=CSV_HELP)
+
+
+def _run_csv(args: argparse.Namespace) -> int:
+    """``--csv``: run the command as with ``--json`` and write its result as CSV (coachbot.tables)."""
+    import contextlib
+    import io
+
+    from coachbot.tables import to_csv
+
+    if args.json:
+        raise CoachbotError("--csv and --json: give one of them")
+    args.json = True
+    buffer = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(buffer):
+            code = int(args.func(args) or 0)
+    finally:
+        text = buffer.getvalue()
+        if text.strip():
+            try:
+                obj = json.loads(text)
+            except json.JSONDecodeError:
+                sys.stdout.write(text)
+            else:
+                sys.stdout.write(to_csv(obj))
+    return code
 
 
 def _with_eval_logs(argv: list[str]) -> list[str]:
@@ -673,7 +702,9 @@ def main(argv: list[str] | None = None) -> int:
         if hasattr(args, "quiet"):
             from coachbot import progress
 
-            progress.configure(quiet=args.quiet or getattr(args, "json", False))
+            progress.configure(quiet=args.quiet or getattr(args, "json", False) or getattr(args, "csv", False))
+        if getattr(args, "csv", False):
+            return _run_csv(args)
         return int(args.func(args) or 0)
     except CoachbotError as exc:
         print(f"coachbot: error: {_error_line(exc)}", file=sys.stderr)

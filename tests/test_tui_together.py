@@ -386,6 +386,7 @@ def test_key_file_is_validated_with_the_file_and_key_named(tmp_path, monkeypatch
     with pytest.raises(DomainError, match="not found"):
         load_keys()
     monkeypatch.delenv("COACHBOT_KEYS")
+    monkeypatch.delenv("XDG_CONFIG_HOME", raising=False)
     monkeypatch.setenv("HOME", str(tmp_path))
     assert load_keys() == {}  # no file at the default place: the defaults
 

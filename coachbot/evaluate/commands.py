@@ -66,19 +66,19 @@ def _cell(value: Any) -> str:
 
 def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
-    from rich.table import Table
 
-    console = Console(width=None if sys.stdout.isatty() else 200)
+    from coachbot.tables import print_table
+
+    console = Console()
+    text = {"path", "scenario", "condition", "outcome", "outcomes"}
 
     def show(title: str, rows: list[dict], columns: list[str]) -> None:
+        # Only the columns some row has; the log, or scenario and condition, repeated in every part
+        # when the rest needs more than one 80-column table (coachbot.tables).
         used = [c for c in columns if any(r.get(c) not in (None, {}) for r in rows)]
-        table = Table(title=title)
-        for c in used:
-            table.add_column(HEADERS.get(c, c), justify="left" if c in ("path", "scenario", "condition", "outcome",
-                                                                          "outcomes") else "right")
-        for r in rows:
-            table.add_row(*[_cell(Path(r[c]).name if c == "path" else r.get(c)) for c in used])
-        console.print(table)
+        rows = [{**r, "path": Path(r["path"]).name} if "path" in r else r for r in rows]
+        print_table(console, title, rows, used, keys=[c for c in ("path", "scenario", "condition") if c in used][:2],
+                    headers=HEADERS, cell=lambda c, v: _cell(v), right=lambda c: c not in text)
 
     show("sessions", result["sessions"], SESSION_COLUMNS)
     show("pooled per scenario x condition", result["pooled"], POOLED_COLUMNS)

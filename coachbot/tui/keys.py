@@ -1,6 +1,7 @@
 """Remappable keys: an optional TOML file mapping action -> key, checked before the app starts.
 
-The file is ``$COACHBOT_KEYS`` if set, else ``~/.config/coachbot/keys.toml`` (absent: the defaults).
+The file is ``$COACHBOT_KEYS`` if set, else ``$XDG_CONFIG_HOME/coachbot/keys.toml`` (``XDG_CONFIG_HOME``
+defaults to ``~/.config``; a relative one is ignored, as the XDG spec says); absent: the defaults.
 It has one table::
 
     [keys]
@@ -33,7 +34,11 @@ _KEY = re.compile(r"^[a-z0-9_]+(\+[a-z0-9_]+)*$")
 def keys_path() -> Path:
     """Where the key file is looked for."""
     env = os.environ.get("COACHBOT_KEYS")
-    return Path(env) if env else Path.home() / ".config" / "coachbot" / "keys.toml"
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CONFIG_HOME", "")
+    config = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".config"
+    return config / "coachbot" / "keys.toml"
 
 
 def parse_keys(text: str, path: str | Path) -> dict[str, str]:

@@ -65,7 +65,7 @@ class WorldView(Widget, can_focus=True):
     """
 
     BINDINGS = [
-        # ids: the actions ~/.config/coachbot/keys.toml may remap (coachbot.tui.keys).
+        # ids: the actions keys.toml ($XDG_CONFIG_HOME/coachbot/) may remap (coachbot.tui.keys).
         Binding("space", "app.toggle_play", line("key_play"), id="play"),
         Binding("n", "app.step_once", line("key_step"), id="step"),
         Binding("plus", "app.faster", line("key_faster"), key_display="+", id="faster"),
