@@ -17,7 +17,8 @@ REPO = Path(__file__).resolve().parent.parent
 def clean_env(monkeypatch):
     """No data overrides; whatever a test (or --domains) sets is undone afterwards."""
     for name in (paths.HOME_ENV, paths.DOMAINS_ENV):
-        monkeypatch.delenv(name, raising=False)
+        monkeypatch.setenv(name, "recorded")  # so that monkeypatch restores the original (even unset) at the end
+        monkeypatch.delenv(name)
     monkeypatch.setenv("COACHBOT_LOG_DIR", "logs-test-paths-unused")
     return monkeypatch
 
