@@ -450,7 +450,7 @@ def build_parser() -> argparse.ArgumentParser:
     play = command("play", "play a scenario in the TUI (headless demo when stdout is not a terminal)",
                    "coachbot play", "coachbot play evacuation:office --seed 3 --log run.mcap",
                    "coachbot play sudoku --condition control --headless --json")
-    play.add_argument("scenario", nargs="?", help="scenario id, id:name (evacuation:office) or a domain .toml file "
+    play.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario id, id:name (evacuation:office) or a domain .toml file "
                       "(default: evacuation)")
     play.add_argument("--seed", type=_seed, default=0, help="random seed of the session (the same seed replays the same)")
     play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
@@ -465,7 +465,7 @@ def build_parser() -> argparse.ArgumentParser:
     rep = command("replay", "replay a session log (.mcap) or a transcript (.toml)",
                   "coachbot replay run.mcap", "coachbot replay transcripts/evacuation_questions.toml --check",
                   "coachbot replay evacuation_tutorial_warning --check --json   # a shipped transcript, by name")
-    rep.add_argument("file", help="a .mcap session log, or a transcript .toml (a relative path or bare name not "
+    rep.add_argument("file", metavar="FILE", help="a .mcap session log, or a transcript .toml (a relative path or bare name not "
                      "found here is looked up in coachbot's shipped transcripts/)")
     rep.add_argument("--check", action="store_true", help="transcripts: exit non-zero at the first divergence")
     rep.add_argument("--update", action="store_true", help="transcripts: rewrite the expected coach lines")
@@ -514,7 +514,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
                  'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
                  'coachbot parsec pouring --explanation "pour slower" --method tree --trials 20 --json')
-    ps.add_argument("task", help="handoff, pouring or cleaning (or a tabletop domain .toml file)")
+    ps.add_argument("task", metavar="TASK", help="handoff, pouring or cleaning (or a tabletop domain .toml file)")
     ps.add_argument("--explanation", required=True, help="what the user says went wrong (required)")
     ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"],
                     help="how questions are ranked: the tree and the words, the tree only, or the words only")
@@ -532,7 +532,7 @@ def build_parser() -> argparse.ArgumentParser:
                  "coachbot eval logs --help")
     ev_sub = ev.add_subparsers(dest="eval_command", title="what to evaluate", metavar="WHAT", required=True)
     evl = ev_sub.add_parser("logs", help="the thesis's measures from session logs alone",
-                            description="The thesis's measures from session logs alone: a table per session and "
+                            description="The thesis's measures from session logs alone: a table per session and\n"
                             "one pooled per scenario x condition. `coachbot eval LOG...` means the same.",
                             formatter_class=_Help,
                             epilog=_examples("coachbot eval logs              # every log in ./logs",
@@ -547,7 +547,7 @@ def build_parser() -> argparse.ArgumentParser:
     evl.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     evl.set_defaults(func=_eval)
     evp = ev_sub.add_parser("parsec", help="PARSEC's 4.4 evaluation over a file of explanations, per method",
-                            description="PARSEC's 4.4 evaluation: every explanation x method over shuffled trials, "
+                            description="PARSEC's 4.4 evaluation: every explanation x method over shuffled trials,\n"
                             "with the thesis's ANOVA and Tukey's HSD.", formatter_class=_Help,
                             epilog=_examples("coachbot eval parsec --explanations domains/tabletop/explanations.tsv",
                                              "coachbot eval parsec --explanations mine.tsv --ties shuffle --json",
@@ -571,7 +571,7 @@ def build_parser() -> argparse.ArgumentParser:
                   "coachbot generate evacuation --seed 1 -o my_building.toml",
                   "coachbot generate evacuation --size 25 --rooms 6 --fires 3 --json   # TOML inside the JSON",
                   "coachbot play my_building.toml")
-    gen.add_argument("kind", choices=["evacuation"], help="what to generate (only evacuation buildings so far)")
+    gen.add_argument("kind", choices=["evacuation"], metavar="KIND", help="what to generate: evacuation (the only kind so far)")
     gen.add_argument("--seed", type=_seed, default=0, help="random seed: the same seed gives the same building")
     gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40,
                      help="side length of the square map, in cells (7 or more)")
@@ -588,7 +588,7 @@ def build_parser() -> argparse.ArgumentParser:
     pa = command("parse", "show the intent and slots of a chat line (or of each line of --file)",
                  'coachbot parse "why not the front door?"', 'coachbot parse "what if I put 5 in row 2, column 3?" '
                  '--scenario sudoku --json', "coachbot parse --scenario treasure --file phrases.txt")
-    pa.add_argument("text", nargs="?", help="what the user types (or give --file)")
+    pa.add_argument("text", nargs="?", metavar="TEXT", help="what the user types (or give --file)")
     pa.add_argument("--scenario", default="evacuation", help="scenario id, id:name or a domain .toml file")
     pa.add_argument("--file", help="one phrase per line; prints a JSON list in the same order (default: parse TEXT)")
     pa.add_argument("--json", action="store_true", help=JSON_HELP)
@@ -596,7 +596,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ins = command("inspect", "summarise a session log, even a truncated one",
                   "coachbot inspect run.mcap", "coachbot inspect run.mcap --turn 12", "coachbot inspect run.mcap --json")
-    ins.add_argument("log", help="the .mcap session log")
+    ins.add_argument("log", metavar="LOG", help="the .mcap session log")
     ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent "
                      "(default: a summary of the whole log)")
     ins.add_argument("--json", action="store_true", help=JSON_HELP)
@@ -606,8 +606,18 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+#: Short value names in usage lines (``--seed S``, not ``--seed SEED``), by option dest.
+METAVARS = {"seed": "S", "participants": "N", "sessions": "N", "workers": "W", "trials": "N", "turn": "N",
+            "size": "N", "rooms": "N", "hallways": "N", "exits": "N", "fires": "N", "log": "FILE", "logs": "DIR",
+            "svg": "FILE", "html": "FILE", "output": "FILE", "file": "FILE", "explanations": "FILE",
+            "explanation": "TEXT", "name": "TEXT", "condition": "C", "scenario": "S"}
+
+
 def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -> None:
-    """Options every command takes, before or after its name (``coachbot --domains D play`` or ``play --domains D``)."""
+    """Options every command takes, before or after its name (``coachbot --domains D play`` or ``play --domains D``).
+
+    Also gives the options their short value names (:data:`METAVARS`).
+    """
     domains = ("a folder of your own domain files, laid out like the shipped domains/ (<scenario>/<name>.toml); "
                "the same as $COACHBOT_DOMAINS (default: the shipped domains)")
     top.add_argument("--domains", metavar="DIR", default=argparse.SUPPRESS, help=domains)
@@ -619,6 +629,9 @@ def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -
             parsers += list(nested[0].choices.values())
             continue
         parser.add_argument("--domains", metavar="DIR", default=argparse.SUPPRESS, help=domains)
+        for action in parser._actions:
+            if action.option_strings and action.metavar is None and action.nargs != 0 and not action.choices:
+                action.metavar = METAVARS.get(action.dest)
         if any("--json" in a.option_strings for a in parser._actions):
             parser.add_argument("--csv", action="store_true", help=CSV_HELP)
 

@@ -46,7 +46,7 @@ def test_every_option_has_help_and_a_default(name):
             assert "default" in _rendered_help(parser, action), f"{what}: its help does not show the default"
 
 
-@pytest.mark.parametrize("name", sorted(n for n in COMMANDS if n != "coachbot eval"))
+@pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_every_command_ends_with_examples(name):
     epilog = COMMANDS[name].epilog or ""
     lines = epilog.splitlines()
