@@ -41,7 +41,8 @@ def first_improving(candidates: Iterable[T], before: float, evaluate: Callable[[
 
     Returns:
         The chosen candidate (None if none improves) and ``[{"style", "after_return", "improves"}, ...]``
-        in the order tried, the chosen one marked ``"chosen": True``.
+        in the order tried (with ``"reaches_goal"`` when ``prefer`` is given), the chosen one marked
+        ``"chosen": True``.
     """
     tried: list[dict[str, Any]] = []
     fallback: tuple[T, dict[str, Any]] | None = None
@@ -49,8 +50,10 @@ def first_improving(candidates: Iterable[T], before: float, evaluate: Callable[[
         after = float(evaluate(candidate))
         better = after > before + MARGIN
         row = {"style": label(candidate), "after_return": round(after, 3), "improves": better}
+        if prefer is not None:
+            row["reaches_goal"] = bool(prefer(candidate))
         tried.append(row)
-        if better and (prefer is None or prefer(candidate)):
+        if better and row.get("reaches_goal", True):
             row["chosen"] = True
             return candidate, tried
         if better and fallback is None:

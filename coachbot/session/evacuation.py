@@ -261,6 +261,17 @@ class EvacuationSession(EventStream):
                 plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
                 safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
                 safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=answers.count(self, "cells", n["targets"]))
+            guard = n.get("guard", [])
+            rejected = guard[:next((i for i, t in enumerate(guard) if t.get("chosen")), 0)]
+            if rejected:
+                if not any(t["improves"] for t in rejected):
+                    key = "why_guard_fallback"
+                else:
+                    key = "why_guard_fallback_short" if not any(t.get("reaches_goal") for t in rejected) \
+                        else "why_guard_fallback_mixed"
+                said = Utterance(said.text + self._line(key).format(
+                    n=answers.count(self, "shorter", len(rejected)), it="it" if len(rejected) == 1 else "they",
+                    best=f"{max(t['after_return'] for t in rejected):g}"), said.template)
             if warning.exits and warning.update is not None:
                 also = "why_also_exit" if n.get("exit_needed") else "why_also_better_exit"
                 said = Utterance(said.text + self._line(also).format(exits=shown), said.template)

@@ -2,8 +2,9 @@
 
 For each domain file of the navigation, fire-rescue and cleaning scenarios, the same episodes are
 played in the ``silent`` condition (no update: the reward *before*) and with the coach giving
-relaxed (C3, ``coach``), exact (C2) and raw (C1) updates (the reward *after*), as the thesis's Fig.
-3.11 does for evacuation. Gridworlds are also played with the thesis's 85% stochastic moves (slip
+relaxed (C3, ``coach``; the same cover in the thesis's words, ``baseline``), exact (C2) and raw (C1)
+updates (the reward *after*), as the thesis's Fig. 3.11 does for evacuation. Each style gets a row
+with how many episodes it improved on silence, made worse, and left trapped (a timeout). Gridworlds are also played with the thesis's 85% stochastic moves (slip
 0.15), where the coach samples k rollouts; deterministic episodes are the same for every seed, so
 they are played once.
 """
@@ -19,7 +20,9 @@ from coachbot.session.search_studies import _pool_map
 #: (scenario, domain file) pairs the study plays.
 DOMAINS = (("navigation", "red_cells"), ("navigation", "blue_cells"), ("fire-rescue", "three_floors"),
            ("cleaning", "energy_drink"), ("cleaning", "cereals"))
-CONDITIONS = ("silent", "coach", "exact", "raw")
+CONDITIONS = ("silent", "coach", "baseline", "exact", "raw")
+#: The thesis's name for each coach condition's update style.
+STYLE_NAMES = {"coach": "C3", "baseline": "C3 baseline words", "exact": "C2", "raw": "C1"}
 STOCHASTIC_SLIP = 0.15
 
 
@@ -47,7 +50,7 @@ def _episode(task: tuple[str, str, float, str, int]) -> dict:
     end = next(e.data for e in events if e.kind == "episode_end")
     spoken = sum(1 for e in events if e.kind == "decision" and e.data["speak"])
     return {"scenario": scenario_id, "domain": name, "slip": slip, "condition": condition, "return": end["return"],
-            "outcome": end["outcome"], "steps": end["steps"], "updates": spoken}
+            "outcome": end["outcome"], "steps": end["steps"], "updates": spoken, "seed": seed}
 
 
 def study(args) -> dict:
@@ -63,23 +66,33 @@ def study(args) -> dict:
     rows = []
     for key in dict.fromkeys((r["scenario"], r["domain"], r["slip"]) for r in results):
         cell = [r for r in results if (r["scenario"], r["domain"], r["slip"]) == key]
-        by = {c: [r for r in cell if r["condition"] == c] for c in CONDITIONS}
-
-        def mean(c: str, field: str = "return") -> float:
-            return round(float(np.mean([r[field] for r in by[c]])), 2)
-
+        by = {c: sorted((r for r in cell if r["condition"] == c), key=lambda r: r["seed"]) for c in CONDITIONS}
         good = {"navigation": "goal", "fire-rescue": "rescued", "cleaning": "cleared"}[key[0]]
-        rows.append({"scenario": key[0], "domain": key[1], "dynamics": "deterministic" if not key[2] else
-                     f"{100 - 100 * key[2]:g}% stochastic", "episodes": len(by["silent"]),
-                     "reward_before": mean("silent"), "reward_after": mean("coach"), "after_exact_C2": mean("exact"),
-                     "after_raw_C1": mean("raw"), "updates_per_episode": mean("coach", "updates"),
-                     "success_before": round(float(np.mean([r["outcome"] == good for r in by["silent"]])), 2),
-                     "success_after": round(float(np.mean([r["outcome"] == good for r in by["coach"]])), 2)})
-    better = sum(r["reward_after"] > r["reward_before"] for r in rows)
+        before = [r["return"] for r in by["silent"]]
+
+        def mean(values) -> float:
+            return round(float(np.mean(list(values))), 2)
+
+        for condition, style in STYLE_NAMES.items():
+            after = [r["return"] for r in by[condition]]
+            rows.append({"scenario": key[0], "domain": key[1], "dynamics": "deterministic" if not key[2] else
+                         f"{100 - 100 * key[2]:g}% stochastic", "style": f"{condition} ({style})",
+                         "episodes": len(before), "reward_before": mean(before), "reward_after": mean(after),
+                         "improved": sum(a > b for a, b in zip(after, before)),
+                         "worse": sum(a < b for a, b in zip(after, before)),
+                         "trapped": sum(r["outcome"] == "timeout" for r in by[condition]),
+                         "updates_per_episode": mean(r["updates"] for r in by[condition]),
+                         "success_before": mean(r["outcome"] == good for r in by["silent"]),
+                         "success_after": mean(r["outcome"] == good for r in by[condition])})
+    coach = [r for r in rows if r["style"].startswith("coach")]
+    better = sum(r["reward_after"] > r["reward_before"] for r in coach)
     return {"study": "spear-scenarios", "rows": rows,
-            "notes": [f"reward_before: the silent condition (no update); reward_after: the coach's relaxed updates "
-                      f"(C3); higher after than before in {better} of {len(rows)} rows.",
+            "notes": [f"reward_before: the silent condition (no update); reward_after: the same seeds with the coach "
+                      f"in each style; improved/worse: episodes above/below silence; trapped: timeouts. The coach's "
+                      f"relaxed updates (C3) score higher than silence in {better} of {len(coach)} domains.",
                       "deterministic episodes are identical for every seed, so they are played once; stochastic "
                       f"ones {episodes} times (seeds {args.seed * 10_000} on), the same seeds in every condition.",
                       "success: navigation reaches a goal, fire rescue reaches the victims, cleaning clears the "
-                      "table (always, so its reward says whether it kept what isn't trash)."]}
+                      "table (always, so its reward says whether it kept what isn't trash).",
+                      "the simulated agent believes every update exactly and re-plans optimally, and the coach tracks "
+                      "its belief exactly (its prior is in the domain file): these assumptions decide the numbers."]}
