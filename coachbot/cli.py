@@ -359,6 +359,20 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
     return 0
 
 
+def _recover(args: argparse.Namespace) -> int:
+    """``recover BROKEN -o FIXED``: rewrite a killed or damaged log, chunked and indexed, with a summary."""
+    from coachbot.session.recover import recover_log
+
+    report = recover_log(Path(args.log), Path(args.output), overwrite=args.overwrite)
+    if args.json:
+        _print_json(report.to_json())
+    else:
+        print(f"{report.output}: {_counted(report.messages, 'message')} ({_counted(report.events, 'session event')}) "
+              f"on {_counted(report.channels, 'channel')}, {_counted(report.attachments, 'attachment')}, indexed")
+        print(f"{report.source}: {'complete, nothing was lost' if report.complete else report.error}")
+    return 0
+
+
 def _parse(args: argparse.Namespace) -> int:
     from coachbot.dialogue.intents import Parser
     from coachbot.dialogue.vocabulary import load_vocabulary
@@ -482,6 +496,13 @@ def build_parser() -> argparse.ArgumentParser:
     ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent")
     ins.add_argument("--json", action="store_true")
     ins.set_defaults(func=_inspect)
+
+    rec = sub.add_parser("recover", help="rewrite a killed or damaged session log as a complete, indexed one")
+    rec.add_argument("log", help="the damaged .mcap log")
+    rec.add_argument("-o", "--output", required=True, help="where to write the recovered log")
+    rec.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
+    rec.add_argument("--json", action="store_true")
+    rec.set_defaults(func=_recover)
     return p
 
 

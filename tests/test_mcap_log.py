@@ -56,8 +56,10 @@ def sample_events() -> list[tuple[int, Event]]:
     return out
 
 
-def write_log(path: Path, events: list[tuple[int, Event]], *, close: bool = True) -> SessionRecorder:
-    rec = SessionRecorder(path, metadata=META, attachments=ATTACH)
+def write_log(path: Path, events: list[tuple[int, Event]], *, close: bool = True,
+              chunked: bool = True) -> SessionRecorder:
+    """Write ``events`` flushing at each new turn (so, chunked, one chunk per turn), like the runner."""
+    rec = SessionRecorder(path, metadata=META, attachments=ATTACH, chunked=chunked)
     last_turn = 0
     for t, ev in events:
         if ev.turn != last_turn:
@@ -88,6 +90,15 @@ def sample(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[tuple[i
     events = sample_events()
     path = tmp_path_factory.mktemp("log") / "session.mcap"
     write_log(path, events)
+    return path, events
+
+
+@pytest.fixture(scope="module")
+def unchunked_sample(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[tuple[int, Event]]]:
+    """The same events in the old unchunked layout: logs written before issue 15 must still read."""
+    events = sample_events()
+    path = tmp_path_factory.mktemp("log") / "unchunked.mcap"
+    write_log(path, events, chunked=False)
     return path, events
 
 
@@ -259,9 +270,9 @@ def test_truncation_every_37th_byte(sample: tuple[Path, list[tuple[int, Event]]]
 
 
 def test_truncation_inside_last_message_loses_only_it(
-    sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path
+    unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path
 ) -> None:
-    path, events = sample
+    path, events = unchunked_sample
     data = path.read_bytes()
     payload = events[-1][1].to_json()
     at = data.rindex(payload)
@@ -293,8 +304,8 @@ def test_truncation_right_after_magic(tmp_path: Path) -> None:
 # --------------------------------------------------------------------------- corruption
 
 
-def test_corrupt_message_payload_keeps_prefix(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
-    path, events = sample
+def test_corrupt_message_payload_keeps_prefix(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
+    path, events = unchunked_sample
     data = bytearray(path.read_bytes())
     index = len(events) // 2
     payload = events[index][1].to_json()
@@ -311,8 +322,8 @@ def test_corrupt_message_payload_keeps_prefix(sample: tuple[Path, list[tuple[int
     assert log.error is not None and f"byte {record_start}" in log.error and "JSON" in log.error
 
 
-def test_corrupt_record_length_keeps_prefix(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
-    path, events = sample
+def test_corrupt_record_length_keeps_prefix(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
+    path, events = unchunked_sample
     data = bytearray(path.read_bytes())
     index = len(events) // 3
     at = data.index(events[index][1].to_json())
@@ -325,8 +336,8 @@ def test_corrupt_record_length_keeps_prefix(sample: tuple[Path, list[tuple[int, 
     assert log.error is not None and f"breaks off at byte {record_start} (a Message record there" in log.error
 
 
-def test_corrupt_timestamp_caught_by_data_crc(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
-    path, events = sample
+def test_corrupt_timestamp_caught_by_data_crc(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
+    path, events = unchunked_sample
     data = bytearray(path.read_bytes())
     at = data.index(events[5][1].to_json())
     data[at - 10] ^= 0x01  # inside log_time: JSON still decodes

@@ -2,7 +2,13 @@
 
 The TUI, the headless demo, transcript replay and log replay all drive a session through
 :class:`SessionRunner`; none of them has session logic of its own. The log is flushed after every
-completed turn, so a session killed at any point leaves a readable log of every turn so far.
+completed turn (which closes that turn's chunk), so a session killed at any point leaves a readable
+log of every turn so far. Beside the events, each turn adds the Foxglove views of
+:mod:`coachbot.session.foxglove` (the lines said, the world grid, the belief heatmap).
+
+Log times come from the runner's clock (wall time by default, injected by tests and simulated
+studies): one reading per turn, never going backwards, used as both log and publish time of every
+message of that turn and as the log time of the attachments (the clock's first reading).
 """
 
 from __future__ import annotations
@@ -14,7 +20,9 @@ from datetime import datetime, timezone
 from functools import lru_cache
 from pathlib import Path
 
+from coachbot.paths import domains_dir
 from coachbot.session.events import Event
+from coachbot.session.foxglove import FoxgloveTopics, schema_bytes
 from coachbot.session.recorder import SessionRecorder
 from coachbot.session.turns import Session, UserTurn
 
@@ -24,6 +32,25 @@ def default_log_path(scenario: str, seed: int) -> Path:
     folder = Path(os.environ.get("COACHBOT_LOG_DIR", "logs"))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
     return folder / f"{scenario}-{stamp}-seed{seed}.mcap"
+
+
+def portable_domain_path(path: str) -> str:
+    """The domain file as a log names it: never an absolute path of this machine.
+
+    A file under ``domains/`` is named from there (``evacuation/tutorial.toml``), one under the
+    working folder relative to it, any other by its file name; ``<generated>`` and the like stay.
+    """
+    if not path or path.startswith("<"):
+        return path
+    p = Path(path)
+    if not p.is_absolute():
+        return p.as_posix()
+    for root in (domains_dir(), Path.cwd()):
+        try:
+            return p.resolve().relative_to(root.resolve()).as_posix()
+        except (ValueError, OSError):
+            continue
+    return p.name
 
 
 @lru_cache(maxsize=1)
@@ -52,11 +79,17 @@ class SessionRunner:
         self.events: list[Event] = []
         self.log_path = Path(log_path) if log_path is not None else None
         self.recorder: SessionRecorder | None = None
+        self._last_time = 0
+        self._foxglove = None
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             metadata = dict(session.metadata())
+            if "domain" in metadata:
+                metadata["domain"] = portable_domain_path(metadata["domain"])
             metadata.setdefault("wordnet", wordnet_status())  # grounding falls back to it: replays need the same
-            self.recorder = SessionRecorder(self.log_path, metadata=metadata, attachments=session.attachments())
+            self.recorder = SessionRecorder(self.log_path, metadata=metadata, attachments=session.attachments(),
+                                            start_time_ns=self._now())
+            self._foxglove = FoxgloveTopics()
 
     def start(self) -> list[Event]:
         return self._record(self.session.start())
@@ -67,11 +100,18 @@ class SessionRunner:
     def _record(self, events: list[Event]) -> list[Event]:
         self.events.extend(events)
         if self.recorder is not None:
-            now = self.clock()
+            now = self._now()
             for event in events:
                 self.recorder.write(event, now)
+            for topic, schema, data in self._foxglove.messages(self.session, events, now):
+                self.recorder.write_message(topic, schema, schema_bytes(schema), data, now)
             self.recorder.flush()
         return events
+
+    def _now(self) -> int:
+        """The clock's reading, held at the last one if the clock went back (log times never decrease)."""
+        self._last_time = max(self._last_time, int(self.clock()))
+        return self._last_time
 
     @property
     def finished(self) -> bool:

@@ -30,6 +30,7 @@ from mcap.records import (
     Header,
     Message,
     Metadata,
+    Schema,
 )
 from mcap.stream_reader import breakup_chunk
 
@@ -61,6 +62,27 @@ class LogContents:
     events: list[tuple[int, Event]] = field(default_factory=list)
     complete: bool = False
     error: str | None = None
+    #: With ``read_log(..., records=True)``: every record needed to write the file again.
+    records: "LogRecords | None" = None
+
+
+@dataclass
+class LogRecords:
+    """The records of a log as read (for ``coachbot recover``): every topic, not only ``/coachbot/``.
+
+    Attributes:
+        schemas: Schema records by id.
+        channels: Channel records by id.
+        messages: Every Message record on every channel, in file order.
+        metadata: Metadata records in file order.
+        attachments: Attachment records in file order.
+    """
+
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    messages: list[Message] = field(default_factory=list)
+    metadata: list[Metadata] = field(default_factory=list)
+    attachments: list[Attachment] = field(default_factory=list)
 
 
 class _Broken(Exception):
@@ -103,8 +125,10 @@ def _load(path: Path) -> bytes:
 class _Parser:
     """Sequential record walker over an in-memory MCAP file."""
 
-    def __init__(self, path: str, data: bytes) -> None:
+    def __init__(self, path: str, data: bytes, records: bool = False) -> None:
         self.out = LogContents(path=path)
+        self.records = LogRecords() if records else None
+        self.out.records = self.records
         self.data = data
         self.view = memoryview(data)
         self.channels: dict[int, Channel] = {}
@@ -159,20 +183,29 @@ class _Parser:
         if opcode == Opcode.MESSAGE:
             if len(body) < _MESSAGE_FIXED.size:
                 raise _Broken(f"corrupt Message record at byte {pos}: {len(body)} bytes is too short")
-            channel_id, _seq, log_time, _pub = _MESSAGE_FIXED.unpack_from(body)
-            self._message(channel_id, log_time, bytes(body[_MESSAGE_FIXED.size :]), pos)
+            channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
+            payload = bytes(body[_MESSAGE_FIXED.size :])
+            self._message(channel_id, log_time, payload, pos)
+            if self.records is not None:
+                self.records.messages.append(Message(channel_id, seq, log_time, pub, payload))
             return None
-        if opcode not in _PARSED:
+        if opcode not in _PARSED and not (opcode == Opcode.SCHEMA and self.records is not None):
             return None  # schemas, indexes, statistics, unknown records: skipped by length
         stream = _ExactStream(BytesIO(body))
         if opcode == Opcode.HEADER:
             Header.read(stream)
+        elif opcode == Opcode.SCHEMA:
+            self._schema(Schema.read(stream))
         elif opcode == Opcode.CHANNEL:
             channel = Channel.read(stream)
             self.channels[channel.id] = channel
+            if self.records is not None:
+                self.records.channels.setdefault(channel.id, channel)
         elif opcode == Opcode.METADATA:
             record = Metadata.read(stream)
             self.out.metadata.setdefault(record.name, {}).update(record.metadata)
+            if self.records is not None:
+                self.records.metadata.append(record)
         elif opcode == Opcode.ATTACHMENT:
             attachment = Attachment.read(stream)
             used = stream.count
@@ -184,12 +217,22 @@ class _Parser:
                     f"CRC mismatch (stored {stored:#010x}, computed {computed:#010x})"
                 )
             self.out.attachments[attachment.name] = attachment.data
+            if self.records is not None:
+                self.records.attachments.append(attachment)
         elif opcode == Opcode.CHUNK:
-            for inner in breakup_chunk(Chunk.read(stream), validate_crc=True):
+            # decoded whole before anything is kept: a damaged chunk (one turn) is lost whole
+            inner_records = breakup_chunk(Chunk.read(stream), validate_crc=True)
+            for inner in inner_records:
                 if isinstance(inner, Channel):
                     self.channels[inner.id] = inner
+                    if self.records is not None:
+                        self.records.channels.setdefault(inner.id, inner)
+                elif isinstance(inner, Schema):
+                    self._schema(inner)
                 elif isinstance(inner, Message):
                     self._message(inner.channel_id, inner.log_time, inner.data, pos)
+                    if self.records is not None:
+                        self.records.messages.append(inner)
         elif opcode == Opcode.DATA_END:
             stored = DataEnd.read(stream).data_section_crc
             computed = zlib.crc32(self.view[:pos])
@@ -201,6 +244,10 @@ class _Parser:
         elif opcode == Opcode.FOOTER:
             return Footer.read(stream)
         return None
+
+    def _schema(self, schema: Schema) -> None:
+        if self.records is not None:
+            self.records.schemas.setdefault(schema.id, schema)
 
     def _message(self, channel_id: int, log_time: int, payload: bytes, pos: int) -> None:
         channel = self.channels.get(channel_id)
@@ -249,11 +296,13 @@ _PARSED = frozenset(
 )
 
 
-def read_log(path: str | Path) -> LogContents:
+def read_log(path: str | Path, *, records: bool = False) -> LogContents:
     """Read a session log as far as it is intact.
 
     Args:
         path: The ``.mcap`` file.
+        records: Also keep every schema, channel, message (all topics), metadata and attachment
+            record in :attr:`LogContents.records`, to write the file again.
 
     Returns:
         Metadata, attachments and events recovered; ``complete``/``error`` say how the file ended.
@@ -262,7 +311,7 @@ def read_log(path: str | Path) -> LogContents:
         LogError: If the file does not exist, cannot be read, is empty or lacks the MCAP magic.
     """
     p = Path(path)
-    return _Parser(str(p), _load(p)).run()
+    return _Parser(str(p), _load(p), records).run()
 
 
 def read_events(path: str | Path) -> list[Event]:

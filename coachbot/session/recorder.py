@@ -1,14 +1,24 @@
-"""Write a session as an MCAP log that survives the process being killed.
+"""Write a session as an indexed MCAP log that survives the process being killed.
 
-The file is written *unchunked*: every record goes straight to the file object as it is added,
-so after :meth:`SessionRecorder.flush` every event written so far is in the OS page cache and
-stays readable even if the process is killed with SIGKILL (no fsync: a power cut may still lose
-it). Session metadata and attachments are written first, right after the MCAP header, so even a
-truncated file carries them. :meth:`SessionRecorder.close` appends the summary and footer.
+The file is *chunked, one chunk per turn*: the messages of a turn collect in memory and
+:meth:`SessionRecorder.flush` (which the runner calls at the end of every turn) closes the chunk,
+compressed with zstd, writes it with its message indexes, and hands the bytes to the OS. So after a
+flush every completed turn is in the OS page cache and stays readable even if the process is killed
+with SIGKILL (no fsync: a power cut may still lose it); a kill loses at most the turn in progress,
+which was never flushed. Session metadata and attachments are written first, right after the MCAP
+header and outside any chunk, so even a truncated file carries them. :meth:`SessionRecorder.close`
+appends the summary: schemas, channels, chunk indexes, attachment and metadata indexes,
+statistics and summary offsets, so indexed readers (``McapIndexedReader``, ``mcap``'s seeking
+reader) find every message without scanning. A killed log has no summary; ``coachbot recover``
+rewrites it with one.
 
 Layout: one Metadata record ``"coachbot"``; one Attachment per supplied file; per event kind one
 JSON Schema (``coachbot.<kind>``, encoding ``jsonschema``) and one channel (topic
-``/coachbot/<kind>``, message encoding ``json``); one Message per event.
+``/coachbot/<kind>``, message encoding ``json``); one Message per event. Other channels (the
+Foxglove views of :mod:`coachbot.session.foxglove`) are added with :meth:`SessionRecorder.write_message`.
+
+``chunked=False`` writes the previous layout (every record straight to the file, no indexes); it is
+kept as the baseline of ``coachbot bench log`` and because old logs in that layout must still read.
 """
 
 from __future__ import annotations
@@ -16,6 +26,7 @@ from __future__ import annotations
 import inspect
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import BinaryIO
@@ -23,7 +34,7 @@ from typing import BinaryIO
 from mcap.writer import CompressionType, Writer
 
 from coachbot.errors import LogError
-from coachbot.session.events import Event, schema_for
+from coachbot.session.events import TOPIC_PREFIX, Event, schema_for
 
 #: Name of the Metadata record holding the session's metadata.
 METADATA_NAME = "coachbot"
@@ -31,6 +42,10 @@ SCHEMA_ENCODING = "jsonschema"
 MESSAGE_ENCODING = "json"
 PROFILE = ""
 LIBRARY = "coachbot"
+#: Chunk compressions: zstd (the default, see docs/logs.md for the measurements), lz4, none.
+COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+#: A chunk closes at every flush; one bigger than this (a huge turn) closes early.
+CHUNK_SIZE = 4 * 1024 * 1024
 
 # A CRC over the data section (checked by the reader at DataEnd) costs one crc32 per record.
 # Older mcap releases lack the option; the reader then skips the check (the CRC field is 0).
@@ -78,12 +93,17 @@ class SessionRecorder:
         metadata: String-to-string session facts (scenario, domain, seed, condition, version),
             stored as the Metadata record named ``"coachbot"``.
         attachments: Optional name -> bytes files to embed (e.g. the domain TOML).
+        chunked: One chunk per flush with message indexes and a full summary (default); False
+            writes the old unchunked layout (no indexes), kept as a benchmark baseline.
+        compression: Chunk compression, ``"zstd"`` (default), ``"lz4"`` or ``"none"``.
+        start_time_ns: Log time of the attachments: the session clock's start (default: now).
 
     Attributes:
         path: The file being written.
 
     Raises:
         TypeError: If ``metadata`` is not string-to-string.
+        ValueError: An unknown ``compression``.
         LogError: If ``path`` exists (and not ``overwrite``), is a folder, or cannot be created.
 
     Example:
@@ -99,8 +119,13 @@ class SessionRecorder:
         metadata: dict[str, str],
         attachments: dict[str, bytes] | None = None,
         overwrite: bool = False,
+        chunked: bool = True,
+        compression: str = "zstd",
+        start_time_ns: int | None = None,
     ) -> None:
         _check_metadata(metadata)
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {sorted(COMPRESSIONS)}, got {compression!r}")
         self.path = check_log_path(path, overwrite=overwrite)
         try:  # "x": even a file that appeared since the check is not replaced
             self._file: BinaryIO = open(self.path, "wb" if overwrite else "xb")
@@ -109,18 +134,21 @@ class SessionRecorder:
         except OSError as exc:
             raise LogError(f"{self.path}: cannot create the session log: {exc.strerror or exc}") from exc
         self._closed = False
-        self._channels: dict[str, int] = {}  # event kind -> channel id
+        self._channels: dict[str, int] = {}  # topic -> channel id
+        self._schemas: dict[str, int] = {}  # schema name -> schema id
         self._sequence: dict[int, int] = {}  # channel id -> next sequence number
         try:
             self._writer = Writer(
                 self._file,
-                use_chunking=False,  # each record goes straight to the file object
-                compression=CompressionType.NONE,
+                use_chunking=chunked,  # unchunked: each record goes straight to the file object
+                compression=COMPRESSIONS[compression] if chunked else CompressionType.NONE,
+                # a chunk closes at every flush (the end of a turn); this only splits a huge turn
+                chunk_size=CHUNK_SIZE,
                 **_DATA_CRCS,
             )
             self._writer.start(profile=PROFILE, library=LIBRARY)
             self._writer.add_metadata(METADATA_NAME, dict(metadata))
-            now = time.time_ns()
+            now = time.time_ns() if start_time_ns is None else int(start_time_ns)
             for name, data in (attachments or {}).items():
                 self._writer.add_attachment(
                     create_time=0, log_time=now, name=name, media_type=media_type_for(name), data=bytes(data)
@@ -131,19 +159,32 @@ class SessionRecorder:
             self._file.close()
             raise
 
-    def _channel_for(self, event: Event) -> int:
-        channel_id = self._channels.get(event.kind)
+    def _channel(self, topic: str, schema_name: str, schema: Callable[[], bytes]) -> int:
+        channel_id = self._channels.get(topic)
         if channel_id is None:
-            schema = json.dumps(schema_for(event.kind), sort_keys=True, separators=(",", ":")).encode()
-            schema_id = self._writer.register_schema(
-                name=f"coachbot.{event.kind}", encoding=SCHEMA_ENCODING, data=schema
-            )
+            schema_id = self._schemas.get(schema_name)
+            if schema_id is None:
+                schema_id = self._writer.register_schema(name=schema_name, encoding=SCHEMA_ENCODING, data=schema())
+                self._schemas[schema_name] = schema_id
             channel_id = self._writer.register_channel(
-                topic=event.topic, message_encoding=MESSAGE_ENCODING, schema_id=schema_id
+                topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=schema_id
             )
-            self._channels[event.kind] = channel_id
+            self._channels[topic] = channel_id
             self._sequence[channel_id] = 0
         return channel_id
+
+    def _add(self, channel_id: int, data: bytes, log_time_ns: int) -> None:
+        if self._closed:
+            raise ValueError(f"{self.path}: session recorder is closed")
+        sequence = self._sequence[channel_id]
+        self._sequence[channel_id] = sequence + 1
+        self._writer.add_message(
+            channel_id=channel_id,
+            log_time=log_time_ns,
+            data=data,
+            publish_time=log_time_ns,
+            sequence=sequence & 0xFFFFFFFF,
+        )
 
     def write(self, event: Event, log_time_ns: int) -> None:
         """Append one event.
@@ -161,19 +202,28 @@ class SessionRecorder:
         """
         if self._closed:
             raise ValueError(f"{self.path}: session recorder is closed")
-        channel_id = self._channel_for(event)
-        sequence = self._sequence[channel_id]
-        self._sequence[channel_id] = sequence + 1
-        self._writer.add_message(
-            channel_id=channel_id,
-            log_time=log_time_ns,
-            data=event.to_json(),
-            publish_time=log_time_ns,
-            sequence=sequence & 0xFFFFFFFF,
-        )
+        kind = event.kind
+        channel_id = self._channel(
+            event.topic, f"coachbot.{kind}",
+            lambda: json.dumps(schema_for(kind), sort_keys=True, separators=(",", ":")).encode())
+        self._add(channel_id, event.to_json(), log_time_ns)
+
+    def write_message(self, topic: str, schema_name: str, schema: bytes, data: bytes, log_time_ns: int) -> None:
+        """Append one JSON message on another channel (e.g. ``foxglove.Log`` on ``/dialogue``).
+
+        The first message on ``topic`` registers its channel, and the schema ``schema_name``
+        (JSON Schema bytes ``schema``) if no channel used it yet. Log and publish time are
+        ``log_time_ns``. Topics under ``/coachbot/`` are reserved for events (:meth:`write`).
+
+        Raises:
+            ValueError: If the recorder is closed, or ``topic`` is an event topic.
+        """
+        if topic.startswith(TOPIC_PREFIX):
+            raise ValueError(f"{topic}: topics under {TOPIC_PREFIX} hold session events; use write()")
+        self._add(self._channel(topic, schema_name, lambda: schema), data, log_time_ns)
 
     def flush(self) -> None:
-        """Hand everything written so far to the OS (no fsync).
+        """Close the chunk of this turn and hand everything written so far to the OS (no fsync).
 
         After this returns, a SIGKILL of the process loses nothing already written.
         """
