@@ -531,3 +531,14 @@ def test_recover_command_subprocess_exit_code(killed, tmp_path) -> None:
     done = subprocess.run([sys.executable, "-m", "coachbot", "recover", str(tmp_path / "missing.mcap"), "-o",
                            str(tmp_path / "x.mcap")], capture_output=True, text=True, env=env, timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "missing.mcap: no such file" in done.stderr
+
+
+def test_bench_log_quick_json(capsys) -> None:
+    assert main(["bench", "log", "--quick", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    rows = {r["writer"]: r for r in out["rows"]}
+    base = rows["old: unchunked, events only (baseline)"]
+    assert base["ratio"] == 1.0 and base["indexed"] is False
+    default = rows["chunk per turn, zstd, + foxglove (default)"]
+    assert default["indexed"] is True and default["us_per_turn"] > 0 and default["kB_per_session"] > 0
+    assert len(rows) == 6 and out["settings"]["turns"] > 0

@@ -535,3 +535,79 @@ def test_logs_record_wordnet_and_replay_says_when_it_differs(tmp_path, monkeypat
     monkeypatch.setattr(driver, "wordnet_status", lambda: other)
     report = replay_log(log)
     assert report.identical and "WordNet" in report.wordnet_note
+
+
+# --------------------------------------------------------------------------- chunked layout (issue 15)
+
+
+def test_one_chunk_per_flush_and_a_full_summary(sample: tuple[Path, list[tuple[int, Event]]]) -> None:
+    path, events = sample
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    turns = len({e.turn for _, e in events})
+    assert summary.statistics.chunk_count == len(summary.chunk_indexes) == turns
+    for index, turn in zip(summary.chunk_indexes, sorted({e.turn for _, e in events})):
+        times = [t for t, e in events if e.turn == turn]
+        assert (index.message_start_time, index.message_end_time) == (min(times), max(times))
+        assert index.compression == "zstd" and index.message_index_offsets
+    assert len(summary.attachment_indexes) == 2 and len(summary.metadata_indexes) == 1
+
+
+def test_truncated_chunked_log_keeps_whole_turns(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
+    """A cut inside a chunk loses that chunk (one turn) and nothing before it."""
+    path, events = sample
+    data = path.read_bytes()
+    cut_path = tmp_path / "cut.mcap"
+    by_turn = [[e for _, e in events if e.turn == t] for t in sorted({e.turn for _, e in events})]
+    prefixes = [sum(map(len, by_turn[:k])) for k in range(len(by_turn) + 1)]
+    seen = set()
+    for cut in range(header_end(data), len(data), 11):
+        cut_path.write_bytes(data[:cut])
+        log = read_log(cut_path)
+        assert len(log.events) in prefixes, cut
+        assert log.events == events[: len(log.events)]
+        seen.add(len(log.events))
+    assert seen == set(prefixes)  # every turn boundary was seen: each chunk is exactly one turn
+
+
+def test_corrupt_chunk_keeps_earlier_turns(sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
+    path, events = sample
+    data = bytearray(path.read_bytes())
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    third = summary.chunk_indexes[2]
+    data[third.chunk_start_offset + third.chunk_length - 5] ^= 0xFF  # inside the compressed bytes
+    bad = tmp_path / "bad.mcap"
+    bad.write_bytes(bytes(data))
+    log = read_log(bad)
+    first_two = [e for e in events if e[1].turn < 2]
+    assert log.events == first_two
+    assert log.error is not None and f"byte {third.chunk_start_offset}" in log.error and "Chunk" in log.error
+
+
+@pytest.mark.parametrize("fraction", [0.3, 0.6, 0.9, 1.0])
+def test_recover_old_unchunked_logs(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path,
+                                    fraction: float) -> None:
+    """Logs in the layout before issue 15 (unchunked, killed or whole) recover into indexed ones."""
+    from coachbot.session.recover import recover_log
+
+    path, events = unchunked_sample
+    data = path.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(data[: int(len(data) * fraction)])
+    before = read_log(cut)
+    report = recover_log(cut, tmp_path / "fixed.mcap")
+    after = read_log(tmp_path / "fixed.mcap")
+    assert after.complete and after.events == before.events and report.events == len(before.events)
+    assert after.metadata == {METADATA_NAME: META} and after.attachments == ATTACH
+    assert report.complete == (fraction == 1.0)
+    with open(tmp_path / "fixed.mcap", "rb") as f:
+        reader = make_reader(f)
+        got = [(c.topic, m.log_time, m.publish_time, m.sequence, m.data) for _, c, m in reader.iter_messages()]
+        assert reader.get_summary().chunk_indexes or not got
+    seq: dict[str, int] = {}
+    want = []
+    for t, e in before.events:
+        want.append((e.topic, t, t, seq.get(e.topic, 0), e.to_json()))
+        seq[e.topic] = seq.get(e.topic, 0) + 1
+    assert got == want

@@ -30,13 +30,13 @@ from __future__ import annotations
 
 import base64
 import json
-import math
-import struct
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from typing import Any
+
+import numpy as np
 
 from coachbot.session.events import Event
 
@@ -120,34 +120,46 @@ def dialogue_lines(events: Iterable[Event]) -> list[tuple[str, str]]:
 
 # --------------------------------------------------------------------------- grids
 class Canvas:
-    """An ``H x W`` map of cell kinds and colours, later packed as a ``foxglove.Grid``."""
+    """An ``H x W`` map of cell kinds and colours, later packed as a ``foxglove.Grid``.
+
+    :attr:`cells` is ``[H, W, 5]`` UINT8: red, green, blue, alpha, kind (map row 0 first).
+    """
 
     def __init__(self, height: int, width: int, fill: str = "floor"):
         self.height, self.width = height, width
-        self.kind = [[KINDS[fill]] * width for _ in range(height)]
-        self.rgba: list[list[RGBA]] = [[PALETTE[fill]] * width for _ in range(height)]
+        self.cells = np.empty((height, width, 5), dtype=np.uint8)
+        self.cells[:, :] = (*PALETTE[fill], KINDS[fill])
+
+    @classmethod
+    def of_terrain(cls, terrain: Sequence[str]) -> "Canvas":
+        """Floor, with walls where the map has ``#``."""
+        canvas = cls(len(terrain), len(terrain[0]) if terrain else 0)
+        canvas.fill(_chars(terrain) == "#", "wall")
+        return canvas
+
+    def fill(self, mask: np.ndarray, kind: str, rgba: RGBA | None = None) -> None:
+        """Set every cell where ``mask`` (``[H, W]`` bool) is true."""
+        self.cells[mask] = (*(rgba if rgba is not None else PALETTE[kind]), KINDS[kind])
 
     def put(self, cell: Sequence[int], kind: str, rgba: RGBA | None = None) -> None:
         r, c = int(cell[0]), int(cell[1])
         if 0 <= r < self.height and 0 <= c < self.width:
-            self.kind[r][c] = KINDS[kind]
-            self.rgba[r][c] = rgba if rgba is not None else PALETTE[kind]
+            self.cells[r, c] = (*(rgba if rgba is not None else PALETTE[kind]), KINDS[kind])
 
     def put_all(self, cells: Iterable[Sequence[int]], kind: str, rgba: RGBA | None = None) -> None:
         for cell in cells:
             self.put(cell, kind, rgba)
 
     def kind_at(self, cell: Sequence[int]) -> int:
-        return self.kind[int(cell[0])][int(cell[1])]
+        return int(self.cells[int(cell[0]), int(cell[1]), 4])
 
     def pack(self) -> "Packed":
-        data = bytearray()
-        for r in reversed(range(self.height)):  # grid rows go up (+y): the map's bottom row first
-            kinds, colours = self.kind[r], self.rgba[r]
-            for c in range(self.width):
-                data += bytes(colours[c])
-                data.append(kinds[c])
-        return Packed(self.width, 5, _FIELDS_WORLD, bytes(data))
+        # grid rows go up (+y) from the pose: the map's bottom row first
+        return Packed(self.width, 5, _FIELDS_WORLD, self.cells[::-1].tobytes())
+
+
+def _chars(terrain: Sequence[str]) -> np.ndarray:
+    return np.array([list(row) for row in terrain], dtype="<U1").reshape(len(terrain), -1)
 
 
 @dataclass(frozen=True)
@@ -177,23 +189,15 @@ def colour_word(name: str) -> RGBA:
     return (*COLOUR_WORDS.get(name.lower().strip(), _UNKNOWN_COLOUR), 255)
 
 
-def heat(p: float, top: float) -> RGBA:
-    """The heat colour of probability ``p`` on a scale whose hottest is ``top``."""
-    x = 0.0 if top <= 0 else min(1.0, max(0.0, p / top))
-    for (x0, c0), (x1, c1) in zip(_HEAT, _HEAT[1:]):
-        if x <= x1:
-            t = (x - x0) / (x1 - x0)
-            return (*(round(a + (b - a) * t) for a, b in zip(c0, c1)), 255)
-    return (*_HEAT[-1][1], 255)
-
-
-def _terrain_canvas(terrain: Sequence[str]) -> Canvas:
-    canvas = Canvas(len(terrain), len(terrain[0]) if terrain else 0)
-    for r, row in enumerate(terrain):
-        for c, ch in enumerate(row):
-            if ch == "#":
-                canvas.put((r, c), "wall")
-    return canvas
+def heat_colours(p: np.ndarray, top: float) -> np.ndarray:
+    """``[..., 4]`` UINT8 heat colours of probabilities ``p`` on a scale whose hottest is ``top``."""
+    x = np.clip(p / top, 0.0, 1.0) if top > 0 else np.zeros_like(p)
+    stops = [x0 for x0, _ in _HEAT]
+    out = np.empty((*p.shape, 4), dtype=np.uint8)
+    for channel in range(3):
+        out[..., channel] = np.rint(np.interp(x, stops, [c[channel] for _, c in _HEAT]))
+    out[..., 3] = 255
+    return out
 
 
 def _agent_overlays(canvas: Canvas, view: Any, hurt: bool) -> None:
@@ -208,7 +212,7 @@ def _agent_overlays(canvas: Canvas, view: Any, hurt: bool) -> None:
 def evacuation_world(view: Any) -> Canvas:
     """Walls, fires, exits, the plan the evacuee follows, its trail and the evacuee."""
     b = view.building
-    canvas = _terrain_canvas(b.terrain)
+    canvas = Canvas.of_terrain(b.terrain)
     canvas.put_all(view.believed_fires, "believed")  # fires the evacuee knows of are drawn as fires below
     canvas.put_all(b.fires, "fire")
     canvas.put_all((e.cell for e in b.exits), "exit")
@@ -219,14 +223,11 @@ def evacuation_world(view: Any) -> Canvas:
 def navigation_world(view: Any) -> Canvas:
     """The coloured cells, goals, the plan, the trail, the cells the coach named and the agent."""
     d = view.domain
-    canvas = _terrain_canvas(d.terrain)
-    names = {c.key: c.name for c in d.colours}
-    for r, row in enumerate(d.terrain):
-        for c, ch in enumerate(row):
-            if ch == "G":
-                canvas.put((r, c), "goal")
-            elif ch in names:
-                canvas.put((r, c), "coloured", colour_word(names[ch]))
+    canvas = Canvas.of_terrain(d.terrain)
+    chars = _chars(d.terrain)
+    canvas.fill(chars == "G", "goal")
+    for colour in d.colours:
+        canvas.fill(chars == colour.key, "coloured", colour_word(colour.name))
     _agent_overlays(canvas, view, view.outcome == "trap")
     return canvas
 
@@ -234,11 +235,8 @@ def navigation_world(view: Any) -> Canvas:
 def fire_rescue_world(view: Any) -> Canvas:
     """Floors side by side: walls, stairs, the victims' rooms, fires, believed victims, the rescuer."""
     d = view.domain
-    canvas = _terrain_canvas(d.terrain)
-    for r, row in enumerate(d.terrain):
-        for c, ch in enumerate(row):
-            if ch == "=":
-                canvas.put((r, c), "stairs")
+    canvas = Canvas.of_terrain(d.terrain)
+    canvas.fill(_chars(d.terrain) == "=", "stairs")
     victims = {cell for room, floor in d.victims for cell in d.room_cells(room, floor)}
     canvas.put_all(victims, "victims")
     canvas.put_all((cell for cell in view.believed_victims if cell not in victims), "believed")
@@ -268,10 +266,7 @@ def search_world(view: Any) -> Canvas:
     """Walls, settled squares (hit, miss, boom), the suggested path and goal, drones and the human."""
     h, w = view.passable.shape
     canvas = Canvas(h, w)
-    for r in range(h):
-        for c in range(w):
-            if not view.passable[r, c]:
-                canvas.put((r, c), "wall")
+    canvas.fill(~np.asarray(view.passable, dtype=bool), "wall")
     canvas.put_all(view.revealed, "target")
     for cell, outcome in view.settled.items():
         canvas.put(cell, outcome if outcome in ("hit", "miss", "boom") else "miss")
@@ -283,18 +278,20 @@ def search_world(view: Any) -> Canvas:
     return canvas
 
 
+_BELIEF_CELL = np.dtype([("rgba", np.uint8, 4), ("probability", "<f4")])
+
+
 def belief_grid(pmf: Any) -> Packed:
     """The probability map (``[H, W]``, NaN on walls) as a grid: heat colours and a FLOAT32 ``probability``."""
-    rows = [[float(v) for v in row] for row in pmf]
-    values = [v for row in rows for v in row if not math.isnan(v)]
-    top = max(values, default=0.0)
-    pack = struct.Struct("<4Bf").pack
-    data = bytearray()
-    for row in reversed(rows):  # bottom row first, as in Canvas.grid
-        for v in row:
-            wall = math.isnan(v)
-            data += pack(*(PALETTE["wall"] if wall else heat(v, top)), 0.0 if wall else v)
-    return Packed(len(rows[0]) if rows else 0, 8, _FIELDS_BELIEF, bytes(data))
+    p = np.asarray(pmf, dtype=float)
+    walls = np.isnan(p)
+    p = np.where(walls, 0.0, p)
+    top = float(p.max()) if p.size else 0.0
+    cells = np.empty(p.shape, dtype=_BELIEF_CELL)
+    cells["probability"] = p
+    cells["rgba"] = heat_colours(p, top)
+    cells["rgba"][walls] = PALETTE["wall"]
+    return Packed(p.shape[1] if p.ndim == 2 else 0, _BELIEF_CELL.itemsize, _FIELDS_BELIEF, cells[::-1].tobytes())
 
 
 #: View class name -> the function that draws it on a canvas.

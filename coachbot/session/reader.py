@@ -187,7 +187,8 @@ class _Parser:
             payload = bytes(body[_MESSAGE_FIXED.size :])
             self._message(channel_id, log_time, payload, pos)
             if self.records is not None:
-                self.records.messages.append(Message(channel_id, seq, log_time, pub, payload))
+                self.records.messages.append(Message(channel_id=channel_id, sequence=seq, log_time=log_time,
+                                                     publish_time=pub, data=payload))
             return None
         if opcode not in _PARSED and not (opcode == Opcode.SCHEMA and self.records is not None):
             return None  # schemas, indexes, statistics, unknown records: skipped by length
