@@ -207,8 +207,12 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
         for _ in range(6):
             runner.step(UserTurn.tick())
     data = log.read_bytes()
+    from mcap.reader import make_reader
+
+    with open(log, "rb") as f:  # cut inside the chunk of turn 4 (one chunk per turn, issue 15)
+        chunk = make_reader(f).get_summary().chunk_indexes[4]
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(data[: int(len(data) * 0.7)])
+    cut.write_bytes(data[: chunk.chunk_start_offset + chunk.chunk_length // 2])
     report = replay_log(cut)
     assert report.truncated
     assert report.identical
