@@ -23,8 +23,13 @@ S = 1_000_000_000  # one second in ns
 
 
 def write_log(path: Path, meta: dict[str, str], events: list[tuple[int, Event]], attachments=None) -> Path:
+    """Write ``events``, flushing at each new turn as the runner does (one chunk per turn)."""
     with SessionRecorder(path, metadata=meta, attachments=attachments) as rec:
+        turn = None
         for t, e in events:
+            if e.turn != turn:
+                rec.flush()
+                turn = e.turn
             rec.write(e, t)
     return path
 
@@ -102,7 +107,11 @@ def test_truncated_log_is_counted_not_fatal(tmp_path):
     good = write_log(tmp_path / "good.mcap", {"scenario": "treasure", "condition": "auto"}, treasure_events())
     cut = tmp_path / "cut.mcap"
     data = good.read_bytes()
-    cut.write_bytes(data[: len(data) // 2])
+    from mcap.reader import make_reader
+
+    with open(good, "rb") as f:  # cut inside the chunk of turn 3 (one chunk per turn)
+        chunk = make_reader(f).get_summary().chunk_indexes[3]
+    cut.write_bytes(data[: chunk.chunk_start_offset + chunk.chunk_length // 2])
     junk = tmp_path / "junk.mcap"
     junk.write_bytes(b"not a log")
     result = evaluate_logs([good, cut, junk], workers=1)
