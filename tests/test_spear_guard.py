@@ -166,3 +166,17 @@ def test_fire_placement_is_checked_and_uniform_differs_from_route():
     route = generate_building(np.random.default_rng(5), fire_placement="route")
     assert route == generate_building(np.random.default_rng(5))  # the default is unchanged
     assert route != generate_building(np.random.default_rng(5), fire_placement="uniform")
+
+
+def test_why_not_compares_with_the_route_they_are_really_on():
+    from coachbot.sim.evacuation.world import Belief
+
+    b = load_building(domains_dir() / "evacuation" / "tutorial.toml")
+    s = EvacuationSession(b, seed=3, condition="coach")
+    s.start()
+    s.estimate = Belief(frozenset({"front"}))  # as before the update: only the door that burns
+    events = s.step(UserTurn.say("why not the back door?"))
+    text = next(e.data["text"] for e in events if e.kind == "coach_utterance")
+    q = next(e.data for e in events if e.kind == "question")
+    assert q["numbers"]["theirs"]["expected_return"] == -103 and q["numbers"]["recommendation"]["expected_return"] == 88
+    assert "The route they are on now takes 3 steps and scores -103" in text and "scores 88" in text

@@ -132,10 +132,14 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
     other = alt.simulate(w, phases, here, rng)
     rec = alt.simulate(w, alt.recommendation(w), here, rng)
     clear, numbers = _clear_of_fire(s, what, other) if kind == "region" else ("", {})
+    theirs = alt.simulate(w, [alt.Phase(w.policy(s.estimate))], here, rng)  # where they are going now
     _record(s, name, slots, target=[kind, _target_id(kind, what)], alternative=_stats(other),
-            recommendation=_stats(rec), **numbers)
+            recommendation=_stats(rec), theirs=_stats(theirs), **numbers)
     route = _route(s, "route_alt", other, label=label)
-    fields = dict(route=f"{route} {clear}" if clear else route, mine=_route(s, "route_rec", rec))
+    mine = _route(s, "route_rec", rec)
+    if abs(theirs.expected_return - rec.expected_return) > 0.5 and name != "what_if":
+        mine = f"{mine} {_route(s, 'route_theirs', theirs)}"  # compare with the route they are really on
+    fields = dict(route=f"{route} {clear}" if clear else route, mine=mine)
     if name == "what_if":
         key = "what_if"
     else:
