@@ -17,13 +17,13 @@ evaluations can be answered from the log.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from coachbot.explain.describe import Update, exact_update, raw_update, relaxed_update, update_text
-from coachbot.explain.guard import first_improving
+from coachbot.explain.guard import FALLBACKS, first_improving
 from coachbot.explain.predicates import PredicateSet
 from coachbot.explain.spear import SpearResult, spear
 from coachbot.sim.evacuation.building import Cell
@@ -31,8 +31,6 @@ from coachbot.sim.evacuation.world import Belief, EvacuationWorld
 
 #: Update style per coach condition (thesis 3.2.6.2): C3 relaxed cover, C2 exact cover, C1 raw states.
 STYLES = {"coach": "C3", "baseline": "C3", "exact": "C2", "raw": "C1"}
-#: The guard's fallbacks per style: never vaguer than the condition's own style.
-FALLBACKS = {"C3": ("C3", "C2", "C1"), "C2": ("C2", "C1"), "C1": ("C1",)}
 #: Rollouts of Algorithm 2 in a stochastic building (the thesis used k = 10).
 STOCHASTIC_ROLLOUTS = 10
 #: Re-planned rollouts when the guard looks for every fire the evacuee would run into in turn.
@@ -153,15 +151,15 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
                      k=RETRAIN_ROLLOUTS, rng=rng if stochastic else None, max_steps=b.max_steps,
                      reveal=exits is not None, retrain=True)
 
-    def options():
+    def options():  # lazy: S-bar over re-planned rollouts is found only if the first candidates fail
         seen: set[tuple] = set()
-        whole: list[SpearResult | None] = []
-        for st in FALLBACKS[style]:
+        whole: SpearResult | None = None
+        for i, st in enumerate(FALLBACKS[style]):
             yield from _candidates(world, predicates, exits, result, st, shown, seen)
-            if not whole:
-                whole.append(full())
-            if whole[0] is not None and len(whole[0].targets) > len(result.targets):
-                yield from _candidates(world, predicates, exits, whole[0], st, shown, seen, whole=True)
+            if i == 0:
+                whole = full()
+            if whole is not None and len(whole.targets) > len(result.targets):
+                yield from _candidates(world, predicates, exits, whole, st, shown, seen, whole=True)
 
     chosen, tried = first_improving(options(), before, lambda c: world.expected_return(heard(c), position, horizon),
                                     lambda c: c.label, escapes)
@@ -244,7 +242,7 @@ def utterance(decision: Decision, templates, rng: np.random.Generator, *, baseli
         key = "spear_baseline_exit" if baseline else "spear_negative_exit"
         return update_text(update, templates, rng, baseline=baseline, key=key, exit=reveal.dnf)
     first = update_text(update, templates, rng, baseline=baseline)
-    then = templates.render("spear_baseline_raw_exit_then" if baseline else "spear_raw_exit_then", rng,
+    then = templates.render("spear_baseline_raw_exit_then" if baseline else "spear_raw_exit", rng,
                             cells=reveal.dnf) if raw else \
         templates.render("spear_baseline_exit_then" if baseline else "spear_exit_then", rng, exit=reveal.dnf)
     return Utterance(f"{first.text} {then.text}", f"{first.template}+{then.template}")

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.explain.describe import Update, exact_update, raw_update, relaxed_update
-from coachbot.explain.guard import first_improving
+from coachbot.explain.guard import FALLBACKS, first_improving
 from coachbot.explain.predicates import PredicateSet
 from coachbot.explain.spear import SpearResult, spear
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
@@ -34,8 +34,6 @@ from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 #: Update style per coach condition (thesis 3.2.6.2).
 STYLES = {"coach": "C3", "baseline": "C3", "exact": "C2", "raw": "C1", "silent": "C3"}
 SIGN_NAMES = {-1: "negative", 1: "positive"}
-#: The guard's fallbacks per style: never vaguer than the condition's own style.
-FALLBACKS = {"C3": ("C3", "C2", "C1"), "C2": ("C2", "C1"), "C1": ("C1",)}
 
 
 @dataclass(frozen=True)
@@ -136,8 +134,7 @@ def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, s
         def heard(update: Update) -> RewardBelief:
             return tell(belief, [s for s in update.states if s != state])  # the agent sees the state it is in
 
-        updates = {(u.style, u.states): u for u in (_update(world, predicates, result, sign, st, coords)
-                                                    for st in FALLBACKS[style])}.values()
+        updates = _distinct(_update(world, predicates, result, sign, st, coords) for st in FALLBACKS[style])
         update, checked = first_improving(updates, before, lambda u: world.expected_return(heard(u), state, horizon),
                                           lambda u: f"{SIGN_NAMES[sign]} {u.style}")
         tried += checked
@@ -157,6 +154,16 @@ def decide(world: BeliefWorld, predicates: PredicateSet, belief: RewardBelief, s
         numbers["guard"] = tried
         return SpearDecision(False, "no_improvement", 0, numbers, plan.states)
     return SpearDecision(False, "plan_ok" if cross is None else "nothing_to_say", 0, numbers, plan.states)
+
+
+def _distinct(updates):
+    """The updates in order, each only once (C2 falls back to C1's cells when no exact cover exists); lazy,
+    so a more literal update is only built when the guard turns the ones before it down."""
+    seen: set[tuple] = set()
+    for u in updates:
+        if (u.style, u.states) not in seen:
+            seen.add((u.style, u.states))
+            yield u
 
 
 def _update(world: BeliefWorld, predicates: PredicateSet, result: SpearResult, sign: int, style: str,

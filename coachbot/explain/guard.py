@@ -21,6 +21,8 @@ from collections.abc import Callable, Iterable
 from typing import Any, TypeVar
 
 T = TypeVar("T")
+#: The candidates' update styles per condition style, in order: never vaguer than the condition's own.
+FALLBACKS = {"C3": ("C3", "C2", "C1"), "C2": ("C2", "C1"), "C1": ("C1",)}
 #: How much higher than silence a return must be to count as better (float noise in expectations).
 MARGIN = 1e-6
 
