@@ -180,3 +180,22 @@ def test_why_not_compares_with_the_route_they_are_really_on():
     q = next(e.data for e in events if e.kind == "question")
     assert q["numbers"]["theirs"]["expected_return"] == -103 and q["numbers"]["recommendation"]["expected_return"] == 88
     assert "The route they are on now takes 3 steps and scores -103" in text and "scores 88" in text
+
+
+def test_a_slip_into_a_cell_they_were_told_burns_is_seen_not_to():
+    """85% moves: a slip can put the evacuee in a cell a relaxed cover named. It sees the cell does not
+    burn (and the coach, watching, knows it), so it is not stuck there believing it stands in a fire."""
+    from coachbot.bench.spear_reward import _building
+
+    b = _building(25, 0.15, "uniform", 15)  # a seeded case that timed out before this rule
+    s = EvacuationSession(b, seed=15, condition="coach")
+    s.start()
+    seen = 0
+    while not s.finished:
+        told = set(s.evacuee.belief.fires)
+        s.step(UserTurn.tick())
+        here = s.evacuee.position
+        if here in told and not s.world.is_fire(here):
+            seen += 1
+            assert here not in s.evacuee.belief.fires and here not in s.estimate.fires
+    assert seen and s.evacuee.outcome != "timeout"

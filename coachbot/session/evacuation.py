@@ -142,6 +142,10 @@ class EvacuationSession(EventStream):
         nxt, reward, outcome = mdp_step(grid.mdp, state, action, self._rng_world)
         cell = grid.cell_of(nxt)
         ev = replace(ev, position=cell, steps=ev.steps + 1, total=ev.total + reward)
+        if cell in ev.belief.fires and not self.world.is_fire(cell):
+            # A slip put them in a cell they were told burns: they see it doesn't (so does the coach, watching).
+            ev = replace(ev, belief=ev.belief.without_fire(cell))
+            self.estimate = self.estimate.without_fire(cell) if self.estimate is not None else None
         self.trail.append(cell)
         self._emit("world_step", {"position": list(cell), "action": grid.mdp.action_names[action],
                                   "reward": reward, "slipped": outcome != action and grid.mdp.probs.shape[2] > 1,

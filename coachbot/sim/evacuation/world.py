@@ -32,6 +32,10 @@ class Belief:
     def with_fires(self, cells) -> "Belief":
         return Belief(self.exits, self.fires | frozenset(cells))
 
+    def without_fire(self, cell) -> "Belief":
+        """The belief after standing in ``cell`` and seeing it does not burn."""
+        return Belief(self.exits, self.fires - {cell})
+
     def with_exits(self, ids) -> "Belief":
         """The belief after hearing that these exits are there and clear."""
         return Belief(self.exits | frozenset(ids), self.fires)
