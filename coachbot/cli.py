@@ -375,6 +375,7 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
         return 0
     from rich.console import Console
 
+    from coachbot.explain.guard import describe as guard_lines
     from coachbot.session.printer import print_events
 
     console = Console()
@@ -383,6 +384,8 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
     for e in events:
         if e.kind == "decision":
             console.print(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}", style="dim")
+            for line in guard_lines(e.data.get("numbers") or {}):
+                console.print(f"  {line}", style="dim", markup=False)
     lines = explain_plan(plan) if plan is not None else ["(this log has no turn_plan record: written before the turn manager)"]
     for line in lines:
         console.print(f"  {line}", style="yellow")

@@ -199,3 +199,15 @@ def test_a_slip_into_a_cell_they_were_told_burns_is_seen_not_to():
             seen += 1
             assert here not in s.evacuee.belief.fires and here not in s.estimate.fires
     assert seen and s.evacuee.outcome != "timeout"
+
+
+def test_inspect_shows_what_the_guard_checked(tmp_path, capsys):
+    from coachbot.cli import main
+
+    log = tmp_path / "b40.mcap"
+    assert main(["play", "evacuation:building40", "--seed", "4", "--headless", "--log", str(log)]) == 0
+    capsys.readouterr()
+    assert main(["inspect", str(log), "--turn", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "checked before speaking: silence scores -115" in out
+    assert "C3: -400 (not better than silence, does not get out)" in out and "<- said" in out

@@ -64,3 +64,19 @@ def first_improving(candidates: Iterable[T], before: float, evaluate: Callable[[
         return None, tried
     fallback[1]["chosen"] = True
     return fallback[0], tried
+
+
+def describe(numbers: dict[str, Any]) -> list[str]:
+    """The guard's check in words, for ``coachbot inspect LOG --turn N`` (empty when it did not run)."""
+    tried = numbers.get("guard")
+    if not tried:
+        return []
+    lines = [f"checked before speaking: silence scores {numbers.get('before_return', float('nan')):g}"]
+    for t in tried:
+        verdict = "better than silence" if t["improves"] else "not better than silence"
+        if "reaches_goal" in t:
+            verdict += ", gets out" if t["reaches_goal"] else ", does not get out"
+        lines.append(f"  {t['style']}: {t['after_return']:g} ({verdict}){' <- said' if t.get('chosen') else ''}")
+    if not any(t.get("chosen") for t in tried):
+        lines.append("  none helps: the coach stays silent")
+    return lines
