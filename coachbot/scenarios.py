@@ -29,6 +29,24 @@ class Scenario:
         loader: ``module:function`` that turns (text, path) into a domain object.
         session: ``module:Class`` of the session; called as ``Class(domain, seed=, condition=)``.
         conditions: The conditions the session accepts; the first is the default.
+        family: What the coach is, for the measures (:mod:`coachbot.evaluate.metrics`): ``spear``
+            (spoken decisions are corrective updates), ``search`` (MARS recommendations and
+            justifications), ``rare`` (warnings and interruptions) or ``parsec`` (skill repairs).
+        world_view: ``module:Class`` of the TUI's world view widget (``coachbot.tui.world``).
+        vocabulary: ``module:function`` that builds the scenario's :class:`Vocabulary` from its
+            loaded domain (``build(domain)``; with ``vocabulary_needs_domain=False`` the domain may be None).
+        vocabulary_needs_domain: Whether ``vocabulary`` needs the domain (else a plain vocabulary
+            of directions with ``moves`` and ``free_text`` stands in when there is none).
+        moves: The move parser of user turns (``grid``, ``search``, ``sudoku``; empty: none).
+        free_text: The intent of a line no rule recognises (``unknown``; tabletop: ``explain``).
+        avatar: Whether someone walks the world (False: Sudoku, where the coach speaks about a
+            square and ``world_step`` positions are placements, not where a human stands).
+        human_moves: Whether the human's actions are moves (False: tabletop, only the robot acts).
+        grid: What the HTML report draws the world from: ``terrain`` (walls, exits, fires),
+            ``board`` (coloured squares), ``passable`` (walls and floor) or empty (no grid).
+        detonates: Targets go off when the human leaves them (minesweeper), so losses are counted.
+        stochastic: The world has slips, so the studies also run it with stochastic dynamics.
+        success: The ``episode_end`` outcome the studies count as a success.
     """
 
     id: str
@@ -37,6 +55,18 @@ class Scenario:
     loader: str
     session: str
     conditions: tuple[str, ...]
+    family: str = ""
+    world_view: str = ""
+    vocabulary: str = ""
+    vocabulary_needs_domain: bool = True
+    moves: str = ""
+    free_text: str = "unknown"
+    avatar: bool = True
+    human_moves: bool = True
+    grid: str = "passable"
+    detonates: bool = False
+    stochastic: bool = True
+    success: str = ""
 
     def domain_files(self) -> dict[str, Path]:
         folder = domains_dir() / self.id
@@ -54,6 +84,8 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.evacuation.building:parse_building",
         session="coachbot.session.evacuation:EvacuationSession",
         conditions=("coach", "baseline", "exact", "raw", "silent"),
+        family="spear", world_view="coachbot.tui.evacuation_view:EvacuationWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:evacuation_vocabulary", grid="terrain", success="exit",
     ),
     "tabletop": Scenario(
         id="tabletop",
@@ -62,6 +94,9 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.tabletop.domain:parse_tabletop",
         session="coachbot.session.tabletop:TabletopSession",
         conditions=("tree-nlp", "tree", "nlp"),
+        family="parsec", world_view="coachbot.tui.tabletop_view:TabletopWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:tabletop_vocabulary", free_text="explain", human_moves=False,
+        grid="",
     ),
     "minesweeper": Scenario(
         id="minesweeper",
@@ -70,6 +105,9 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.minesweeper:parse_minefield",
         session="coachbot.session.minesweeper:MinesweeperSession",
         conditions=("combined", "arrow", "heatmap"),
+        family="search", world_view="coachbot.tui.search_view:SearchWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:minesweeper_vocabulary", vocabulary_needs_domain=False,
+        moves="search", detonates=True,
     ),
     "treasure": Scenario(
         id="treasure",
@@ -78,6 +116,9 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.treasure:parse_treasure",
         session="coachbot.session.treasure:TreasureSession",
         conditions=("auto", "global_policy", "local_policy", "global_environment", "local_environment", "none"),
+        family="search", world_view="coachbot.tui.search_view:SearchWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:treasure_vocabulary", vocabulary_needs_domain=False,
+        moves="search",
     ),
     "sudoku": Scenario(
         id="sudoku",
@@ -86,6 +127,8 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.sudoku.board:parse_sudoku",
         session="coachbot.session.sudoku:SudokuSession",
         conditions=("justification", "control", "none"),
+        family="rare", world_view="coachbot.tui.rare_view:SudokuWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:sudoku_vocabulary", moves="sudoku", avatar=False, grid="board",
     ),
     "two-rewards": Scenario(
         id="two-rewards",
@@ -94,6 +137,8 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.gridworld.domain:parse_two_rewards",
         session="coachbot.session.two_rewards:TwoRewardsSession",
         conditions=("justification", "control", "none"),
+        family="rare", world_view="coachbot.tui.rare_view:TwoRewardsWorldView",
+        vocabulary="coachbot.dialogue.vocabulary:two_rewards_vocabulary", moves="grid",
     ),
     "navigation": Scenario(
         id="navigation",
@@ -102,6 +147,8 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.navigation:parse_navigation",
         session="coachbot.session.navigation:NavigationSession",
         conditions=("coach", "baseline", "exact", "raw", "silent"),
+        family="spear", world_view="coachbot.tui.grid_task_view:NavigationWorldView",
+        vocabulary="coachbot.dialogue.spear_vocabulary:navigation_vocabulary", success="goal",
     ),
     "fire-rescue": Scenario(
         id="fire-rescue",
@@ -110,6 +157,8 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.fire_rescue:parse_fire_rescue",
         session="coachbot.session.fire_rescue:FireRescueSession",
         conditions=("coach", "baseline", "exact", "raw", "silent"),
+        family="spear", world_view="coachbot.tui.grid_task_view:FireRescueWorldView",
+        vocabulary="coachbot.dialogue.spear_vocabulary:fire_rescue_vocabulary", success="rescued",
     ),
     "cleaning": Scenario(
         id="cleaning",
@@ -118,15 +167,26 @@ SCENARIOS: dict[str, Scenario] = {
         loader="coachbot.sim.cleaning:parse_cleaning",
         session="coachbot.session.cleaning:CleaningSession",
         conditions=("coach", "baseline", "exact", "raw", "silent"),
+        family="spear", world_view="coachbot.tui.cleaning_view:CleaningWorldView",
+        vocabulary="coachbot.dialogue.spear_vocabulary:cleaning_vocabulary", stochastic=False, success="cleared",
     ),
 }
 
 DEFAULT_SCENARIO = "evacuation"
 
 
-def _load(entry: str) -> Any:
+def load_entry(entry: str) -> Any:
+    """The object a ``module:name`` string entry point names (imported now)."""
     module, _, name = entry.partition(":")
     return getattr(importlib.import_module(module), name)
+
+
+_load = load_entry
+
+
+def spec(scenario_id: str) -> Scenario | None:
+    """The registry entry of ``scenario_id`` (None for an id not registered, e.g. an old log's)."""
+    return SCENARIOS.get(scenario_id)
 
 
 def resolve(target: str) -> tuple[Scenario, Path]:

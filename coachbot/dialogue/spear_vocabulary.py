@@ -55,8 +55,24 @@ CLEANING_ACTIONS = {
 
 def spear_vocabulary(scenario: str, domain: Any) -> Vocabulary:
     """The vocabulary of one SPEAR study scenario (one of :data:`SCENARIOS`) and its loaded domain."""
-    build = {"navigation": _navigation, "fire-rescue": _fire_rescue, "cleaning": _cleaning}[scenario]
-    return Vocabulary(scenario, tuple(build(domain)))
+    build = {"navigation": navigation_vocabulary, "fire-rescue": fire_rescue_vocabulary,
+             "cleaning": cleaning_vocabulary}[scenario]
+    return build(domain)
+
+
+def navigation_vocabulary(domain: Any) -> Vocabulary:
+    """The navigation scenario's vocabulary (its domain's coloured cells)."""
+    return Vocabulary("navigation", tuple(_navigation(domain)))
+
+
+def fire_rescue_vocabulary(domain: Any) -> Vocabulary:
+    """The fire-rescue scenario's vocabulary (its building's floors, rooms and stairwells)."""
+    return Vocabulary("fire-rescue", tuple(_fire_rescue(domain)))
+
+
+def cleaning_vocabulary(domain: Any) -> Vocabulary:
+    """The cleaning scenario's vocabulary (its table's objects and the robot's actions)."""
+    return Vocabulary("cleaning", tuple(_cleaning(domain)))
 
 
 #: A thing named with a determiner: "the laptop", "a wrapper", "those two cups".

@@ -72,6 +72,22 @@ class Templates:
     def has(self, key: str) -> bool:
         return key in self.variants
 
+    def fixed(self, key: str, **fields: Any) -> str:
+        """The first variant of ``key`` filled with ``fields``: a fixed phrase, deterministic (no
+        rng spent, no variant memory), with the capitalising formatter (``{Slot}`` capitalises ``slot``).
+
+        Raises:
+            KeyError: ``key`` is not in any loaded dialogue file, or a slot is missing.
+
+        Example:
+            >>> Templates({"hi": ("hello {name}", "hi {name}")}).fixed("hi", name="Ann")
+            'hello Ann'
+        """
+        options = self.variants.get(key)
+        if not options:
+            raise KeyError(f"no dialogue template {key!r} (loaded from {sorted(set(self.sources.values()))})")
+        return _FORMATTER.format(options[0], **fields)
+
 
 def parse_templates(text: str, path: str) -> dict[str, tuple[str, ...]]:
     """Parse one dialogue file; raise :class:`DomainError` naming the file, line and key on any problem."""

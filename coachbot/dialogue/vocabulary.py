@@ -250,30 +250,34 @@ def search_vocabulary(scenario: str) -> Vocabulary:
     return Vocabulary(scenario, tuple(ents), moves="search", wordnet=False)
 
 
+def minesweeper_vocabulary(domain: Any = None) -> Vocabulary:
+    """The minesweeper vocabulary (the domain adds no names)."""
+    return search_vocabulary("minesweeper")
+
+
+def treasure_vocabulary(domain: Any = None) -> Vocabulary:
+    """The treasure hunt's vocabulary (the domain adds no names)."""
+    return search_vocabulary("treasure")
+
+
 def vocabulary_for(scenario: str, domain: Any = None) -> Vocabulary:
     """The vocabulary of a scenario id and its loaded domain object (None: no named entities).
+
+    The registry entry (:class:`coachbot.scenarios.Scenario`) names the builder, its move parser
+    and its free-text intent.
 
     Example:
         >>> vocabulary_for("treasure").moves
         'search'
     """
-    if scenario == "evacuation" and domain is not None:
-        return evacuation_vocabulary(domain)
-    if scenario == "sudoku" and domain is not None:
-        return sudoku_vocabulary(domain)
-    if scenario == "two-rewards" and domain is not None:
-        return two_rewards_vocabulary(domain)
-    if scenario == "tabletop" and domain is not None:
-        return tabletop_vocabulary(domain)
-    if scenario in _SEARCH_WORDS:
-        return search_vocabulary(scenario)
-    if scenario in ("navigation", "fire-rescue", "cleaning") and domain is not None:
-        from coachbot.dialogue.spear_vocabulary import spear_vocabulary  # noqa: PLC0415  (imports this module)
+    from coachbot.scenarios import load_entry, spec  # noqa: PLC0415  (the registry names the builders)
 
-        return spear_vocabulary(scenario, domain)
-    moves = {"two-rewards": "grid", "minesweeper": "search", "treasure": "search", "sudoku": "sudoku"}.get(scenario, "")
-    free = "explain" if scenario == "tabletop" else "unknown"
-    return Vocabulary(scenario, direction_entities(), moves=moves, free_text=free)
+    entry = spec(scenario)
+    if entry is None:
+        return Vocabulary(scenario, direction_entities(), moves="", free_text="unknown")
+    if entry.vocabulary and (domain is not None or not entry.vocabulary_needs_domain):
+        return load_entry(entry.vocabulary)(domain)
+    return Vocabulary(scenario, direction_entities(), moves=entry.moves, free_text=entry.free_text)
 
 
 def load_vocabulary(target: str) -> Vocabulary:

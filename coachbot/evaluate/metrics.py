@@ -37,12 +37,12 @@ from __future__ import annotations
 
 from typing import Any
 
+from coachbot.scenarios import spec
 from coachbot.session.events import Event
 
-SEARCH = ("treasure", "minesweeper")
-RARE = ("sudoku", "two-rewards")
-#: SPEAR scenarios: a spoken ``decision`` is a corrective update (evacuation's warnings included).
-SPEAR = ("evacuation", "navigation", "fire-rescue", "cleaning")
+#: Which measures apply is the registry's ``family`` (``search``, ``rare``, ``spear``: a spoken
+#: ``decision`` is a corrective update, evacuation's warnings included; ``parsec``: repairs), with
+#: its flags ``avatar`` (False: Sudoku) and ``human_moves`` (False: tabletop).
 NS = 1e9
 
 
@@ -73,6 +73,10 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
     scenario = metadata.get("scenario") or started.get("scenario") or "?"
     condition = metadata.get("condition") or started.get("condition") or "?"
     seed = metadata.get("seed", started.get("seed"))
+    entry = spec(scenario)
+    family = entry.family if entry is not None else ""
+    avatar = entry.avatar if entry is not None else True
+    human_moves = entry.human_moves if entry is not None else True
     t0 = events[0][0] if events else 0
     turn_time: dict[int, int] = {}
     justified_turns: set[int] = set()  # turns whose output justified (the next move is "during justification")
@@ -109,18 +113,18 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
             first = highlight[0] if highlight and highlight[0] is not None else None
             # Sudoku has no avatar: the coach speaks about a square. Elsewhere it speaks where the
             # human (or agent) stands; before the first position is known, at the start square.
-            where = first if scenario == "sudoku" else position
+            where = position if avatar else first
             if where is not None:
                 coach_cells.append(list(where))
-            elif scenario != "sudoku":
+            elif avatar:
                 unplaced += 1
         elif kind == "decision":
             counts["decisions"] += 1
             if d.get("speak"):
                 counts["spoken"] += 1
-                if scenario not in SEARCH:
+                if family != "search":
                     justified_turns.add(e.turn)
-            elif scenario in SEARCH and condition == "none" and (d.get("numbers") or {}).get("voi"):
+            elif family == "search" and condition == "none" and (d.get("numbers") or {}).get("voi"):
                 justified_turns.add(e.turn)
         elif kind == "turn_plan":  # the turn manager: interventions that had to wait, or went stale
             counts["held_back"] += sum(1 for x in d.get("deferred", []) if x.get("turn") == e.turn)
@@ -132,10 +136,10 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
             last_rec = list(d.get("actions") or [])
             position = moved(_cell((d.get("path") or [None])[0])) or position
         elif kind == "world_step":
-            if d.get("by") == "robot" or scenario == "tabletop":
+            if d.get("by") == "robot" or not human_moves:
                 continue  # the robot's own steps (sudoku placements, tabletop skill runs) are not moves
             cell = _cell(d.get("position"))
-            if scenario != "sudoku" and cell is not None:
+            if avatar and cell is not None:
                 position = moved(cell)
             moves += 1
             justified = (e.turn - 1) in justified_turns
@@ -160,8 +164,8 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
             repairs.append(d)
         elif kind == "episode_end":
             end = d
-    search = scenario in SEARCH
-    rare = scenario in RARE
+    search = family == "search"
+    rare = family == "rare"
     if rare and end is not None and "moves" in end:
         moves = int(end["moves"])
     if rare:
@@ -169,13 +173,13 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
         justifications = interruptions if condition == "justification" else 0
     else:
         interruptions = None
-        justifications = counts["justifications"] if search else (counts["spoken"] if scenario in SPEAR else None)
+        justifications = counts["justifications"] if search else (counts["spoken"] if family == "spear" else None)
     questions = [int(r.get("questions", 0)) for r in repairs]
     return {
         "scenario": scenario, "condition": condition, "seed": None if seed is None else int(seed),
         "domain": metadata.get("domain_name") or started.get("domain"),
         "events": len(events), **counts,
-        "moves": None if scenario == "tabletop" else moves,
+        "moves": moves if human_moves else None,
         "compliance": (complied / moves if moves else None) if search else (heeded / warnings if rare and warnings else None),
         "compliance_justified": (j_complied / j_moves if j_moves else None) if search else None,
         "complied": complied if search else (heeded if rare else None),
@@ -187,8 +191,8 @@ def session_metrics(metadata: dict[str, str], events: list[tuple[int, Event]]) -
         "warnings": warnings if rare else None, "learned": learned if rare else None,
         "terminations": (int(end is not None and end.get("outcome") == "unsolvable")) if rare else None,
         "justifications": justifications,
-        "updates_spoken": counts["spoken"] if scenario in SPEAR else None,
-        "repairs": len(repairs) if scenario == "tabletop" else None,
+        "updates_spoken": counts["spoken"] if family == "spear" else None,
+        "repairs": len(repairs) if family == "parsec" else None,
         "questions_per_repair": _mean(questions) if repairs else None,
         "repair_outcomes": [r.get("outcome") for r in repairs] if repairs else None,
         "outcome": end.get("outcome") if end is not None else (repairs[-1].get("outcome") if repairs else None),

@@ -28,7 +28,7 @@ def _repair_for(task: str, cache: dict[str, Any] | None = None):
     if cache is not None and task in cache:
         return cache[task]
     scenario, path = resolve(task if task.endswith(".toml") else f"tabletop:{task}")
-    if scenario.id != "tabletop":
+    if scenario.family != "parsec":
         raise CoachbotError(f"{task!r} is a {scenario.id} domain, not a tabletop task")
     repair = prepare(load_domain(scenario, path.read_text(encoding="utf-8"), str(path)))
     if not repair.wordnet and truthy(os.environ.get("CI")):

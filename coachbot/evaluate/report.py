@@ -25,24 +25,22 @@ def world_grid(scenario: str, domain_toml: str | None) -> dict[tuple[int, int], 
     Returns None when there is no attachment, the scenario has no grid, or the file does not load
     (the report then draws the bounding box of the utterance squares).
     """
-    if not domain_toml or scenario == "tabletop":
-        return None
     from coachbot.errors import CoachbotError
-    from coachbot.scenarios import SCENARIOS, load_domain
+    from coachbot.scenarios import load_domain, spec
 
-    entry = SCENARIOS.get(scenario)
-    if entry is None:
+    entry = spec(scenario)
+    if not domain_toml or entry is None or not entry.grid:
         return None
     try:
         domain = load_domain(entry, domain_toml, "domain.toml")
     except (CoachbotError, ValueError, KeyError, TypeError):
         return None
     cells: dict[tuple[int, int], str] = {}
-    if scenario == "evacuation":
+    if entry.grid == "terrain":
         for r, row in enumerate(domain.terrain):
             for c, ch in enumerate(row):
                 cells[(r, c)] = {"#": "wall", "E": "exit", "F": "fire"}.get(ch, "floor")
-    elif scenario == "sudoku":
+    elif entry.grid == "board":
         size = int(round(len(domain.board) ** 0.5))
         for i, v in enumerate(domain.board):
             cells[divmod(i, size)] = domain.colours[v] if v >= 0 else "floor"
@@ -50,6 +48,14 @@ def world_grid(scenario: str, domain_toml: str | None) -> dict[tuple[int, int], 
         for (r, c), ok in _enumerate(domain.passable):
             cells[(r, c)] = "floor" if ok else "wall"
     return cells or None
+
+
+def _has_grid(scenario: str) -> bool:
+    """Whether the report draws a grid for the scenario (ids not registered: the utterance squares)."""
+    from coachbot.scenarios import spec
+
+    entry = spec(scenario)
+    return entry is None or bool(entry.grid)
 
 
 def _enumerate(array) -> list[tuple[tuple[int, int], bool]]:
@@ -105,7 +111,7 @@ def svg_report(sessions: list[dict[str, Any]]) -> str:
     groups: dict[tuple[str, str], dict[str, Any]] = {}
     timelines: list[dict] = []
     for s in sessions:
-        if s.get("coach_cells") and s["scenario"] != "tabletop":
+        if s.get("coach_cells") and _has_grid(s["scenario"]):
             g = groups.setdefault((s["scenario"], s.get("domain") or "?"),
                                   {"counts": {}, "sessions": 0, "toml": s.get("domain_toml")})
             g["sessions"] += 1

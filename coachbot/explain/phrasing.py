@@ -46,10 +46,7 @@ def phrase(key: str, templates: "Templates | None" = None, **fields) -> str:
         KeyError: ``key`` is in no loaded dialogue file.
     """
     t = templates if templates is not None else spear_templates()
-    options = t.variants.get(key)
-    if not options:
-        raise KeyError(f"no dialogue template {key!r} (loaded from {sorted(set(t.sources.values()))})")
-    return options[0].format(**fields)
+    return t.fixed(key, **fields)
 
 
 _DOUBLED = re.compile(r"\b(\w+)(\s+\1\b)+", re.IGNORECASE)

@@ -10,12 +10,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from coachbot.dialogue.templates import _FORMATTER
-
 
 def fixed(s, key: str, **fields: Any) -> str:
-    """The first variant of ``key``, filled with the capitalising formatter."""
-    return _FORMATTER.format(s.templates.variants[key][0], **fields)
+    """The first variant of ``key``, filled with the capitalising formatter (:meth:`Templates.fixed`)."""
+    return s.templates.fixed(key, **fields)
 
 
 def count(s, noun: str, n: int) -> str:

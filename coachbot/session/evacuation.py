@@ -269,12 +269,12 @@ class EvacuationSession(EventStream):
                 else:
                     key = "why_guard_fallback_short" if not any(t.get("reaches_goal") for t in rejected) \
                         else "why_guard_fallback_mixed"
-                said = Utterance(said.text + self._line(key).format(
-                    n=answers.count(self, "shorter", len(rejected)), it="it" if len(rejected) == 1 else "they",
+                said = Utterance(said.text + self._line(
+                    key, n=answers.count(self, "shorter", len(rejected)), it="it" if len(rejected) == 1 else "they",
                     best=f"{max(t['after_return'] for t in rejected):g}"), said.template)
             if warning.exits and warning.update is not None:
                 also = "why_also_exit" if n.get("exit_needed") else "why_also_better_exit"
-                said = Utterance(said.text + self._line(also).format(exits=shown), said.template)
+                said = Utterance(said.text + self._line(also, exits=shown), said.template)
             self._utter(said, intent=intent)
             return
         decision = self.decision
@@ -299,9 +299,9 @@ class EvacuationSession(EventStream):
     def _join(self, items: list[str]) -> str:
         return answers.join(self, items)
 
-    def _line(self, key: str) -> str:
+    def _line(self, key: str, **fields: Any) -> str:
         """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
-        return self.templates.variants[key][0]
+        return self.templates.fixed(key, **fields)
 
     def _say(self, key: str, *, intent: str | None = None, highlight=frozenset(), remember: bool = True,
              **fields: Any) -> Utterance:

@@ -17,7 +17,7 @@ from coachbot.mind.factors import HypothesisSpace
 
 def phrase(templates: Templates, key: str, **fields: Any) -> str:
     """The first variant of ``key`` filled with ``fields`` (plain ``{slot}`` only)."""
-    return templates.variants[key][0].format(**fields)
+    return templates.fixed(key, **fields)
 
 
 def join_names(templates: Templates, names: list[str]) -> str:

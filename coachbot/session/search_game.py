@@ -29,6 +29,7 @@ from coachbot import __version__
 from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
+from coachbot.scenarios import SCENARIOS
 from coachbot.explain.justify import (
     POLICY_TYPES,
     TYPES,
@@ -159,7 +160,7 @@ class SearchGameSession(EventStream):
         segments = partition(m, d.drones).labels % d.drones if d.drones > 1 else None
         return SearchWorld(m, targets, uniform_prior(m.n_states, d.n_targets), m.state_of(d.human_start),
                            [m.state_of(c) for c in d.drone_starts], Sensor(d.fp, d.fn), int(targets.sum()),
-                           segments=segments, detonate_on_leave=self.scenario == "minesweeper")
+                           segments=segments, detonate_on_leave=SCENARIOS[self.scenario].detonates)
 
     # ----------------------------------------------------------------- driver interface
     def metadata(self) -> dict[str, str]:
@@ -507,7 +508,7 @@ class SearchGameSession(EventStream):
 
     def _where(self) -> None:
         w = self.world
-        lost_part = f", {w.lost} detonated" if self.scenario == "minesweeper" else ""
+        lost_part = f", {w.lost} detonated" if SCENARIOS[self.scenario].detonates else ""
         self._say("where_search", intent="where_are_you", **self._spoken(w.human), turn=self.played, turns=self.domain.max_turns,
                   found=w.found, lost_part=lost_part)
 
@@ -558,7 +559,7 @@ class SearchGameSession(EventStream):
         return self._line("search_suggestions", goal=self.goal, **self.example_square())
 
     def _line(self, key: str, **fields: Any) -> str:
-        return self.templates.variants[key][0].format(**fields)
+        return self.templates.fixed(key, **fields)
 
     def _say(self, key: str, *, intent: str | None = None, remember: bool = True, **fields: Any) -> None:
         u = self.templates.render(key, self._rng_talk, **fields)

@@ -374,7 +374,7 @@ class SpearTaskSession(QuestionHooks, EventStream):
 
     def _line(self, key: str, **fields: Any) -> str:
         """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
-        return self.templates.variants[key][0].format(**fields)
+        return self.templates.fixed(key, **fields)
 
     def fixed(self, key: str, **fields: Any) -> str:
         """A fixed phrase, filled with the capitalising formatter (it goes inside a varied line)."""

@@ -15,6 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from coachbot.scenarios import SCENARIOS
 from coachbot.session.search_studies import _pool_map
 
 #: (scenario, domain file) pairs the study plays.
@@ -58,7 +59,7 @@ def study(args) -> dict:
     episodes = args.participants or 100
     tasks = []
     for scenario_id, name in DOMAINS:
-        slips = (0.0,) if scenario_id == "cleaning" else (0.0, STOCHASTIC_SLIP)
+        slips = (0.0, STOCHASTIC_SLIP) if SCENARIOS[scenario_id].stochastic else (0.0,)
         for slip in slips:
             n = 1 if slip == 0 else episodes
             tasks += [(scenario_id, name, slip, c, args.seed * 10_000 + i) for c in CONDITIONS for i in range(n)]
@@ -67,7 +68,7 @@ def study(args) -> dict:
     for key in dict.fromkeys((r["scenario"], r["domain"], r["slip"]) for r in results):
         cell = [r for r in results if (r["scenario"], r["domain"], r["slip"]) == key]
         by = {c: sorted((r for r in cell if r["condition"] == c), key=lambda r: r["seed"]) for c in CONDITIONS}
-        good = {"navigation": "goal", "fire-rescue": "rescued", "cleaning": "cleared"}[key[0]]
+        good = SCENARIOS[key[0]].success
         before = [r["return"] for r in by["silent"]]
 
         def mean(values) -> float:

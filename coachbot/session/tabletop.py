@@ -371,7 +371,7 @@ class TabletopSession(EventStream):
 
     def _control(self, intent: str) -> None:
         if intent == "help":
-            self._say("help_tabletop", intent="help", keys=self.templates.variants["keys"][0])
+            self._say("help_tabletop", intent="help", keys=self.templates.fixed("keys"))
         elif intent == "repeat":
             if self.last_line is None:
                 self._say("repeat_nothing", intent="repeat")
@@ -386,7 +386,7 @@ class TabletopSession(EventStream):
         elif self.phase == "done":
             self._say("session_over")
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=self.templates.variants["suggestions"][0])
+            self._say("didnt_catch", intent="unknown", suggestions=self.templates.fixed("suggestions"))
 
     def _why(self) -> None:
         item = self.pending

@@ -18,7 +18,7 @@ from coachbot.sim.tabletop.skills import Outcome
 
 def fixed(templates: Templates, key: str, **fields: Any) -> str:
     """The first variant of ``key`` filled in (for phrases inside other lines)."""
-    return templates.variants[key][0].format(**fields)
+    return templates.fixed(key, **fields)
 
 
 def thing(domain: TabletopDomain, name: str) -> str:

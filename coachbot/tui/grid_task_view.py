@@ -54,7 +54,7 @@ def colour_style(name: str) -> str:
 
 def word(session, key: str, **fields) -> str:
     """A fixed line of the session's dialogue files (first variant)."""
-    return session.templates.variants[key][0].format(**fields)
+    return session.templates.fixed(key, **fields)
 
 
 def wrap_legend(items: Sequence[tuple[str, str, str]], max_width: int) -> list[Text]:

@@ -28,6 +28,7 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.dialogue.templates import Templates, load_templates
+from coachbot.scenarios import spec
 from coachbot.session.search_game import SearchView
 from coachbot.tui.world import WorldView
 from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
@@ -54,7 +55,7 @@ def _words() -> Templates:
 
 
 def _w(key: str, **fields) -> str:
-    return _words().variants[key][0].format(**fields)
+    return _words().fixed(key, **fields)
 
 
 def heat_colour(p: float) -> str:
@@ -104,10 +105,10 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
         heat = view.old_pmf
     extra: list[Text] = []
     title = Text(_w("view_title", name=view.name, turn=view.turn, turns=view.max_turns, found=view.found,
-                    lost_part=f" · lost {view.lost}" if view.scenario == "minesweeper" else ""), style="bold")
+                    lost_part=f" · lost {view.lost}" if _detonates(view) else ""), style="bold")
     if title.cell_len > max_width:
         title = Text(_w("view_title_short", turn=view.turn, turns=view.max_turns, found=view.found,
-                        lost_part=f" *{view.lost}" if view.scenario == "minesweeper" else ""), style="bold")
+                        lost_part=f" *{view.lost}" if _detonates(view) else ""), style="bold")
     if just is not None and just.show_heatmaps:
         title.append(f" · {_w('view_then') if phase == 0 and view.old_pmf is not None else _w('view_now')}",
                      style="bold yellow")
@@ -169,20 +170,26 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
     return out
 
 
+def _detonates(view: SearchView) -> bool:
+    """Whether the view's targets go off (the registry's ``detonates``: minesweeper's mines)."""
+    entry = spec(view.scenario)
+    return entry is not None and entry.detonates
+
+
 def _pct(p: float) -> str:
     v = 100.0 * float(p)
     return "<1" if 0 < v < 0.5 else f"{v:.0f}"
 
 
 def _legend(view: SearchView, heat: bool, justified: bool, width: int) -> list[Text]:
-    goal = "defuse" if view.scenario == "minesweeper" else "dig"
+    goal = "defuse" if _detonates(view) else "dig"
     items = [(HUMAN[0], HUMAN[1], _w("legend_you")), (DRONE[0], DRONE[1], _w("legend_drone"))]
     if view.guidance != "heatmap" or justified:
         items.append((GOAL[0], GOAL[1], _w("legend_goal", goal=goal)))
     if justified:
         items.append((OLD_PATH[0], OLD_PATH[1], _w("legend_old_path")))
     items.append((SETTLED["hit"][0], SETTLED["hit"][1], _w("legend_hit")))
-    if view.scenario == "minesweeper":
+    if _detonates(view):
         items.append((SETTLED["boom"][0], SETTLED["boom"][1], _w("legend_boom")))
     lines, cur = [], Text()
     if heat:

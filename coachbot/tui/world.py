@@ -20,20 +20,12 @@ from rich.text import Text
 from textual.binding import Binding
 from textual.widget import Widget
 
+from coachbot.scenarios import SCENARIOS
 from coachbot.tui.lines import line
 
-#: Scenario id -> ``module:Class`` (or the class itself) of its world view.
-WORLD_VIEWS: dict[str, str | type["WorldView"]] = {
-    "evacuation": "coachbot.tui.evacuation_view:EvacuationWorldView",
-    "tabletop": "coachbot.tui.tabletop_view:TabletopWorldView",
-    "minesweeper": "coachbot.tui.search_view:SearchWorldView",
-    "treasure": "coachbot.tui.search_view:SearchWorldView",
-    "sudoku": "coachbot.tui.rare_view:SudokuWorldView",
-    "two-rewards": "coachbot.tui.rare_view:TwoRewardsWorldView",
-    "navigation": "coachbot.tui.grid_task_view:NavigationWorldView",
-    "fire-rescue": "coachbot.tui.grid_task_view:FireRescueWorldView",
-    "cleaning": "coachbot.tui.cleaning_view:CleaningWorldView",
-}
+#: Scenario id -> ``module:Class`` (or the class itself) of its world view: the registry's
+#: ``world_view`` entries, plus any :func:`register_world_view` adds.
+WORLD_VIEWS: dict[str, str | type["WorldView"]] = {s.id: s.world_view for s in SCENARIOS.values() if s.world_view}
 
 
 def register_world_view(scenario: str, view: str | type["WorldView"]) -> None:
