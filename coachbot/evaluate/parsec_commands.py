@@ -75,7 +75,7 @@ def parsec_command(args) -> int:
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
         return 0
-    from coachbot.bench import print_rows  # noqa: PLC0415
+    from coachbot.tables import print_rows  # noqa: PLC0415
 
     row = {k: result[k] for k in ("task", "method", "trials", "mean_questions", "sd", "min", "max",
                                   "value_questions", "repaired_trials")}
@@ -238,7 +238,7 @@ def eval_command(args) -> int:
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
         return 0
-    from coachbot.bench import print_rows  # noqa: PLC0415
+    from coachbot.tables import print_rows  # noqa: PLC0415
 
     notes = [f"{g['task']}: {g['goal']}: {'yes' if g['ok'] else 'NO'}" for g in result["goals"]]
     notes += ["one-way ANOVA across the methods, then Tukey's HSD (thesis 4.4.2):"]
