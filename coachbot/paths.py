@@ -23,11 +23,9 @@ from coachbot.errors import CoachbotError
 HOME_ENV = "COACHBOT_HOME"
 DOMAINS_ENV = "COACHBOT_DOMAINS"
 
-#: The dialogue files the sessions and the TUI load by name (tests keep this in step with dialogues/).
-DIALOGUES: tuple[str, ...] = (
-    "cleaning", "common", "evacuation", "fire-rescue", "navigation", "rare", "search", "spear", "sudoku",
-    "tabletop", "tabletop_view", "tui",
-)
+#: The dialogue files the TUI loads by name; each scenario's own are its registry entry's ``dialogues``
+#: (:func:`dialogue_names` is both; tests keep it in step with dialogues/).
+DIALOGUES: tuple[str, ...] = ("tabletop_view", "tui")
 #: Domain files that are not a scenario's default domain but that studies and sessions read.
 SHARED_DOMAIN_FILES: tuple[str, ...] = ("rare/compliance.toml", "participants_search.toml")
 
@@ -104,6 +102,13 @@ def where(path: Path | str) -> str:
     return ""
 
 
+def dialogue_names() -> tuple[str, ...]:
+    """Every dialogue file coachbot loads: the TUI's and each registered scenario's, sorted."""
+    from coachbot.scenarios import SCENARIOS
+
+    return tuple(sorted({*DIALOGUES, *(name for s in SCENARIOS.values() for name in s.dialogues)}))
+
+
 def data_problems() -> list[str]:
     """What is missing from coachbot's data, one line each (empty when everything is there)."""
     from coachbot.scenarios import SCENARIOS
@@ -120,7 +125,7 @@ def data_problems() -> list[str]:
         return problems
     wanted = [domains_dir() / s.id / f"{s.default_domain}.toml" for s in SCENARIOS.values()]
     wanted += [domains_dir() / f for f in SHARED_DOMAIN_FILES]
-    wanted += [dialogues_dir() / f"{name}.toml" for name in DIALOGUES]
+    wanted += [dialogues_dir() / f"{name}.toml" for name in dialogue_names()]
     wanted.append(stylesheet())
     problems += [f"{p}: not found" for p in wanted if not p.is_file()]
     if not any(transcripts_dir().glob("*.toml")):

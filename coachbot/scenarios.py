@@ -47,6 +47,10 @@ class Scenario:
         detonates: Targets go off when the human leaves them (minesweeper), so losses are counted.
         stochastic: The world has slips, so the studies also run it with stochastic dynamics.
         success: The ``episode_end`` outcome the studies count as a success.
+        dialogues: The dialogue files (``dialogues/<name>.toml``) the session loads; ``coachbot
+            doctor`` checks they are there.
+        soak_turns: Typed moves the soak run (``coachbot soak``) mixes into its random turns
+            (empty: directions and a few generic commands).
     """
 
     id: str
@@ -67,6 +71,8 @@ class Scenario:
     detonates: bool = False
     stochastic: bool = True
     success: str = ""
+    dialogues: tuple[str, ...] = ()
+    soak_turns: tuple[str, ...] = ()
 
     def domain_files(self) -> dict[str, Path]:
         folder = domains_dir() / self.id
@@ -86,6 +92,8 @@ SCENARIOS: dict[str, Scenario] = {
         conditions=("coach", "baseline", "exact", "raw", "silent"),
         family="spear", world_view="coachbot.tui.evacuation_view:EvacuationWorldView",
         vocabulary="coachbot.dialogue.vocabulary:evacuation_vocabulary", grid="terrain", success="exit",
+        soak_turns=("north", "go south", "east"),
+        dialogues=("common", "spear", "evacuation"),
     ),
     "tabletop": Scenario(
         id="tabletop",
@@ -97,6 +105,9 @@ SCENARIOS: dict[str, Scenario] = {
         family="parsec", world_view="coachbot.tui.tabletop_view:TabletopWorldView",
         vocabulary="coachbot.dialogue.vocabulary:tabletop_vocabulary", free_text="explain", human_moves=False,
         grid="",
+        soak_turns=("You spilled it, keep the mug level", "you came too close to me", "about 40 centimetres", "-5 cm",
+                    "I don't know", "blorp zzz"),
+        dialogues=("common", "tabletop"),
     ),
     "minesweeper": Scenario(
         id="minesweeper",
@@ -108,6 +119,8 @@ SCENARIOS: dict[str, Scenario] = {
         family="search", world_view="coachbot.tui.search_view:SearchWorldView",
         vocabulary="coachbot.dialogue.vocabulary:minesweeper_vocabulary", vocabulary_needs_domain=False,
         moves="search", detonates=True,
+        soak_turns=("north", "south", "east", "west", "defuse", "follow", "up"),
+        dialogues=("common", "spear", "search"),
     ),
     "treasure": Scenario(
         id="treasure",
@@ -119,6 +132,8 @@ SCENARIOS: dict[str, Scenario] = {
         family="search", world_view="coachbot.tui.search_view:SearchWorldView",
         vocabulary="coachbot.dialogue.vocabulary:treasure_vocabulary", vocabulary_needs_domain=False,
         moves="search",
+        soak_turns=("north", "south", "east", "west", "n", "s", "e", "w", "dig", "follow"),
+        dialogues=("common", "spear", "search"),
     ),
     "sudoku": Scenario(
         id="sudoku",
@@ -129,6 +144,8 @@ SCENARIOS: dict[str, Scenario] = {
         conditions=("justification", "control", "none"),
         family="rare", world_view="coachbot.tui.rare_view:SudokuWorldView",
         vocabulary="coachbot.dialogue.vocabulary:sudoku_vocabulary", moves="sudoku", avatar=False, grid="board",
+        soak_turns=("stage red", "stage blue", "stage magenta", "place", "return", "what do you think the player knows?"),
+        dialogues=("common", "rare", "sudoku"),
     ),
     "two-rewards": Scenario(
         id="two-rewards",
@@ -139,6 +156,8 @@ SCENARIOS: dict[str, Scenario] = {
         conditions=("justification", "control", "none"),
         family="rare", world_view="coachbot.tui.rare_view:TwoRewardsWorldView",
         vocabulary="coachbot.dialogue.vocabulary:two_rewards_vocabulary", moves="grid",
+        soak_turns=("up", "down", "left", "right", "go up"),
+        dialogues=("common", "rare"),
     ),
     "navigation": Scenario(
         id="navigation",
@@ -149,6 +168,7 @@ SCENARIOS: dict[str, Scenario] = {
         conditions=("coach", "baseline", "exact", "raw", "silent"),
         family="spear", world_view="coachbot.tui.grid_task_view:NavigationWorldView",
         vocabulary="coachbot.dialogue.spear_vocabulary:navigation_vocabulary", success="goal",
+        dialogues=("common", "spear", "navigation"),
     ),
     "fire-rescue": Scenario(
         id="fire-rescue",
@@ -159,16 +179,19 @@ SCENARIOS: dict[str, Scenario] = {
         conditions=("coach", "baseline", "exact", "raw", "silent"),
         family="spear", world_view="coachbot.tui.grid_task_view:FireRescueWorldView",
         vocabulary="coachbot.dialogue.spear_vocabulary:fire_rescue_vocabulary", success="rescued",
+        dialogues=("common", "spear", "fire-rescue"),
     ),
     "cleaning": Scenario(
         id="cleaning",
-        title="Tabletop cleaning (SPEAR task 5, 3.2.9): a robot that thinks everything is trash; \"don't throw away the energy drinks\"",
+        title=("Tabletop cleaning (SPEAR task 5, 3.2.9): a robot that thinks everything is trash; "
+               "\"don't throw away the energy drinks\""),
         default_domain="energy_drink",
         loader="coachbot.sim.cleaning:parse_cleaning",
         session="coachbot.session.cleaning:CleaningSession",
         conditions=("coach", "baseline", "exact", "raw", "silent"),
         family="spear", world_view="coachbot.tui.cleaning_view:CleaningWorldView",
         vocabulary="coachbot.dialogue.spear_vocabulary:cleaning_vocabulary", stochastic=False, success="cleared",
+        dialogues=("common", "spear", "cleaning"),
     ),
 }
 

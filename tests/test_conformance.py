@@ -13,7 +13,7 @@ import jsonschema
 import pytest
 
 from coachbot.dialogue.vocabulary import vocabulary_for
-from coachbot.paths import transcripts_dir
+from coachbot.paths import dialogues_dir, transcripts_dir
 from coachbot.scenarios import SCENARIOS, load_domain, load_entry, open_scenario, resolve
 from coachbot.session.driver import SessionRunner
 from coachbot.session.events import EVENT_SCHEMAS, GENERIC_SCHEMA, Event, schema_for
@@ -73,6 +73,7 @@ def test_scenario_conforms(sid):
     spec = SCENARIOS[sid]
     assert spec.family in ("spear", "search", "rare", "parsec"), spec.family
     assert spec.conditions and spec.default_path().is_file()
+    assert spec.dialogues and all((dialogues_dir() / f"{name}.toml").is_file() for name in spec.dialogues)
 
     # the same seed gives the same events
     first = _scripted(sid, 5)

@@ -38,7 +38,7 @@ def test_the_checkout_is_the_data_root(clean_env):
 
 
 def test_the_dialogue_list_matches_the_folder():
-    assert set(paths.DIALOGUES) == {p.stem for p in (REPO / "dialogues").glob("*.toml")}
+    assert set(paths.dialogue_names()) == {p.stem for p in (REPO / "dialogues").glob("*.toml")}
 
 
 @pytest.mark.parametrize("argv", [["play", "--headless"], ["play", "tabletop", "--headless"], ["parse", "why?"],

@@ -32,17 +32,16 @@ MAX_TURNS = 60  # turns per session at most (most sessions end sooner)
 AFTER_END = 2  # turns typed after the session finished: they must be answered, not crash
 COMMON = ("why?", "help", "repeat", "where are you?", "what do you do when the fire spreads?", "why not the north exit?",
           "what if I go left?", "yes", "no", "asdf qwerty", "", "???", "🙂 zut alors", "why didn't you warn me?")
-MOVES: dict[str, tuple[str, ...]] = {
-    "evacuation": ("north", "go south", "east"),
-    "treasure": ("north", "south", "east", "west", "n", "s", "e", "w", "dig", "follow"),
-    "minesweeper": ("north", "south", "east", "west", "defuse", "follow", "up"),
-    "sudoku": ("stage red", "stage blue", "stage magenta", "place", "return", "what do you think the player knows?"),
-    "two-rewards": ("up", "down", "left", "right", "go up"),
-    "tabletop": ("You spilled it, keep the mug level", "you came too close to me", "about 40 centimetres", "-5 cm",
-                 "I don't know", "blorp zzz"),
-}
-#: Scenarios added later (or without typed moves) get directions and a few generic commands.
+#: Scenarios whose registry entry names no ``soak_turns`` get directions and a few generic commands.
 OTHER_MOVES = ("north", "south", "east", "west", "up", "left", "wait", "go to the exit", "stop")
+
+
+def _soak_turns(scenario: str) -> tuple[str, ...]:
+    """The scenario's typed moves for the soak (the registry's ``soak_turns``; empty: none)."""
+    from coachbot.scenarios import spec
+
+    entry = spec(scenario)
+    return entry.soak_turns if entry is not None else ()
 
 
 def _rss_kb() -> int:
@@ -89,7 +88,7 @@ def _turn(rng: np.random.Generator, scenario: str):
     u = rng.random()
     if u < 0.55:
         return UserTurn.tick()
-    pool = MOVES.get(scenario, OTHER_MOVES) if u < 0.7 else COMMON
+    pool = (_soak_turns(scenario) or OTHER_MOVES) if u < 0.7 else COMMON
     if 0.7 <= u < 0.85:
         pool = scenario_questions(scenario) or COMMON
     return UserTurn.say(pool[int(rng.integers(len(pool)))])
