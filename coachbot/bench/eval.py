@@ -4,8 +4,8 @@ Real logs are recorded first (every scenario, a few seeds each, through SessionR
 random ticks and questions); they are then copied to make up the count, so every file is a real
 log that is read and evaluated in full. Both ways run side by side in this process on the same
 files: the baseline evaluates them one after another in this process (``workers=1``), the
-measured run uses :func:`coachbot.evaluate.logs.evaluate_logs` with all cores. The goal of
-issue 7 is 1,000 logs in under a minute.
+measured run uses :func:`coachbot.evaluate.logs.evaluate_logs` with all cores. The goal is
+1,000 logs in under a minute.
 """
 
 from __future__ import annotations
@@ -73,4 +73,4 @@ def run(quick: bool = False) -> dict:
                                               "workers": workers},
             "rows": rows,
             "notes": [f"pooled results identical to the baseline: {same}",
-                      "goal (issue 7): 1,000 logs in under 60 s on this machine."]}
+                      "goal: 1,000 logs in under 60 s on this machine."]}

@@ -6,12 +6,12 @@ same turns. Then, side by side in this process, interleaved, each writer writes 
 fresh file per run, flushing after every turn as :class:`~coachbot.session.driver.SessionRunner`
 does:
 
-- the baseline: today's writer before issue 15, unchunked, every record straight to the file,
+- the baseline: the writer before logs were chunked: unchunked, every record straight to the file,
   events only, no indexes;
 - one chunk per turn, the events only, zstd (the cost of chunking and indexing alone);
 - one chunk per turn with the Foxglove topics (``foxglove.Log``, ``foxglove.Grid``), zstd: the
   new default; the same with lz4 and with uncompressed chunks;
-- the other design of issue 15: unchunked during the session, with the Foxglove topics, then
+- the other design considered: unchunked during the session, with the Foxglove topics, then
   rewritten indexed on close (``recover``'s rewrite) and renamed over the original.
 
 "per turn" is the median over runs of the writing time divided by the turns written; "close" is the

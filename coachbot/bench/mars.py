@@ -15,7 +15,7 @@ after the first one where one of its turns took over :data:`FLAT_LIMIT` seconds 
 tasks still play out, so both planners are compared there; a task stops early only if a turn
 passes three times the limit).
 
-Targets (issue 6): every H-MARS turn under 1 s at 100k states; H-MARS finds at least as many
+Targets: every H-MARS turn under 1 s at 100k states; H-MARS finds at least as many
 targets as flat MARS (mean over the same tasks) at every size. Both are reported in ``notes`` as
 measured, pass or fail.
 """

@@ -52,7 +52,7 @@ class Intent:
 INTENTS = ("why", "where_are_you", "help", "repeat", "quit", "yes", "no")
 #: The contrastive and policy questions each scenario's ``*_questions`` module answers.
 QUESTION_INTENTS = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
-#: Every intent name (issue 7's list); evaluations name these.
+#: Every intent name; evaluations name these.
 ALL_INTENTS = ("why", *QUESTION_INTENTS, "where_are_you",
                "yes", "no", "help", "repeat", "quit", "explain", "move", "unknown")
 

@@ -1,4 +1,4 @@
-"""The turn manager: the coach's one voice across capabilities (issue 7).
+"""The turn manager: the coach's one voice across capabilities.
 
 Each capability decides on its own whether speaking is worth it — RARE's intervention benefit
 against its cost, SPEAR's threshold R_L, VOI's V(J) - C(J) — and records that as a ``decision``

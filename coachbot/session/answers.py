@@ -1,4 +1,4 @@
-"""Phrasing pieces every scenario's question-answering module shares (issue 7).
+"""Phrasing pieces every scenario's question-answering module shares.
 
 The ``*_questions.py`` modules answer why-not, what-if and the policy queries. Their coach lines are
 varied templates; the pieces inside a line (a cell, a list, "it also claims 3 other cells") are the

@@ -1,4 +1,4 @@
-"""The evacuation coach's answers to contrastive and policy questions (issue 7).
+"""The evacuation coach's answers to contrastive and policy questions.
 
 ``why_not`` / ``what_if`` roll the named alternative out against the recommendation in the true
 building (:mod:`coachbot.sim.evacuation.alternatives`) and say expected score, steps and the

@@ -94,13 +94,13 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
         ["text", "template"],
     ),
     "system_message": _obj({"text": {"type": "string"}}, ["text"]),
-    # the turn manager's record of each turn: what spoke, waited, was dropped, stayed silent (issue 7)
+    # the turn manager's record of each turn: what spoke, waited, was dropped, stayed silent
     "turn_plan": _obj(
         {"spoke": {"type": "array"}, "deferred": {"type": "array"}, "dropped": {"type": "array"},
          "silent": {"type": "array"}, "answers": {"type": "integer"}},
         ["spoke", "deferred", "dropped", "silent", "answers"],
     ),
-    # questions (issue 7, every scenario): the figures behind a why-not / what-if / policy-query answer
+    # questions (every scenario): the figures behind a why-not / what-if / policy-query answer
     "question": _obj({"intent": {"type": "string"}, "slots": {"type": "object"}, "numbers": {"type": "object"}},
                      ["intent", "numbers"]),
     # search games (minesweeper, treasure): the shared PMF, MARS recommendations, justifications

@@ -1,4 +1,4 @@
-"""The search coach's answers to contrastive and policy questions (issue 7), for minesweeper and treasure.
+"""The search coach's answers to contrastive and policy questions, for minesweeper and treasure.
 
 ``why_not`` / ``what_if`` / ``why_didnt_you`` with a named alternative (a square, a direction,
 an area, "dig here", "the mine") roll it out against the recommendation on the shared PMF

@@ -1,4 +1,4 @@
-"""The colour-Sudoku coach's answers to contrastive questions, policy questions and "why were you quiet?" (issue 7).
+"""The colour-Sudoku coach's answers to contrastive questions, policy questions and "why were you quiet?".
 
 ``what_if`` ("what if I put blue in row 2, column 3?", colours also by number: "5" is the fifth)
 and ``why_not`` ("why not blue?", about your next cell unless one is named) check the block

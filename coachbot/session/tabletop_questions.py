@@ -1,4 +1,4 @@
-"""The tabletop coach's answers to contrastive and policy questions about its repair (issue 7).
+"""The tabletop coach's answers to contrastive and policy questions about its repair.
 
 ``why_not`` ("why not keep it away from the laptop?") and ``why_didnt_you`` find the constraint
 the question names: the question is scored like an explanation (PARSEC's feedback processing and
