@@ -464,8 +464,8 @@ def build_parser() -> argparse.ArgumentParser:
     play = command("play", "play a scenario in the TUI (headless demo when stdout is not a terminal)",
                    "coachbot play", "coachbot play evacuation:office --seed 3 --log run.mcap",
                    "coachbot play sudoku --condition control --headless --json")
-    play.add_argument("scenario", nargs="?", metavar="SCENARIO", help="scenario id, id:name (evacuation:office) or a domain .toml file "
-                      "(default: evacuation)")
+    play.add_argument("scenario", nargs="?", metavar="SCENARIO",
+                      help="scenario id, id:name (evacuation:office) or a domain .toml file (default: evacuation)")
     play.add_argument("--seed", type=_seed, default=0, help="random seed of the session (the same seed replays the same)")
     play.add_argument("--log", help="where to write the MCAP session log (default logs/<scenario>-<time>.mcap)")
     play.add_argument("--overwrite", action="store_true", help="replace the file at --log if there is one")

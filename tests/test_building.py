@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from coachbot.errors import DomainError
 from coachbot.sim.evacuation.building import (
-    Building, Exit, Region, Rewards, default_building_path, exit_side, find_key_line, list_buildings,
+    Building, Exit, Rewards, default_building_path, exit_side, find_key_line, list_buildings,
     load_building, parse_building,
 )
 from coachbot.sim.evacuation.generate import generate_building, write_building

@@ -4,7 +4,6 @@ import re
 
 import pytest
 
-from coachbot.explain.predicates import building_predicates, with_composites
 from coachbot.scenarios import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.reader import read_log

@@ -9,7 +9,6 @@ import json
 import tomllib
 from pathlib import Path
 
-import pytest
 from rich.console import Console
 
 from coachbot.cli import build_parser, main

@@ -344,7 +344,7 @@ def test_log_times_follow_the_session_clock(logs) -> None:
 
 
 def test_metadata_names_the_domain_relatively(logs, tmp_path, monkeypatch) -> None:
-    for scenario, (path, _, _) in logs.items():
+    for _scenario, (path, _, _) in logs.items():
         domain = read_log(path).metadata["coachbot"]["domain"]
         assert not os.path.isabs(domain) and str(REPO) not in domain
         assert (domains_dir() / domain).is_file(), domain

@@ -57,7 +57,7 @@ def test_beam_agrees_with_exact_on_simulated_grid_players():
     hyps = GridHypotheses(g, fe, -1.0, beta=1.0, tol=1e-5)
     lp_all = hyps.log_policies(np.arange(1 << n))
     agree = total = 0
-    for player in range(6):
+    for _player in range(6):
         truth = (1 << n) - 1 & ~(1 << int(rng.integers(n)))
         s = side * side - 1
         moves = []

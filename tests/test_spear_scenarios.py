@@ -419,7 +419,7 @@ def test_world_views_fit_the_space_they_are_given(target):
     render = _views()[target.partition(":")[0]]
     session = open_scenario(target, seed=0)
     session.start()
-    for tick in range(4):
+    for _tick in range(4):
         for width, height in ((80, 24), (40, 24), (30, 10), (12, 4), (1, 1)):
             text = render(session.view(), session, max_width=width, max_height=height)
             rows = text.split("\n")

@@ -278,7 +278,8 @@ def run(*, quick: bool = False) -> dict[str, Any]:
     if quick:
         sizes, counts, repeats, dense, bases, bound, qm_size = (25,), (100, 1_000), 1, {25: 100}, (6, 8), 20.0, 25
     else:
-        sizes, counts, repeats, dense, bases, bound, qm_size = (40, 80), COUNTS, 5, {40: 10_000, 80: 1_000}, QM_BASES, QM_BOUND, 40
+        sizes, counts, repeats, dense, bases, bound, qm_size = ((40, 80), COUNTS, 5, {40: 10_000, 80: 1_000}, QM_BASES,
+                                                                QM_BOUND, 40)
     solve_spear_ip(np.eye(2, dtype=bool), [0], [], [1.0, 1.0], solver="highs")  # warm up imports
     solve_spear_ip(np.eye(2, dtype=bool), [0], [], [1.0, 1.0], solver="cbc")
     found: list[str] = []

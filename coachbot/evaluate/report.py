@@ -134,7 +134,7 @@ def svg_report(sessions: list[dict[str, Any]]) -> str:
         y += h
         width = max(width, w)
     if not parts:
-        parts.append(f'<text x="4" y="18" font-size="13" font-family="sans-serif">no coach utterances</text>')
+        parts.append('<text x="4" y="18" font-size="13" font-family="sans-serif">no coach utterances</text>')
         y = 30
     head = (f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{y + 4}" '
             f'viewBox="0 0 {width} {y + 4}">')

@@ -148,6 +148,7 @@ def build(kind: str, *, old_path, new_path, old_goal, new_goal, old_goal_then: f
         raise ValueError(f"unknown justification type {kind!r}; expected one of {', '.join(TYPES)}")
     l_new, l_old = max(1, len(new_path)), max(1, len(old_path))
     r = lambda x: round(float(x), 4)  # noqa: E731
+    numbers: dict[str, float | None]
     if kind == "global_policy":
         numbers = {"new": r(expected_targets(found, new_goal_now, l_new, turns_left, mean_entropy, goals_left)),
                    "old": r(expected_targets(found, old_goal_now, l_old, turns_left, mean_entropy, goals_left))}

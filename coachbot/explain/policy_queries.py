@@ -78,7 +78,8 @@ def states_routing(mdp: TabularMDP, policy: np.ndarray, through: Iterable[int], 
     A start inside ``through`` counts ("when do you go through the kitchen?").
     """
     goal = {int(s) for s in through}
-    yes, no = [], []
+    yes: list[int] = []
+    no: list[int] = []
     for s in live:
         r = most_likely_rollout(mdp, policy, s, max_steps=max_steps)
         (yes if goal & set(r.states) else no).append(s)

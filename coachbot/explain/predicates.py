@@ -168,6 +168,7 @@ def evaluate_predicates(classifiers: Sequence[tuple[Predicate, np.ndarray]], *, 
             raise ValueError(f"predicate {pred.id!r} has {len(v)} states, expected {n_states}")
         preds.append(pred)
         cols.append(np.flatnonzero(v))
+    assert n_states is not None  # set by the first classifier, or given
     return from_columns(preds, cols, int(n_states))
 
 
@@ -231,9 +232,9 @@ def with_composites(base: PredicateSet, max_size: int = 2, *, max_predicates: in
     meets = [gram.indices[gram.indptr[j]:gram.indptr[j + 1]] for j in range(n)]
     costs = base.costs
     kept: list[tuple[tuple[int, ...], np.ndarray, float]] = []
-    frontier = [((j,), sets[j]) for j in range(n) if len(sets[j])]
+    frontier: list[tuple[tuple[int, ...], np.ndarray]] = [((j,), sets[j]) for j in range(n) if len(sets[j])]
     for _size in range(2, max_size + 1):
-        grown = []
+        grown: list[tuple[tuple[int, ...], np.ndarray]] = []
         for combo, states in frontier:
             candidates = meets[combo[0]]
             for j in combo[1:]:

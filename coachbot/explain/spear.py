@@ -25,7 +25,7 @@ covered state anyway, so O-bar is the path that avoids them. See docs/spear.md.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -216,27 +216,28 @@ def spear(world: SpearWorld, belief: Any, start: int, matrix, costs: np.ndarray,
     if sign not in (-1, 1):
         raise ValueError(f"sign must be -1 (negative update) or +1 (positive update), got {sign!r}")
     if sign == 1:
-        return spear_positive(world, belief, start, matrix, costs, threshold=threshold, k=k, rng=rng, L=L,
-                              time_limit=time_limit, solver=solver, max_steps=max_steps)
+        return spear_positive(cast(PositiveSpearWorld, world), belief, start, matrix, costs, threshold=threshold, k=k,
+                              rng=rng, L=L, time_limit=time_limit, solver=solver, max_steps=max_steps)
     targets, returns = divergent_states(world, belief, start, threshold, k=k, rng=rng, max_steps=max_steps,
                                         retrain=retrain)
     corrected = world.with_bad_states(belief, targets)  # R_h*: the novice told only about S-bar
     revealed: tuple[int, ...] = ()
     if reveal and (targets or any(r <= threshold for r in returns)):
-        revealed = missing_goals(world, corrected, start, max_steps)
+        positive = cast(PositiveSpearWorld, world)  # reveal needs one (see the docstring)
+        revealed = missing_goals(positive, corrected, start, max_steps)
         if revealed:
-            corrected = world.with_good_states(corrected, revealed)
+            corrected = positive.with_good_states(corrected, revealed)
     if not targets:
-        desired = desired_path(world, corrected, start, max_steps) if revealed else ()
+        desired: tuple[int, ...] = desired_path(world, corrected, start, max_steps) if revealed else ()
         return SpearResult(0, (), desired, None, rollouts=tuple(returns), revealed=revealed)
     penalised: list[int] = []
     target_arr = np.asarray(targets, dtype=np.int64)
     cover: CoverResult | None = None
-    desired: tuple[int, ...] = ()
+    desired = ()
     good: np.ndarray | None = None  # O-bar of the last round whose desired path reached a goal
     no_alternative = False
     rounds = 0
-    for rounds in range(1, max_rounds + 1):
+    for rounds in range(1, max_rounds + 1):  # noqa: B007  (the count is read after the loop)
         desired_belief = world.with_bad_states(corrected, penalised) if penalised else corrected
         path = desired_path(world, desired_belief, start, max_steps)
         avoid = np.asarray([s for s in path if s != start], dtype=np.int64)

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 from coachbot.parsec.language import Evidence, FeedbackProcessor
 from coachbot.parsec.scoring import score_tree
@@ -174,7 +174,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
     if outcome.planned and outcome.success:
         return done("already_fine", 0)
     lifted = {v.name for v in vocab.values if v.lifted}
-    leaves = tuple(tree.nodes[nid].constraint for nid in tree.leaves())
+    leaves = cast("tuple[Constraint, ...]", tuple(tree.nodes[nid].constraint for nid in tree.leaves()))  # leaves hold one
     for rnd in range(1, max_rounds + 1):
         text = yield Explain(rnd)
         evidence = processor.process(str(text or ""))
@@ -188,7 +188,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
         search = Search(tree, vocab, scores, method, guessing, skip, useful)
         walk = search.run()
-        answer = None
+        answer: Any = None  # the first send starts the walk
         try:
             while True:
                 question = walk.send(answer)
@@ -199,7 +199,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         if found is None:
             yield Note("exhausted", {"round": rnd})
             return done("exhausted", rnd)
-        tries, reask = 0, {}
+        tries, reask = 0, cast("dict[int, float]", {})
         while True:
             grounded = yield from _ground(found, vocab, count, reask)
             if grounded is None:  # the user took back the "yes": nothing to add this round

@@ -31,6 +31,7 @@ from __future__ import annotations
 from collections.abc import Generator, Iterator
 from dataclasses import dataclass
 from itertools import takewhile
+from typing import cast
 
 from coachbot.parsec.scoring import ranked
 from coachbot.parsec.tree import ROOT, Node, ParsecTree
@@ -152,7 +153,7 @@ class Search:
             return None
         if answer == YES:
             if node.kind == "type":
-                self.yes_types.add(node.type)
+                self.yes_types.add(cast(str, node.type))  # a type node names its type
             else:
                 self.yes_values.update(node.values)
         self.explored.add(nid)

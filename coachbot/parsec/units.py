@@ -85,9 +85,10 @@ def _words_number(words: list[str]) -> float | None:
 
 def _number_before(toks: list[str]) -> float | None:
     """The number phrase right before a unit (``toks`` ends where the unit starts), or None."""
-    if toks and _literal(toks[-1]) is not None:
+    last = _literal(toks[-1]) if toks else None
+    if last is not None:
         sign = -1.0 if len(toks) > 1 and toks[-2] in ("minus", "negative") else 1.0
-        return sign * _literal(toks[-1])
+        return sign * last
     run: list[str] = []
     for tok in reversed(toks):  # "two and a half", "half a", "a"
         if tok in _SMALL or tok in _FRACTIONS or tok in _ARTICLES or tok in ("and", "of", "hundred"):

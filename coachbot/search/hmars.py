@@ -28,6 +28,8 @@ O(sqrt(S)) value-iteration work plus one breadth-first search of the map, instea
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from coachbot.planning.solve import value_iteration
@@ -138,7 +140,8 @@ class HMARS:
             self._components = world.map.components()
             self._components_key = id(world.map)
         out = np.zeros(regions.n, bool)
-        out[regions.labels[self._components == self._components[world.human]]] = True
+        components = cast(np.ndarray, self._components)
+        out[regions.labels[components == components[world.human]]] = True
         return out
 
     def _robot_solve(self, world: SearchWorld, i: int, states: np.ndarray, weight: np.ndarray | None) -> int:
@@ -173,10 +176,10 @@ class HMARS:
         if best == here:
             return self._human_solve(world, regions.states[here], pos, "region")
         entry = _nearest_in(regions, best, dist)
-        travel = m.path_to(pos, entry, pred)
+        way = m.path_to(pos, entry, pred)
         inner = self._human_solve(world, regions.states[best], entry, "travel")
-        moves = tuple(_move_name(m, a, b) for a, b in zip(travel, travel[1:]))
-        return Recommendation(tuple(travel[:-1]) + inner.path, moves + inner.actions, inner.goal, inner.value,
+        moves = tuple(_move_name(m, a, b) for a, b in zip(way, way[1:]))
+        return Recommendation(tuple(way[:-1]) + inner.path, moves + inner.actions, inner.goal, inner.value,
                               inner.goal_prob, phase="travel")
 
     def _human_solve(self, world: SearchWorld, states: np.ndarray, start: int, phase: str) -> Recommendation:

@@ -78,7 +78,8 @@ def states_aiming(world: SearchWorld, policy: np.ndarray, goals: Iterable[int],
                   max_len: int = 400) -> tuple[list[int], list[int]]:
     """(squares from which the policy's next goal action lands in ``goals``, the other squares)."""
     goal = {int(g) for g in goals}
-    yes, no = [], []
+    yes: list[int] = []
+    no: list[int] = []
     for s in range(world.map.n_states):
         states, _, reached = rollout_to_goal(world.map.succ, policy, s, max_len)
         (yes if reached and states[-1] in goal else no).append(s)
@@ -139,7 +140,7 @@ def search_predicates(world: SearchWorld, scanned: np.ndarray, found: Iterable[i
             add(f"quadrant:{v}-{hz}", "pred_quarter", sides[v] & sides[hz], side=f"{v}-{hz}")
     for g in hot_squares(pmf):
         r, c = m.cell_of(g)
-        at = dict(row=r + 1, col=c + 1)
+        at: dict[str, Any] = dict(row=r + 1, col=c + 1)
         for side, mask in (("north", rows < r), ("south", rows > r), ("east", cols > c), ("west", cols < c)):
             add(f"{side}_of:{r},{c}", "pred_side_of", mask, side=side, **at)
         for side, mask in (("north", (cols == c) & (rows < r)), ("south", (cols == c) & (rows > r)),

@@ -125,8 +125,9 @@ class EvacuationSession(EventStream):
         """Return a snapshot for drawing the world."""
         assert self.evacuee is not None, "start() first"
         return EvacuationView(
-            self.building, self.evacuee.position, tuple(self.trail), () if self.finished else self.plan, self.evacuee.belief.exits,
-            self.evacuee.belief.fires, self.highlight, self.evacuee.steps, self.evacuee.total, self.evacuee.outcome,
+            self.building, self.evacuee.position, tuple(self.trail), () if self.finished else self.plan,
+            self.evacuee.belief.exits, self.evacuee.belief.fires, self.highlight, self.evacuee.steps, self.evacuee.total,
+            self.evacuee.outcome,
         )
 
     # ----------------------------------------------------------------- world

@@ -42,7 +42,6 @@ class MinesweeperSession(SearchGameSession):
         self._say("intro_minesweeper", n=self.world.n_targets, rows=d.height, cols=d.width, speed=d.speed)
 
     def _guide(self, rec: Recommendation) -> None:
-        w = self.world
         moves = self._moves_phrase(rec)
         if self.condition == "heatmap":
             self._guide_map()

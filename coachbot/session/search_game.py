@@ -470,8 +470,8 @@ class SearchGameSession(EventStream):
         rec = self.rec
         if rec is not None and rec.goal is not None and not self.finished:
             # Arrow guidance shows no chances: the one given here is said as the coach's own reason.
-            self._say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal, **self._spoken(rec.goal), p=_pct(rec.goal_prob),
-                      target=self.target_word)
+            self._say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal,
+                      **self._spoken(rec.goal), p=_pct(rec.goal_prob), target=self.target_word)
         elif not self.finished:
             self._say("why_recommend_none", intent="why")
         self._why_justification()

@@ -1,4 +1,4 @@
-"""The SPEAR study coaches' answers to contrastive and policy questions (issue 7): navigation, fire rescue, cleaning.
+"""The SPEAR study coaches' answers to contrastive and policy questions: navigation, fire rescue, cleaning.
 
 ``why_not`` / ``what_if`` roll the named alternative (a colour, a room, a floor, an object, a
 direction, an action) out against the recommendation, the optimal policy of the true MDP, and say
@@ -276,7 +276,8 @@ def _route(s: SpearTaskSession, key: str, r: pq.RouteStats, **fields: Any) -> st
     risky = r.samples > 1
     steps = round(r.steps, 1)
     return s.fixed(key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
-                   steps=s.steps(1) if steps == 1 else s._line("spear_steps", n=f"{steps:g}"), bad=f"{r.p_bad:.0%}", goal=f"{r.p_goal:.0%}",
+                   steps=s.steps(1) if steps == 1 else s._line("spear_steps", n=f"{steps:g}"), bad=f"{r.p_bad:.0%}",
+                   goal=f"{r.p_goal:.0%}",
                    samples=r.samples, end="" if risky else s.route_end(r), **fields)
 
 

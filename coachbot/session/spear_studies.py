@@ -4,7 +4,8 @@ For each domain file of the navigation, fire-rescue and cleaning scenarios, the 
 played in the ``silent`` condition (no update: the reward *before*) and with the coach giving
 relaxed (C3, ``coach``; the same cover in the thesis's words, ``baseline``), exact (C2) and raw (C1)
 updates (the reward *after*), as the thesis's Fig. 3.11 does for evacuation. Each style gets a row
-with how many episodes it improved on silence, made worse, and left trapped (a timeout). Gridworlds are also played with the thesis's 85% stochastic moves (slip
+with how many episodes it improved on silence, made worse, and left trapped (a timeout). Gridworlds are
+also played with the thesis's 85% stochastic moves (slip
 0.15), where the coach samples k rollouts; deterministic episodes are the same for every seed, so
 they are played once.
 """

@@ -260,7 +260,8 @@ class SudokuSession(EventStream):
         if not game.finished or self._ended:
             return
         self._ended = True
-        self._emit("episode_end", {"outcome": game.outcome, "steps": game.beat, "return": 1.0 if game.outcome == "solved" else 0.0,
+        self._emit("episode_end", {"outcome": game.outcome, "steps": game.beat,
+                                   "return": 1.0 if game.outcome == "solved" else 0.0,
                                    "moves": game.human_placed, "interruptions": self.interruptions,
                                    "returns": game.returns})
         if game.outcome == "solved":
@@ -478,8 +479,8 @@ class SudokuSession(EventStream):
         if game.human_cell is None:
             self._say(self._watch_key("where_done"), intent="where_are_you", robot=robot, empty=empty)
         else:
-            self._say(self._watch_key("where"), intent="where_are_you", cell=self._cell(game.human_cell), robot=robot, placed=placed,
-                      empty=empty)
+            self._say(self._watch_key("where"), intent="where_are_you", cell=self._cell(game.human_cell), robot=robot,
+                      placed=placed, empty=empty)
 
     # ----------------------------------------------------------------- helpers
     def _key(self, key: str) -> str:

@@ -1,4 +1,4 @@
-"""The two-rewards coach's answers to contrastive and policy questions, and to "why were you quiet?" (issue 7).
+"""The two-rewards coach's answers to contrastive and policy questions, and to "why were you quiet?".
 
 ``why_not`` / ``what_if`` roll the named alternative (a reward, a direction or a cell) out against
 the coach's recommendation, the optimal route of the true grid
@@ -283,7 +283,8 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
     others = _join(s, [_fixed(s, "grid_action_count", action=s._dir(a), n=len(by_action[a])) for a in actions[1:]],
                   "grid_list_and")
     s._say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s._dir(actions[0]),
-           dnf=_dnf(s, update, "grid_cells_phrase"), n=len(top), m=len(top) + len(rest), others=others, over=_over(s, update, rest, "grid_desc_over"))
+           dnf=_dnf(s, update, "grid_cells_phrase"), n=len(top), m=len(top) + len(rest), others=others,
+           over=_over(s, update, rest, "grid_desc_over"))
 
 
 def _describe(s, targets: list[int], avoid: list[int]):

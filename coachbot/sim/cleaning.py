@@ -105,7 +105,7 @@ def parse_cleaning(text: str, path: str = "<string>") -> CleaningDomain:
     table = doc.section("table", {"trash_at"}, required=False)
     trash_at = _xy(table, "trash_at", (1.0, 0.0))
     types = {}
-    for key, tab in doc.tables("types").items():
+    for key, _tab in doc.tables("types").items():
         sec = doc.section(f"types.{key}", {"plural"})
         types[key] = sec.string("plural")
     raw = doc.data.get("object")

@@ -130,7 +130,7 @@ def parse_fire_rescue(text: str, path: str = "<string>") -> FireRescueDomain:
     if len(starts) != 1:
         m.fail("terrain", f"the map needs exactly one 'S' (the rescuer's start), found {len(starts)}")
     rooms = []
-    for key, table in room_tables.items():
+    for key, _table in room_tables.items():
         sec = doc.section(f"rooms.{key}", {"id", "phrase", "plural", "kind"})
         if len(key) != 1 or not key.isalnum():
             sec.fail("id", f"a room's key must be one letter or digit (its overlay character), got {key!r}")

@@ -101,7 +101,7 @@ def parse_navigation(text: str, path: str = "<string>") -> NavigationDomain:
     if len(starts) != 1:
         m.fail("terrain", f"the map needs exactly one 'S' (the start), found {len(starts)}")
     colours = []
-    for key, table in colour_tables.items():
+    for key, _table in colour_tables.items():
         sec = doc.section(f"colours.{key}", {"name", "reward", "ends", "known"})
         cells = tuple((r, c) for r, row in enumerate(rows) for c, ch in enumerate(row) if ch == key)
         if not cells:

@@ -6,7 +6,8 @@ knows them all), exits (those the evacuee knows bright, the others dim), the eva
 believed plan, its trail, and the cells of the coach's last warning on a red background.
 
 Small maps draw each cell two characters wide so they look square, or four wide and two tall
-when the whole map fits so (:mod:`coachbot.tui.zoom`). A map taller or wider than the space shows a viewport centred on the evacuee (clamped to the map's edges), so the evacuee and
+when the whole map fits so (:mod:`coachbot.tui.zoom`). A map taller or wider than the space shows a viewport
+centred on the evacuee (clamped to the map's edges), so the evacuee and
 the cells around it are always on screen. Under the map is a legend, wrapped to the width.
 """
 

@@ -75,7 +75,7 @@ class HelpScreen(ModalScreen[None]):
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help-box"):
             yield Static(Text(self.paragraphs[0], style="bold"), id="help-title")
-            for i, text in enumerate(self.paragraphs[1:]):
+            for _i, text in enumerate(self.paragraphs[1:]):
                 yield Static(Text(text), classes="help-item")
 
     async def action_dismiss(self, result: None = None) -> None:

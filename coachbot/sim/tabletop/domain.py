@@ -290,7 +290,7 @@ def _vocabulary(ck: _Check, voc: dict) -> Vocabulary:
             if not 0 <= low < high:
                 ck.fail(f"{key}.range", f"{key}.range must be [low, high] with 0 <= low < high, got {[low, high]}")
         elif "unit" in t or "range" in t:
-            ck.fail(f"{key}.unit", f"only a lifted type (lifted = true) has a unit and range")
+            ck.fail(f"{key}.unit", "only a lifted type (lifted = true) has a unit and range")
         entry = _entry(ck, t, key)
         types.append(ParamType(name, ck.string(t, f"{key}.phrase"), entry, lifted, unit, low, high))
         if lifted:  # a lifted type's one value stands for the number asked at the end
