@@ -4,7 +4,8 @@ For each domain file of the navigation, fire-rescue and cleaning scenarios, the 
 played in the ``silent`` condition (no update: the reward *before*) and with the coach giving
 relaxed (C3, ``coach``; the same cover in the thesis's words, ``baseline``), exact (C2) and raw (C1)
 updates (the reward *after*), as the thesis's Fig. 3.11 does for evacuation. Each style gets a row
-with how many episodes it improved on silence, made worse, and left trapped (a timeout). Gridworlds are also played with the thesis's 85% stochastic moves (slip
+with how many episodes it improved on silence, made worse, and left trapped (a timeout). Gridworlds are
+also played with the thesis's 85% stochastic moves (slip
 0.15), where the coach samples k rollouts; deterministic episodes are the same for every seed, so
 they are played once.
 """
@@ -15,6 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from coachbot.scenarios import SCENARIOS
 from coachbot.session.search_studies import _pool_map
 
 #: (scenario, domain file) pairs the study plays.
@@ -58,7 +60,7 @@ def study(args) -> dict:
     episodes = args.participants or 100
     tasks = []
     for scenario_id, name in DOMAINS:
-        slips = (0.0,) if scenario_id == "cleaning" else (0.0, STOCHASTIC_SLIP)
+        slips = (0.0, STOCHASTIC_SLIP) if SCENARIOS[scenario_id].stochastic else (0.0,)
         for slip in slips:
             n = 1 if slip == 0 else episodes
             tasks += [(scenario_id, name, slip, c, args.seed * 10_000 + i) for c in CONDITIONS for i in range(n)]
@@ -67,7 +69,7 @@ def study(args) -> dict:
     for key in dict.fromkeys((r["scenario"], r["domain"], r["slip"]) for r in results):
         cell = [r for r in results if (r["scenario"], r["domain"], r["slip"]) == key]
         by = {c: sorted((r for r in cell if r["condition"] == c), key=lambda r: r["seed"]) for c in CONDITIONS}
-        good = {"navigation": "goal", "fire-rescue": "rescued", "cleaning": "cleared"}[key[0]]
+        good = SCENARIOS[key[0]].success
         before = [r["return"] for r in by["silent"]]
 
         def mean(values) -> float:
