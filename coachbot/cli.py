@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from coachbot import __version__
-from coachbot.errors import CoachbotError, LogError
+from coachbot.errors import CoachbotError, LogError, read_text
 
 
 def _print_json(obj: Any) -> None:
@@ -178,6 +178,7 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
 
 def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
     from rich.console import Console
+    from rich.markup import escape
 
     from coachbot.session.driver import default_log_path
     from coachbot.session.printer import print_events
@@ -199,12 +200,18 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
             console.print(f"[red]divergence at turn {result.number} ({result.label})[/red]")
             console.print(f"  expected: {list(result.expected or [])}")
             console.print(f"  got:      {result.got}")
-            if args.check:
+            if args.check and not args.update:  # --update plays every turn, so it can rewrite every turn
                 break
     if args.update:
+        played, total = len(results) - 1, len(transcript.turns)
+        if played != total:  # never write a transcript with fewer turns than it had
+            raise CoachbotError(f"{path}: --update played {played} of its {total} turns; refusing to rewrite it "
+                                "with fewer turns (the file is unchanged)")
+        changed = sum(1 for r in results if not r.ok)
         per_turn = [r.got for r in results[1:]]
         path.write_text(dump_transcript(transcript, results[0].got, per_turn), encoding="utf-8")
-        console.print(f"[yellow]updated expected lines in {path}[/yellow]")
+        console.print(f"[yellow]updated expected lines in {escape(str(path))}: all {_counted(total, 'turn')} "
+                      f"kept, {changed} changed[/yellow]")
         failed = None
     console.print(f"[dim]session log: {log}[/dim]")
     if args.json:
@@ -307,6 +314,14 @@ def _generate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from coachbot.sim.evacuation.building import parse_building
+
+    if args.output is not None:  # refuse before any work: nothing is replaced silently
+        out = Path(args.output)
+        if not args.output or out.is_dir():
+            raise CoachbotError(f"-o {args.output!r}: expected a file path for the building")
+        if out.exists() and not args.overwrite:
+            raise CoachbotError(f"-o {args.output}: a file is already there; refusing to overwrite it "
+                                "(give a new path, or --overwrite to replace it)")
     from coachbot.sim.evacuation.generate import generate_building
 
     text = generate_building(np.random.default_rng(args.seed), height=args.size, width=args.size, rooms=args.rooms,
@@ -410,7 +425,7 @@ def _parse(args: argparse.Namespace) -> int:
     parser = Parser(load_vocabulary(args.scenario))
     if args.file:
         try:
-            lines = Path(args.file).read_text(encoding="utf-8").splitlines()
+            lines = read_text(args.file).splitlines()
         except OSError as exc:
             raise CoachbotError(f"cannot read {args.file}: {exc.strerror or exc}") from exc
         _print_json([parser.parse(line).to_data() for line in lines])
@@ -557,6 +572,7 @@ def build_parser() -> argparse.ArgumentParser:
     evl.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
     evl.add_argument("--svg", help="write an SVG report here (default: none)")
     evl.add_argument("--html", help="write an HTML report here (default: none)")
+    evl.add_argument("--overwrite", action="store_true", help="replace the files at --svg/--html if there are any")
     evl.add_argument("--json", action="store_true", help=JSON_HELP)
     evl.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     evl.set_defaults(func=_eval)
@@ -595,6 +611,7 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--fires", type=_count, default=6, help="fires to place")
     gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
     gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")
+    gen.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
     gen.add_argument("--json", action="store_true", help="print a JSON summary; without -o the TOML is in it, "
                      "under \"toml\"")
     gen.set_defaults(func=_generate)

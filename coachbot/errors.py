@@ -67,3 +67,47 @@ class GenerationError(CoachbotError, ValueError):
 
 class SolverFailed(CoachbotError):
     """An optimisation solver is missing or failed; the message carries the fix."""
+
+
+class NotText(CoachbotError):
+    """An input file is not UTF-8 text, or not a regular file (a FIFO, a device) that can be read."""
+
+    def __init__(self, path: str | Path, message: str, *, line: int | None = None):
+        self.path = str(path)
+        self.line = line
+        super().__init__(f"{self.path}{'' if line is None else f':{line}'}: {message}")
+
+
+#: The input file :func:`read_text` read last: the CLI's last-resort error line names it when a
+#: parser fails in a way no loader words (e.g. ``RecursionError`` from 100,000 nested TOML tables).
+LAST_READ: str | None = None
+
+
+def decode_utf8(data: bytes, name: str | Path) -> str:
+    """``data`` as UTF-8 text; bad bytes raise :class:`NotText` naming ``name``, the line and the offset."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise NotText(name, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+                            "expected a UTF-8 encoded file", line=line) from None
+
+
+def read_text(path: str | Path) -> str:
+    """Read a UTF-8 text input file: one line naming the file for bad bytes, never a traceback or a hang.
+
+    A FIFO or device is refused before it is opened (reading one would block for ever). ``OSError``
+    (missing file, no permission) propagates as from :meth:`Path.read_text`, for the caller to word.
+    """
+    import stat
+
+    global LAST_READ
+    p = Path(path)
+    LAST_READ = str(p)
+    try:
+        mode = p.stat().st_mode
+    except OSError:
+        mode = None  # let read_bytes raise the real error
+    if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+        raise NotText(p, "not a regular file (a FIFO, socket or device); expected a text file")
+    return decode_utf8(p.read_bytes(), p)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import DomainError, UnknownScenario
+from coachbot.errors import DomainError, UnknownScenario, read_text
 from coachbot.paths import domains_dir, where
 
 
@@ -157,7 +157,7 @@ def resolve(target: str) -> tuple[Scenario, Path]:
 
 
 def _scenario_of_file(path: Path) -> Scenario:
-    text = path.read_text(encoding="utf-8")
+    text = read_text(path)
     try:
         sid = tomllib.loads(text).get("scenario", {}).get("id")
     except tomllib.TOMLDecodeError as exc:
@@ -181,5 +181,5 @@ def create_session(scenario: Scenario, domain: Any, *, seed: int, condition: str
 def open_scenario(target: str, *, seed: int, condition: str | None = None):
     """Resolve ``target``, load its domain file and return a new (not yet started) session."""
     scenario, path = resolve(target)
-    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    domain = load_domain(scenario, read_text(path), str(path))
     return create_session(scenario, domain, seed=seed, condition=condition)

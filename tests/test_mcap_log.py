@@ -316,10 +316,11 @@ def test_corrupt_message_payload_keeps_prefix(unchunked_sample: tuple[Path, list
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(data))
     log = read_log(bad)
-    assert log.events == events[:index]
+    assert log.events == events[:index] + events[index + 1:]  # the damaged message costs only itself
     assert log.metadata == {METADATA_NAME: META}
     assert not log.complete
     assert log.error is not None and f"byte {record_start}" in log.error and "JSON" in log.error
+    assert log.error.startswith("skipped 1 damaged record")
 
 
 def test_corrupt_record_length_keeps_prefix(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
@@ -333,7 +334,9 @@ def test_corrupt_record_length_keeps_prefix(unchunked_sample: tuple[Path, list[t
     bad.write_bytes(bytes(data))
     log = read_log(bad)
     assert log.events == events[:index]
-    assert log.error is not None and f"breaks off at byte {record_start} (a Message record there" in log.error
+    assert log.error is not None
+    assert log.error.startswith(f"corrupt record framing at byte {record_start}: the Message record there claims")
+    assert "damaged length field" in log.error and "runs to byte" not in log.error
 
 
 def test_corrupt_timestamp_caught_by_data_crc(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path) -> None:
@@ -580,9 +583,10 @@ def test_corrupt_chunk_keeps_earlier_turns(sample: tuple[Path, list[tuple[int, E
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(data))
     log = read_log(bad)
-    first_two = [e for e in events if e[1].turn < 2]
-    assert log.events == first_two
+    # the damaged chunk (turn 2) costs only itself: the turns after it are kept
+    assert log.events == [e for e in events if e[1].turn != 2]
     assert log.error is not None and f"byte {third.chunk_start_offset}" in log.error and "Chunk" in log.error
+    assert not log.complete
 
 
 @pytest.mark.parametrize("fraction", [0.3, 0.6, 0.9, 1.0])

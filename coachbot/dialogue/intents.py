@@ -162,6 +162,8 @@ class Parser:
     def parse(self, text: str) -> Intent:
         if not isinstance(text, str):
             return Intent("unknown", {}, str(text))
+        if len(text) > MAX_CHARS:  # nobody types this much in one line; bounded before any regex runs
+            return Intent("unknown", {}, text)
         canon = canonical(text)
         if not canon:
             return Intent("help" if "?" in text else "unknown", {}, text)
@@ -261,8 +263,23 @@ class Parser:
         for pattern in CELL_PATTERNS:
             m = pattern.search(text.lower())
             if m:
-                return {"cell": f"{int(m.group(1))},{int(m.group(2))}"}
+                return {"cell": f"{_number(m.group(1))},{_number(m.group(2))}"}
         return {}
+
+
+#: The longest chat line parsed (characters); a longer one is "unknown" (the CLI and transcripts refuse it).
+MAX_CHARS = 2000
+
+#: Digits converted with int(): longer numbers stay strings (Python refuses int() of more than 4,300
+#: digits, and no board, count or colour is that big), so a huge number costs nothing and never crashes.
+MAX_DIGITS = 9
+
+
+def _number(digits: str) -> str:
+    """``"007"`` -> ``"7"``; a number of more than :data:`MAX_DIGITS` digits is kept as its digits."""
+    if len(digits) <= MAX_DIGITS:
+        return str(int(digits))
+    return digits.lstrip("0") or "0"
 
 
 def _without_cells(canon: str) -> str:

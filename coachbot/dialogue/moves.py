@@ -13,7 +13,7 @@ import difflib
 import re
 from dataclasses import dataclass
 
-from coachbot.dialogue.intents import normalise
+from coachbot.dialogue.intents import MAX_DIGITS, normalise
 from coachbot.dialogue.search_moves import parse_direction
 from coachbot.dialogue.vocabulary import FUZZY_CUTOFF
 
@@ -81,7 +81,8 @@ def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") ->
     cell = None
     m = _CELL.search(norm)
     if m:
-        cell = (int(m.group(1)) - 1, int(m.group(2)) - 1)
+        # a number too long for int() names no cell on any board: it stays far off the board
+        cell = tuple(int(g) - 1 if len(g) <= MAX_DIGITS else 10**MAX_DIGITS for g in m.group(1, 2))
         norm = norm[:m.start()].strip()
     words = norm.split()
     if not words:
@@ -129,6 +130,8 @@ def _colour(word: str, colours: tuple[str, ...], letters: str, *, fuzzy: bool = 
     if not fuzzy:
         return None
     if word.isdigit():  # "stage 5": colours by number, as the TUI's keys and the questions have them
+        if len(word) > MAX_DIGITS or not word.isdecimal():  # huge, or "²" (a digit int() refuses)
+            return None
         return int(word) - 1 if 1 <= int(word) <= len(names) else None
     if len(word) < 3 or not word.isalpha():
         return None

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.paths import dialogues_dir
 
 
@@ -116,7 +116,7 @@ def load_templates(*names: str, directory: Path | None = None) -> Templates:
         path = root / f"{name}.toml"
         if not path.is_file():
             raise DomainError(path, "dialogue file not found")
-        parsed = parse_templates(path.read_text(encoding="utf-8"), str(path))
+        parsed = parse_templates(read_text(path), str(path))
         variants.update(parsed)
         sources.update({k: str(path) for k in parsed})
     return Templates(variants, sources)

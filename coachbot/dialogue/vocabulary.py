@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
+from coachbot.errors import read_text
+
 #: Compass directions and the words for them (grids, and "when do you go north?").
 DIRECTIONS: dict[str, tuple[str, ...]] = {
     "north": ("north", "up", "upwards", "northwards"),
@@ -285,5 +287,5 @@ def load_vocabulary(target: str) -> Vocabulary:
     from coachbot.scenarios import load_domain, resolve  # noqa: PLC0415  (keeps this module light)
 
     scenario, path = resolve(target)
-    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    domain = load_domain(scenario, read_text(path), str(path))
     return vocabulary_for(scenario.id, domain)

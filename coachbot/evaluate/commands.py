@@ -90,6 +90,23 @@ def _print_tables(result: dict[str, Any]) -> None:
         console.print(f"[red]{e['error']}[/red]")
 
 
+def _check_target(flag: str, path: str, overwrite: bool, inputs: list[Path]) -> None:
+    """Refuse, before any work, a report path that is a folder, one of the logs read, or (without
+    ``--overwrite``) any existing file: nothing is replaced silently."""
+    p = Path(path)
+    if not path:
+        raise CoachbotError(f"{flag}: empty path; expected a file to write the report to")
+    if p.is_dir():
+        raise CoachbotError(f"{flag} {path}: is a folder; expected a file path for the report")
+    if p.exists():
+        if any(p.resolve() == q.resolve() for q in inputs):
+            raise CoachbotError(f"{flag} {path}: is one of the session logs being evaluated; "
+                                "refusing to overwrite it (give another path)")
+        if not overwrite:
+            raise CoachbotError(f"{flag} {path}: a file is already there; refusing to overwrite it "
+                                "(give a new path, or --overwrite to replace it)")
+
+
 def _write(flag: str, path: str, text: str) -> None:
     try:
         Path(path).write_text(text, encoding="utf-8")
@@ -103,6 +120,9 @@ def eval_command(args) -> int:
     from coachbot.evaluate.report import html_report, svg_report
 
     paths = _expand(list(args.targets))
+    for flag in ("svg", "html"):
+        if getattr(args, flag, None) is not None:
+            _check_target(f"--{flag}", getattr(args, flag), getattr(args, "overwrite", False), paths)
     want_report = bool(getattr(args, "svg", None) or getattr(args, "html", None))
     result = evaluate_logs(paths, workers=getattr(args, "workers", None), with_domain=want_report)
     if not result["sessions"]:

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import CoachbotError, DomainError
+from coachbot.errors import CoachbotError, DomainError, read_text
 
 QUALITIES = ("high", "low")
 DEFAULT_TRIALS = 100
@@ -30,7 +30,7 @@ def _repair_for(task: str, cache: dict[str, Any] | None = None):
     scenario, path = resolve(task if task.endswith(".toml") else f"tabletop:{task}")
     if scenario.id != "tabletop":
         raise CoachbotError(f"{task!r} is a {scenario.id} domain, not a tabletop task")
-    repair = prepare(load_domain(scenario, path.read_text(encoding="utf-8"), str(path)))
+    repair = prepare(load_domain(scenario, read_text(path), str(path)))
     if not repair.wordnet and truthy(os.environ.get("CI")):
         raise CoachbotError(f"WordNet is required in CI and is missing: {repair.wordnet_message}")
     if cache is not None:
@@ -98,7 +98,7 @@ def read_explanations(path: str | Path) -> list[tuple[str, str, str | None, int]
     """
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_text(p)
     except OSError as exc:
         raise DomainError(p, f"cannot read: {exc.strerror}") from exc
     rows = []

@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from coachbot.errors import read_text
+
 MAX_TURNS = 60  # turns per session at most (most sessions end sooner)
 AFTER_END = 2  # turns typed after the session finished: they must be answered, not crash
 COMMON = ("why?", "help", "repeat", "where are you?", "what do you do when the fire spreads?", "why not the north exit?",
@@ -75,7 +77,7 @@ def scenario_questions(scenario: str) -> tuple[str, ...]:
     lines: list[str] = []
     for path in sorted(transcripts_dir().glob("*.toml")):
         try:
-            t = tomllib.loads(path.read_text(encoding="utf-8"))
+            t = tomllib.loads(read_text(path))
         except (OSError, tomllib.TOMLDecodeError):
             continue  # the transcript tests report broken files; the soak just types fewer lines
         if str(t.get("transcript", {}).get("scenario", "")).split(":")[0] == scenario:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.explain.justify import TYPES
 
 _SECTIONS = {"trust": {"initial_a", "initial_b", "gain", "loss", "unjustified_change"},
@@ -70,7 +70,7 @@ def load_participants(path: str | Path) -> ParticipantModel:
     p = Path(path)
     if not p.is_file():
         raise DomainError(p, "participants file not found")
-    return parse_participants(p.read_text(encoding="utf-8"), str(p))
+    return parse_participants(read_text(p), str(p))
 
 
 def _sigmoid(x: float) -> float:

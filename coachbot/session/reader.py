@@ -4,7 +4,10 @@ Records are read one after another from the start of the file, never through the
 indexes: a recorder killed mid-session leaves neither. Framing (opcode + length) is checked here so
 that an error can name the byte offset and the record kind; record bodies are decoded with
 :mod:`mcap.records`, the same parsers :class:`mcap.stream_reader.StreamReader` uses. At the
-first truncated or corrupt record, reading stops and everything before it is kept.
+first truncated record, or one whose framing is broken, reading stops and everything before it is
+kept. A damaged record whose framing is intact (bad JSON in a message, a chunk or attachment whose
+CRC fails, an unparsable metadata record) costs only itself: it is skipped, listed in
+:attr:`LogContents.damaged`, and reading goes on with the next record.
 
 Only a missing file or a file that is not MCAP at all (empty, bad magic bytes) raises
 :class:`~coachbot.errors.LogError`; every later problem is reported in :attr:`LogContents.error`.
@@ -32,7 +35,7 @@ from mcap.records import (
     Metadata,
     Schema,
 )
-from mcap.stream_reader import breakup_chunk
+from mcap.stream_reader import get_chunk_data_stream
 
 from coachbot.errors import LogError
 from coachbot.session.events import TOPIC_PREFIX, Event
@@ -64,6 +67,10 @@ class LogContents:
     error: str | None = None
     #: With ``read_log(..., records=True)``: every record needed to write the file again.
     records: "LogRecords | None" = None
+    #: Damaged records skipped (framing intact, body bad), one reason each, in file order.
+    damaged: list[str] = field(default_factory=list)
+    #: Attachments present but damaged (CRC mismatch, unparsable): name -> reason.
+    damaged_attachments: dict[str, str] = field(default_factory=dict)
 
 
 @dataclass
@@ -89,6 +96,16 @@ class _Broken(Exception):
     """Internal: reading must stop; the message is the user-facing reason."""
 
 
+class _Damaged(Exception):
+    """Internal: this record is damaged but its framing is intact; skip it and go on."""
+
+
+#: A chunk claiming to decompress to more than this is damaged (the recorder closes chunks at 4 MiB).
+_MAX_CHUNK = 256 * 1024 * 1024
+#: Damaged records named one by one in :attr:`LogContents.error`; the rest are counted.
+_NAMED_DAMAGE = 3
+
+
 class _ExactStream(ReadDataStream):
     """A :class:`ReadDataStream` that fails on a short read instead of returning fewer bytes."""
 
@@ -106,7 +123,25 @@ def _record_name(opcode: int) -> str:
         return f"unknown (opcode 0x{opcode:02x})"
 
 
+def _attachment_name(body: memoryview) -> str | None:
+    """The name of a damaged attachment, if its first fields still read (log time, create time, name)."""
+    try:
+        (n,) = struct.unpack_from("<I", body, 16)
+        if n > len(body) - 20:
+            return None
+        return bytes(body[20:20 + n]).decode("utf-8")
+    except (struct.error, UnicodeDecodeError):
+        return None
+
+
 def _load(path: Path) -> bytes:
+    import stat
+
+    try:
+        if not stat.S_ISREG(path.stat().st_mode) and not path.is_dir():  # a FIFO or device: never block on it
+            raise LogError(f"{path}: not a regular file (a FIFO, socket or device); expected an MCAP file")
+    except OSError:
+        pass  # read_bytes below words the real problem
     try:
         data = path.read_bytes()
     except FileNotFoundError:
@@ -150,6 +185,12 @@ class _Parser:
                 (length,) = struct.unpack_from("<Q", self.data, pos + 1)
                 end = pos + _RECORD_PREFIX + length
                 if end > size:
+                    if length > size:  # longer than the whole file: the length field itself is damaged
+                        raise _Broken(
+                            f"corrupt record framing at byte {pos}: the {_record_name(opcode)} record there "
+                            f"claims a length of {length} bytes, more than the whole {size}-byte file "
+                            f"(a damaged length field); kept what came before byte {pos}"
+                        )
                     raise _Broken(
                         f"truncated: the log breaks off at byte {pos} (a {_record_name(opcode)} record there "
                         f"runs to byte {end}, past the end of the {size}-byte file)"
@@ -163,10 +204,15 @@ class _Parser:
                     footer = self._record(opcode, pos, body)
                 except _Broken:
                     raise
-                except Exception as exc:  # any parser failure means corruption: stop, keep the rest
-                    raise _Broken(
-                        f"corrupt {_record_name(opcode)} record at byte {pos}: {type(exc).__name__}: {exc}"
-                    ) from None
+                except _Damaged as damaged:  # framing intact: only this record is lost
+                    self.out.damaged.append(str(damaged))
+                    footer = None
+                except Exception as exc:  # a body that does not parse: skip the record if it is data
+                    reason = f"corrupt {_record_name(opcode)} record at byte {pos}: {type(exc).__name__}: {exc}"
+                    if opcode in (Opcode.HEADER, Opcode.DATA_END, Opcode.FOOTER):
+                        raise _Broken(reason) from None
+                    self.out.damaged.append(reason)
+                    footer = None
                 if opcode == Opcode.DATA_END:
                     self.data_end = end
                 if footer is not None:
@@ -176,7 +222,20 @@ class _Parser:
             raise _Broken(f"ends at byte {size} without a footer (the recorder was not closed)")
         except _Broken as broken:
             self.out.error = str(broken)
+        finally:
+            self._summarise_damage()
         return self.out
+
+    def _summarise_damage(self) -> None:
+        """Fold the skipped records into :attr:`LogContents.error`; a damaged log is not complete."""
+        damaged = self.out.damaged
+        if not damaged:
+            return
+        self.out.complete = False
+        named = "; ".join(damaged[:_NAMED_DAMAGE])
+        more = f"; and {len(damaged) - _NAMED_DAMAGE} more" if len(damaged) > _NAMED_DAMAGE else ""
+        note = f"skipped {len(damaged)} damaged record{'s' if len(damaged) != 1 else ''} ({named}{more})"
+        self.out.error = note if self.out.error is None else f"{self.out.error}; also {note}"
 
     def _record(self, opcode: int, pos: int, body: memoryview) -> Footer | None:
         """Apply one record; return the Footer if this is it."""
@@ -185,7 +244,7 @@ class _Parser:
                 raise _Broken(f"corrupt Message record at byte {pos}: {len(body)} bytes is too short")
             channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
             payload = bytes(body[_MESSAGE_FIXED.size :])
-            self._message(channel_id, log_time, payload, pos)
+            self._message(channel_id, log_time, payload, pos)  # _Damaged: skipped by run()
             if self.records is not None:
                 self.records.messages.append(Message(channel_id=channel_id, sequence=seq, log_time=log_time,
                                                      publish_time=pub, data=payload))
@@ -204,26 +263,34 @@ class _Parser:
                 self.records.channels.setdefault(channel.id, channel)
         elif opcode == Opcode.METADATA:
             record = Metadata.read(stream)
+            if not isinstance(record.name, str) or not all(
+                    isinstance(k, str) and isinstance(v, str) for k, v in record.metadata.items()):
+                raise _Damaged(f"corrupt Metadata record at byte {pos}: names and values must be strings")
             self.out.metadata.setdefault(record.name, {}).update(record.metadata)
             if self.records is not None:
                 self.records.metadata.append(record)
         elif opcode == Opcode.ATTACHMENT:
-            attachment = Attachment.read(stream)
+            try:
+                attachment = Attachment.read(stream)
+            except Exception as exc:
+                name = _attachment_name(body)
+                reason = f"corrupt Attachment record at byte {pos}: {type(exc).__name__}: {exc}"
+                if name is not None:
+                    self.out.damaged_attachments[name] = reason
+                raise _Damaged(reason) from None
             used = stream.count
             (stored,) = struct.unpack_from("<I", body, used - 4)
             computed = zlib.crc32(body[: used - 4])
             if stored != 0 and stored != computed:
-                raise _Broken(
-                    f"corrupt Attachment record at byte {pos} ({attachment.name!r}): "
-                    f"CRC mismatch (stored {stored:#010x}, computed {computed:#010x})"
-                )
+                reason = (f"corrupt Attachment record at byte {pos} ({attachment.name!r}): "
+                          f"CRC mismatch (stored {stored:#010x}, computed {computed:#010x})")
+                self.out.damaged_attachments[attachment.name] = reason
+                raise _Damaged(reason)
             self.out.attachments[attachment.name] = attachment.data
             if self.records is not None:
                 self.records.attachments.append(attachment)
         elif opcode == Opcode.CHUNK:
-            # decoded whole before anything is kept: a damaged chunk (one turn) is lost whole
-            inner_records = breakup_chunk(Chunk.read(stream), validate_crc=True)
-            for inner in inner_records:
+            for inner in self._chunk_records(Chunk.read(stream), pos):
                 if isinstance(inner, Channel):
                     self.channels[inner.id] = inner
                     if self.records is not None:
@@ -231,13 +298,17 @@ class _Parser:
                 elif isinstance(inner, Schema):
                     self._schema(inner)
                 elif isinstance(inner, Message):
-                    self._message(inner.channel_id, inner.log_time, inner.data, pos)
+                    try:
+                        self._message(inner.channel_id, inner.log_time, inner.data, pos)
+                    except _Damaged as damaged:  # one message lost, the rest of the chunk kept
+                        self.out.damaged.append(str(damaged))
+                        continue
                     if self.records is not None:
                         self.records.messages.append(inner)
         elif opcode == Opcode.DATA_END:
             stored = DataEnd.read(stream).data_section_crc
             computed = zlib.crc32(self.view[:pos])
-            if stored != 0 and stored != computed:
+            if stored != 0 and stored != computed and not self.out.damaged:  # else already reported
                 raise _Broken(
                     f"corrupt data section: CRC mismatch at the DataEnd record at byte {pos} "
                     f"(stored {stored:#010x}, computed {computed:#010x})"
@@ -246,6 +317,54 @@ class _Parser:
             return Footer.read(stream)
         return None
 
+    def _chunk_records(self, chunk: Chunk, pos: int) -> list:
+        """The records in a chunk; a damaged inner record is skipped, a chunk that will not decompress is lost.
+
+        A CRC mismatch over the decompressed bytes loses the chunk (one turn): a changed message may
+        still be valid JSON, and which one changed is unknown.
+        """
+        if chunk.uncompressed_size > _MAX_CHUNK:
+            raise _Damaged(f"corrupt Chunk record at byte {pos}: claims {chunk.uncompressed_size} uncompressed "
+                           f"bytes (at most {_MAX_CHUNK}); its messages are lost")
+        try:
+            data_stream, length = get_chunk_data_stream(chunk, validate_crc=False)
+            data = data_stream.read(length)
+        except Exception as exc:
+            raise _Damaged(f"corrupt Chunk record at byte {pos}: cannot decompress ({type(exc).__name__}: {exc}); "
+                           "its messages are lost") from None
+        if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+            # which message changed is unknown, and a changed one may still be valid JSON: lose the chunk
+            raise _Damaged(f"corrupt Chunk record at byte {pos}: CRC mismatch (stored {chunk.uncompressed_crc:#010x}, "
+                           f"computed {zlib.crc32(data):#010x}); its messages are lost")
+        out, at, view = [], 0, memoryview(data)
+        while at < len(data):
+            if len(data) - at < _RECORD_PREFIX:
+                raise _Damaged(f"corrupt Chunk record at byte {pos}: a record header breaks off inside it")
+            opcode = data[at]
+            (size,) = struct.unpack_from("<Q", data, at + 1)
+            end = at + _RECORD_PREFIX + size
+            if end > len(data):
+                self.out.damaged.append(f"corrupt Chunk record at byte {pos}: an inner {_record_name(opcode)} "
+                                        f"record claims {size} bytes, past the chunk's end; the rest of it is lost")
+                break
+            body = view[at + _RECORD_PREFIX:end]
+            try:
+                if opcode == Opcode.MESSAGE:
+                    if len(body) < _MESSAGE_FIXED.size:
+                        raise ValueError(f"{len(body)} bytes is too short")
+                    channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
+                    out.append(Message(channel_id=channel_id, sequence=seq, log_time=log_time, publish_time=pub,
+                                       data=bytes(body[_MESSAGE_FIXED.size:])))
+                elif opcode == Opcode.CHANNEL:
+                    out.append(Channel.read(_ExactStream(BytesIO(body))))
+                elif opcode == Opcode.SCHEMA:
+                    out.append(Schema.read(_ExactStream(BytesIO(body))))
+            except Exception as exc:
+                self.out.damaged.append(f"corrupt {_record_name(opcode)} record in the Chunk at byte {pos}: "
+                                        f"{type(exc).__name__}: {exc}")
+            at = end
+        return out
+
     def _schema(self, schema: Schema) -> None:
         if self.records is not None:
             self.records.schemas.setdefault(schema.id, schema)
@@ -253,13 +372,13 @@ class _Parser:
     def _message(self, channel_id: int, log_time: int, payload: bytes, pos: int) -> None:
         channel = self.channels.get(channel_id)
         if channel is None:
-            raise _Broken(f"corrupt Message record at byte {pos}: unknown channel id {channel_id}")
+            raise _Damaged(f"corrupt Message record at byte {pos}: unknown channel id {channel_id}")
         if not channel.topic.startswith(TOPIC_PREFIX):
             return
         try:
             event = Event.from_json(channel.topic, payload)
         except Exception as exc:
-            raise _Broken(
+            raise _Damaged(
                 f"corrupt Message record at byte {pos} on {channel.topic}: "
                 f"bad JSON body ({type(exc).__name__}: {exc})"
             ) from None

@@ -27,6 +27,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from coachbot.errors import read_text
 from coachbot.paths import domains_dir
 from coachbot.pool import finish_part, part_path
 
@@ -51,7 +52,7 @@ def _treasure(seed: int, condition: str = "auto", timing: str | None = None):
 
     scenario = SCENARIOS["treasure"]
     path = scenario.default_path()
-    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    domain = load_domain(scenario, read_text(path), str(path))
     return TreasureSession(domain, seed=seed, condition=condition, timing=timing)
 
 

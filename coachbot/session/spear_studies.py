@@ -15,6 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from coachbot.errors import read_text
 from coachbot.session.search_studies import _pool_map
 
 #: (scenario, domain file) pairs the study plays.
@@ -31,7 +32,7 @@ def _domain(scenario_id: str, name: str, slip: float):
 
     scenario = SCENARIOS[scenario_id]
     path = scenario.domain_files()[name]
-    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    domain = load_domain(scenario, read_text(path), str(path))
     if slip:
         domain = replace(domain, dynamics=replace(domain.dynamics, slip=slip))
     return scenario, domain

@@ -24,7 +24,7 @@ import numpy as np
 from coachbot.explain.phrasing import phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns
 from coachbot.planning import TabularMDP
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.sim.domain_file import (
     CoachParams, DomainFile, Dynamics, Section, parse_coach, parse_dynamics, parse_scenario,
 )
@@ -169,7 +169,7 @@ def load_cleaning(path) -> CleaningDomain:
     from pathlib import Path
 
     p = Path(path)
-    return parse_cleaning(p.read_text(encoding="utf-8"), str(p))
+    return parse_cleaning(read_text(p), str(p))
 
 
 class CleaningWorld(BeliefWorld):

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import label
 
+from coachbot.errors import read_text
 from coachbot.explain.phrasing import phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
@@ -200,7 +201,7 @@ def load_fire_rescue(path) -> FireRescueDomain:
     from pathlib import Path
 
     p = Path(path)
-    return parse_fire_rescue(p.read_text(encoding="utf-8"), str(p))
+    return parse_fire_rescue(read_text(p), str(p))
 
 
 def fire_rescue_world(domain: FireRescueDomain) -> GridBeliefWorld:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coachbot.errors import read_text
 from coachbot.explain.phrasing import phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
@@ -131,7 +132,7 @@ def load_navigation(path) -> NavigationDomain:
     from pathlib import Path
 
     p = Path(path)
-    return parse_navigation(p.read_text(encoding="utf-8"), str(p))
+    return parse_navigation(read_text(p), str(p))
 
 
 def _reachable(rows, start: Cell, targets: set[Cell]) -> bool:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.paths import domains_dir
 
 OBSERVATIONS = ("bayes", "thesis")
@@ -250,7 +250,7 @@ def load_compliance(path: str | Path | None = None) -> Compliance:
     p = Path(path) if path is not None else compliance_path()
     if not p.is_file():
         raise DomainError(p, "compliance model file not found")
-    text = p.read_text(encoding="utf-8")
+    text = read_text(p)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

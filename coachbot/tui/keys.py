@@ -20,7 +20,7 @@ import re
 import tomllib
 from pathlib import Path
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 
 #: Action -> what it does (the remappable binding ids).
 ACTIONS = {
@@ -78,4 +78,4 @@ def load_keys(path: str | Path | None = None) -> dict[str, str]:
         if path is not None or os.environ.get("COACHBOT_KEYS"):
             raise DomainError(p, "key file not found")
         return {}
-    return parse_keys(p.read_text(encoding="utf-8"), p)
+    return parse_keys(read_text(p), p)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 
 Cell = tuple[int, int]  # (row, col)
 
@@ -704,7 +704,7 @@ def load_building(path: str | Path) -> Building:
     """Read and validate the building file at ``path``."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text(path)
     except FileNotFoundError:
         raise DomainError(path, "no such building file") from None
     except IsADirectoryError:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.mind.factors import Factor, HypothesisSpace
 from coachbot.mind.grid_policies import GridHypotheses
 from coachbot.planning.grid import GridMDP, grid_mdp
@@ -187,4 +187,4 @@ def load_two_rewards(path: str | Path) -> TwoRewardsDomain:
     p = Path(path)
     if not p.is_file():
         raise DomainError(p, "domain file not found")
-    return parse_two_rewards(p.read_text(encoding="utf-8"), str(p))
+    return parse_two_rewards(read_text(p), str(p))

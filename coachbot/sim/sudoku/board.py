@@ -17,7 +17,7 @@ import tomllib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.mind.factors import Factor, HypothesisSpace
 from coachbot.sim.rare_params import (
     BeliefParams, Compliance, Costs, PlayerParams, Reader, line_of, parse_belief, parse_coach, parse_compliance,
@@ -228,4 +228,4 @@ def load_sudoku(path: str | Path) -> SudokuDomain:
     p = Path(path)
     if not p.is_file():
         raise DomainError(p, "domain file not found")
-    return parse_sudoku(p.read_text(encoding="utf-8"), str(p))
+    return parse_sudoku(read_text(p), str(p))
