@@ -111,6 +111,7 @@ def _play(args: argparse.Namespace) -> int:
 def _headless(session, log: Path, *, json_output: bool = False) -> int:
     """Play the session without a terminal UI: autoplay, and ask the coach why when it speaks."""
     from rich.console import Console
+    from rich.markup import escape
 
     from coachbot.session.driver import SessionRunner
     from coachbot.session.printer import print_events
@@ -133,7 +134,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
             print_events(console, events, steps=True)
         print_events(console, runner.step(UserTurn.say("where are you?")))
         end = next((e.data for e in reversed(runner.events) if e.kind in ("episode_end", "repair_end")), {})
-    console.print(f"[dim]session log: {log}[/dim]")
+    console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if json_output:
         _print_json({"scenario": session.scenario, "seed": session.seed, "log": str(log),
                      "outcome": end.get("outcome"), "steps": end.get("steps"), "return": end.get("return"),
@@ -160,9 +161,11 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
     else:
         from rich.console import Console
 
+        from coachbot.errors import markup_safe
+
         console = Console()
         if report.truncated:
-            console.print(f"[yellow]{report.truncated}; compared what was read[/yellow]")
+            console.print(f"[yellow]{markup_safe(report.truncated)}; compared what was read[/yellow]")
         if report.wordnet_note:
             console.print(f"[yellow]{report.wordnet_note}: answers that ground names may differ[/yellow]")
         if report.identical:
@@ -171,8 +174,8 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
         else:
             diff = report.first_difference or {}
             console.print(f"[red]diverged[/red] at event {diff.get('index')}")
-            console.print(f"  expected: {json.dumps(diff.get('expected'), sort_keys=True)}")
-            console.print(f"  got:      {json.dumps(diff.get('got'), sort_keys=True)}")
+            console.print(f"  expected: {markup_safe(json.dumps(diff.get('expected'), sort_keys=True))}")
+            console.print(f"  got:      {markup_safe(json.dumps(diff.get('got'), sort_keys=True))}")
     return 0 if report.identical else 1
 
 
@@ -190,16 +193,16 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
     log = _log_target(Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed),
                       args.overwrite)
     console = Console(stderr=args.json)
-    console.rule(f"{path} · {transcript.scenario} · seed {transcript.seed}")
+    console.rule(f"{escape(str(path))} · {escape(transcript.scenario)} · seed {transcript.seed}")
     results, failed = [], None
     for result in run_transcript(transcript, log):
         results.append(result)
         print_events(console, result.events)
         if not result.ok and failed is None:
             failed = result
-            console.print(f"[red]divergence at turn {result.number} ({result.label})[/red]")
-            console.print(f"  expected: {list(result.expected or [])}")
-            console.print(f"  got:      {result.got}")
+            console.print(f"[red]divergence at turn {result.number} ({escape(result.label)})[/red]")
+            console.print(f"  expected: {escape(str(list(result.expected or [])))}")
+            console.print(f"  got:      {escape(str(result.got))}")
             if args.check and not args.update:  # --update plays every turn, so it can rewrite every turn
                 break
     if args.update:
@@ -213,7 +216,7 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
         console.print(f"[yellow]updated expected lines in {escape(str(path))}: all {_counted(total, 'turn')} "
                       f"kept, {changed} changed[/yellow]")
         failed = None
-    console.print(f"[dim]session log: {log}[/dim]")
+    console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if args.json:
         _print_json({"transcript": str(path), "ok": failed is None, "turns": len(results) - 1, "log": str(log),
                      "divergence": None if failed is None else
@@ -362,12 +365,14 @@ def _inspect(args: argparse.Namespace) -> int:
     else:
         from rich.console import Console
 
+        from coachbot.errors import markup_safe
         from coachbot.session.printer import print_events
 
         console = Console()
-        console.print(f"{contents.path}: {_counted(len(contents.events), 'event')}, "
-                      + ("complete" if contents.complete else f"[yellow]{contents.error}[/yellow]"))
-        console.print(f"metadata: {contents.metadata.get('coachbot', {})}")
+        # a log and its name are data: control characters shown as \xNN, Rich markup escaped
+        console.print(f"{markup_safe(contents.path)}: {_counted(len(contents.events), 'event')}, "
+                      + ("complete" if contents.complete else f"[yellow]{markup_safe(contents.error)}[/yellow]"))
+        console.print(f"metadata: {markup_safe(contents.metadata.get('coachbot', {}))}")
         print_events(console, [e for _, e in contents.events])
     return 0
 
@@ -389,18 +394,25 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
                      "turn_plan": plan})
         return 0
     from rich.console import Console
+    from rich.text import Text
 
+    from coachbot.errors import markup_safe, printable
     from coachbot.session.printer import print_events
 
     console = Console()
-    console.print(f"{contents.path}: turn {turn}")
+    console.print(f"{markup_safe(contents.path)}: turn {turn}")
     print_events(console, events, steps=True)
     for e in events:
         if e.kind == "decision":
-            console.print(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}", style="dim")
-    lines = explain_plan(plan) if plan is not None else ["(this log has no turn_plan record: written before the turn manager)"]
+            console.print(Text(printable(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}"),
+                               style="dim"))
+    try:
+        lines = explain_plan(plan) if plan is not None else [
+            "(this log has no turn_plan record: written before the turn manager)"]
+    except Exception as exc:  # a damaged turn_plan record: say so, show the rest
+        lines = [f"(the turn_plan record is damaged: {type(exc).__name__}: {exc})"]
     for line in lines:
-        console.print(f"  {line}", style="yellow")
+        console.print(Text(printable(f"  {line}"), style="yellow"))
     return 0
 
 
@@ -741,6 +753,13 @@ def _error_line(exc: CoachbotError) -> str:
     return text
 
 
+def _error(text: str) -> None:
+    """The one-line error on stderr: control characters shown as \\xNN, a newline never splits it."""
+    from coachbot.errors import printable
+
+    print(f"coachbot: error: {printable(text).replace(chr(10), ' ')}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = _with_eval_logs(list(sys.argv[1:] if argv is None else argv))
@@ -760,14 +779,25 @@ def main(argv: list[str] | None = None) -> int:
             return _run_csv(args)
         return int(args.func(args) or 0)
     except CoachbotError as exc:
-        print(f"coachbot: error: {_error_line(exc)}", file=sys.stderr)
+        _error(_error_line(exc))
         return 2
     except (FileNotFoundError, NotADirectoryError, IsADirectoryError) as exc:
         # A file a command needs is not there (bad input or incomplete data): one line, never a traceback.
         from coachbot.paths import where
 
         name = exc.filename or "a file"
-        print(f"coachbot: error: {name}: {exc.strerror or exc}{where(name) if exc.filename else ''}", file=sys.stderr)
+        _error(f"{name}: {exc.strerror or exc}{where(name) if exc.filename else ''}")
+        return 2
+    except OSError as exc:  # no permission, no space left, a name too long ...: one line naming the file
+        _error(f"{exc.filename or 'a file'}: {exc.strerror or exc}")
+        return 2
+    except (RecursionError, UnicodeDecodeError) as exc:  # last resort: a parser no loader words for this
+        from coachbot import errors
+
+        where = f"{errors.LAST_READ}: " if errors.LAST_READ else ""
+        what = ("nested too deeply to read (RecursionError)" if isinstance(exc, RecursionError)
+                else f"not UTF-8 text ({exc.reason})")
+        _error(f"{where}{what}")
         return 2
     except KeyboardInterrupt:
         print("coachbot: interrupted", file=sys.stderr)

@@ -111,3 +111,22 @@ def read_text(path: str | Path) -> str:
     if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
         raise NotText(p, "not a regular file (a FIFO, socket or device); expected a text file")
     return decode_utf8(p.read_bytes(), p)
+
+
+_CONTROL = {c: f"\\x{c:02x}" for c in (*range(0x00, 0x09), *range(0x0b, 0x20), 0x7f, *range(0x80, 0xa0))}
+
+
+def printable(text: object) -> str:
+    """``text`` safe to print on a terminal: control characters (ESC, BEL, CR, C1 ...) shown as ``\\xNN``.
+
+    A log or a file name is data, not terminal commands: printed raw, ``\\x1b]0;title\\x07`` would set
+    the window title and ``\\x1b[2J`` clear the screen. Tabs and newlines are kept.
+    """
+    return str(text).translate(_CONTROL)
+
+
+def markup_safe(text: object) -> str:
+    """``text`` for a Rich markup string: :func:`printable`, then ``[`` escaped (``rich.markup.escape``)."""
+    from rich.markup import escape
+
+    return escape(printable(text))

@@ -49,6 +49,8 @@ def _task(args: tuple[str, bool]) -> dict[str, Any]:
         return evaluate_log(path, with_domain=with_domain)
     except LogError as exc:
         return {"path": path, "failed": str(exc)}
+    except Exception as exc:  # a damaged log (bad metadata, events missing fields) is listed, never fatal
+        return {"path": path, "failed": f"{path}: cannot evaluate this log ({type(exc).__name__}: {exc})"}
 
 
 def evaluate_logs(paths: list[str | Path], *, workers: int | None = None,

@@ -102,6 +102,9 @@ class _Damaged(Exception):
 
 #: A chunk claiming to decompress to more than this is damaged (the recorder closes chunks at 4 MiB).
 _MAX_CHUNK = 256 * 1024 * 1024
+#: A record longer than this that runs past the end of the file has a damaged length field (a
+#: flipped high byte); a shorter one means the file is truncated.
+_MAX_RECORD = _MAX_CHUNK
 #: Damaged records named one by one in :attr:`LogContents.error`; the rest are counted.
 _NAMED_DAMAGE = 3
 
@@ -185,10 +188,11 @@ class _Parser:
                 (length,) = struct.unpack_from("<Q", self.data, pos + 1)
                 end = pos + _RECORD_PREFIX + length
                 if end > size:
-                    if length > size:  # longer than the whole file: the length field itself is damaged
+                    if length > _MAX_RECORD:  # no coachbot record is this long: the length field is damaged
                         raise _Broken(
                             f"corrupt record framing at byte {pos}: the {_record_name(opcode)} record there "
-                            f"claims a length of {length} bytes, more than the whole {size}-byte file "
+                            f"claims a length of {length} bytes (more than the whole {size}-byte file, and than any record "
+                            f"coachbot writes) "
                             f"(a damaged length field); kept what came before byte {pos}"
                         )
                     raise _Broken(

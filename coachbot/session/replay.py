@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import LogError
+from coachbot.errors import LogError, decode_utf8, printable
 from coachbot.scenarios import SCENARIOS, create_session, load_domain, open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.events import INPUT_KIND, Event
@@ -54,6 +54,31 @@ def _event_json(e: Event) -> dict[str, Any]:
     return {"kind": e.kind, "turn": e.turn, "data": e.data}
 
 
+#: The most digits a seed in a log's metadata may have (seeds are 64-bit at most).
+MAX_SEED_DIGITS = 20
+
+
+def _seed(path: str | Path, meta: dict[str, str]) -> int:
+    """The session seed from the metadata, checked before int(): a whole number of at most 20 digits."""
+    value = meta.get("seed")
+    if not isinstance(value, str) or not value.isascii() or not value.isdigit() or len(value) > MAX_SEED_DIGITS:
+        shown = printable(value if len(str(value)) <= 40 else f"{str(value)[:40]}...")
+        raise LogError(f"{path}: metadata key 'seed' is {shown!r}; expected a whole number of at most "
+                       f"{MAX_SEED_DIGITS} digits")
+    return int(value)
+
+
+def _user_turn(path: str | Path, event: Event) -> UserTurn:
+    """A recorded user turn; a damaged one (kind not tick or say, text not a string) is a LogError."""
+    d = event.data
+    kind, text = d.get("kind"), d.get("text", "")
+    if kind not in ("tick", "say") or not isinstance(text, str):
+        raise LogError(f"{path}: the user turn recorded at turn {event.turn} is damaged (kind "
+                       f"{printable(repr(kind))[:40]}, text of type {type(text).__name__}); expected kind 'tick' "
+                       "or 'say' with a text string")
+    return UserTurn.from_data(d)
+
+
 def replay_log(path: str | Path) -> ReplayReport:
     """Re-run the user turns recorded in ``path`` and check every event comes out identical.
 
@@ -69,16 +94,20 @@ def replay_log(path: str | Path) -> ReplayReport:
         raise LogError(f"{path}: unknown scenario {meta.get('scenario')!r} in metadata; known: {sorted(SCENARIOS)}")
     source = contents.attachments.get("domain.toml")
     if source is None:
+        damage = contents.damaged_attachments.get("domain.toml")
+        if damage is not None:
+            raise LogError(f"{path}: the attached domain file is damaged ({damage}); replay needs it whole")
         raise LogError(f"{path}: the domain file is not attached (attachment 'domain.toml')")
-    domain = load_domain(scenario, source.decode("utf-8"), meta.get("domain", "<log>"))
-    session = create_session(scenario, domain, seed=int(meta["seed"]), condition=meta.get("condition"))
+    text = decode_utf8(source, f"{path} (attachment domain.toml)")
+    domain = load_domain(scenario, text, meta.get("domain", "<log>"))
+    session = create_session(scenario, domain, seed=_seed(path, meta), condition=meta.get("condition"))
     recorded = [e for _, e in contents.events]
     produced = list(session.start())
     turns = 0
     for event in recorded:
         if event.kind == INPUT_KIND:
             turns += 1
-            produced.extend(session.step(UserTurn.from_data(event.data)))
+            produced.extend(session.step(_user_turn(path, event)))
     n = len(recorded)
     report = ReplayReport(str(path), True, n, n, turns, truncated=contents.error)
     from coachbot.session.driver import wordnet_status  # noqa: PLC0415
