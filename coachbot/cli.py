@@ -14,6 +14,7 @@ from typing import Any, NoReturn
 
 from coachbot import __version__
 from coachbot.errors import CoachbotError, LogError, read_text
+from coachbot.limits import MAX_GENERATED, MAX_MAP_SIDE
 
 
 def _print_json(obj: Any) -> None:
@@ -33,15 +34,23 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _int_at_least(low: int, expected: str) -> Callable[[str], int]:
-    """An argparse ``type`` for a whole number >= ``low``; ``expected`` words the rule for the error."""
+def _int_at_least(low: int, expected: str, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type`` for a whole number >= ``low`` (and <= ``high``); ``expected`` words the rule.
+
+    The digits are counted before int() (coachbot.limits.MAX_DIGITS), so a huge number is an error, not
+    an OverflowError or a ValueError from Python's int-string limit.
+    """
+    from coachbot.limits import MAX_DIGITS
 
     def parse(text: str) -> int:
+        shown = text if len(text) <= 30 else f"{text[:30]}... ({len(text)} characters)"
+        if len(text.strip().lstrip("+-")) > MAX_DIGITS:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {shown!r} (more than {MAX_DIGITS} digits)")
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        if value < low:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {shown!r}") from None
+        if value < low or (high is not None and value > high):
             raise argparse.ArgumentTypeError(f"expected {expected}, got {value}")
         return value
 
@@ -49,8 +58,18 @@ def _int_at_least(low: int, expected: str) -> Callable[[str], int]:
 
 
 _count = _int_at_least(0, "a whole number, 0 or more")
+_generated = _int_at_least(0, f"a whole number from 0 to {MAX_GENERATED}", MAX_GENERATED)
 _seed = _count
 _positive = _int_at_least(1, "a whole number, 1 or more")
+
+
+def _log_arg(args: argparse.Namespace) -> Path | None:
+    """``--log`` as a path (None if not given); ``--log ""`` is an error, never a silent fallback to logs/."""
+    if args.log is None:
+        return None
+    if not args.log.strip():
+        raise LogError("--log: empty path; expected a file path for the session log, e.g. logs/session.mcap")
+    return Path(args.log)
 
 
 def _log_target(path: Path, overwrite: bool) -> Path:
@@ -98,7 +117,7 @@ def _play(args: argparse.Namespace) -> int:
         if target is None:
             return 0
     session = open_scenario(target, seed=args.seed, condition=args.condition)
-    log = _log_target(Path(args.log) if args.log else default_log_path(session.scenario, args.seed), args.overwrite)
+    log = _log_target(_log_arg(args) or default_log_path(session.scenario, args.seed), args.overwrite)
     if args.headless or not sys.stdout.isatty():
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
@@ -190,7 +209,7 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
 
     transcript = load_transcript(path)
     scenario = transcript.scenario.partition(":")[0]
-    log = _log_target(Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed),
+    log = _log_target(_log_arg(args) or default_log_path(Path(scenario).stem, transcript.seed),
                       args.overwrite)
     console = Console(stderr=args.json)
     console.rule(f"{escape(str(path))} · {escape(transcript.scenario)} · seed {transcript.seed}")
@@ -331,6 +350,9 @@ def _generate(args: argparse.Namespace) -> int:
                              hallways=args.hallways, exits=args.exits, fires=args.fires,
                              name=args.name or f"Generated building (seed {args.seed})")
     b = parse_building(text, args.output or "<generated>")
+    if len(b.fires) < args.fires:  # never fewer silently
+        print(f"coachbot: note: placed {_counted(len(b.fires), 'fire')} of the {args.fires} asked for "
+              f"(no more fit while some exit stays reachable from the start)", file=sys.stderr)
     if args.output:
         try:
             Path(args.output).write_text(text, encoding="utf-8")
@@ -615,12 +637,12 @@ def build_parser() -> argparse.ArgumentParser:
                   "coachbot play my_building.toml")
     gen.add_argument("kind", choices=["evacuation"], metavar="KIND", help="what to generate: evacuation (the only kind so far)")
     gen.add_argument("--seed", type=_seed, default=0, help="random seed: the same seed gives the same building")
-    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40,
+    gen.add_argument("--size", type=_int_at_least(7, f"a side length from 7 to {MAX_MAP_SIDE}", MAX_MAP_SIDE), default=40,
                      help="side length of the square map, in cells (7 or more)")
-    gen.add_argument("--rooms", type=_count, default=10, help="rooms to carve")
-    gen.add_argument("--hallways", type=_count, default=40, help="straight corridor segments to carve")
-    gen.add_argument("--exits", type=_positive, default=5, help="exits on the outer wall")
-    gen.add_argument("--fires", type=_count, default=6, help="fires to place")
+    gen.add_argument("--rooms", type=_generated, default=10, help="rooms to carve")
+    gen.add_argument("--hallways", type=_generated, default=40, help="straight corridor segments to carve")
+    gen.add_argument("--exits", type=_int_at_least(1, f"a whole number from 1 to {MAX_GENERATED}", MAX_GENERATED), default=5, help="exits on the outer wall")
+    gen.add_argument("--fires", type=_generated, default=6, help="fires to place")
     gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
     gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")
     gen.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
@@ -760,6 +782,31 @@ def _error(text: str) -> None:
     print(f"coachbot: error: {printable(text).replace(chr(10), ' ')}", file=sys.stderr)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP (closing the terminal) while a session runs: unwinds like Ctrl-C, so the
+    session log is closed with its summary and footer (``SessionRunner``'s ``with`` and ``finally``)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
+def close_logs_on_signals() -> None:
+    """Make SIGTERM and SIGHUP raise :class:`Terminated` (main thread only; commands that write a log)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), _raise_terminated)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = _with_eval_logs(list(sys.argv[1:] if argv is None else argv))
@@ -777,6 +824,8 @@ def main(argv: list[str] | None = None) -> int:
             progress.configure(quiet=args.quiet or getattr(args, "json", False) or getattr(args, "csv", False))
         if getattr(args, "csv", False):
             return _run_csv(args)
+        if args.command in ("play", "replay"):  # they write a session log: a closed terminal closes it too
+            close_logs_on_signals()
         return int(args.func(args) or 0)
     except CoachbotError as exc:
         _error(_error_line(exc))
@@ -799,6 +848,11 @@ def main(argv: list[str] | None = None) -> int:
                 else f"not UTF-8 text ({exc.reason})")
         _error(f"{where}{what}")
         return 2
+    except Terminated as exc:
+        import signal
+
+        print(f"coachbot: {signal.Signals(exc.signum).name}: stopped; the session log was closed", file=sys.stderr)
+        return 128 + exc.signum
     except KeyboardInterrupt:
         print("coachbot: interrupted", file=sys.stderr)
         return 130

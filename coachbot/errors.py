@@ -69,13 +69,11 @@ class SolverFailed(CoachbotError):
     """An optimisation solver is missing or failed; the message carries the fix."""
 
 
-class NotText(CoachbotError):
-    """An input file is not UTF-8 text, or not a regular file (a FIFO, a device) that can be read."""
+class NotText(DomainError):
+    """An input file is not UTF-8 text, too big, or not a regular file (a FIFO, a device).
 
-    def __init__(self, path: str | Path, message: str, *, line: int | None = None):
-        self.path = str(path)
-        self.line = line
-        super().__init__(f"{self.path}{'' if line is None else f':{line}'}: {message}")
+    A :class:`DomainError` (path, line), so loaders that word their own file errors need no change.
+    """
 
 
 #: The input file :func:`read_text` read last: the CLI's last-resort error line names it when a
@@ -110,6 +108,11 @@ def read_text(path: str | Path) -> str:
         mode = None  # let read_bytes raise the real error
     if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
         raise NotText(p, "not a regular file (a FIFO, socket or device); expected a text file")
+    from coachbot.limits import MAX_INPUT_BYTES
+
+    if mode is not None and stat.S_ISREG(mode) and p.stat().st_size > MAX_INPUT_BYTES:
+        raise NotText(p, f"is {p.stat().st_size} bytes; input files are at most {MAX_INPUT_BYTES} bytes "
+                         "(coachbot.limits)")
     return decode_utf8(p.read_bytes(), p)
 
 

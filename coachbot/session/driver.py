@@ -20,6 +20,7 @@ from datetime import datetime, timezone
 from functools import lru_cache
 from pathlib import Path
 
+from coachbot.errors import LogError
 from coachbot.paths import domains_dir
 from coachbot.session.events import Event
 from coachbot.session.foxglove import FoxgloveTopics, schema_bytes
@@ -82,7 +83,11 @@ class SessionRunner:
         self._last_time = 0
         self._foxglove = None
         if self.log_path is not None:
-            self.log_path.parent.mkdir(parents=True, exist_ok=True)
+            try:
+                self.log_path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise LogError(f"{self.log_path}: cannot create its folder {self.log_path.parent}: "
+                               f"{exc.strerror or exc}") from None
             metadata = dict(session.metadata())
             if "domain" in metadata:
                 metadata["domain"] = portable_domain_path(metadata["domain"])

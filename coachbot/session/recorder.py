@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -54,6 +55,13 @@ _DATA_CRCS = (
 )
 
 
+#: The longest file name (bytes) most file systems take; a longer --log is refused up front.
+MAX_NAME_BYTES = 255
+#: fsync the file at close (a power cut after a session ends loses nothing). Per turn it is not done:
+#: see docs/logs.md for the measured cost.
+FSYNC_ON_CLOSE = True
+
+
 def media_type_for(name: str) -> str:
     """Return the attachment media type for a file name (TOML or opaque bytes)."""
     return "application/toml" if name.lower().endswith(".toml") else "application/octet-stream"
@@ -66,9 +74,21 @@ def check_log_path(path: str | Path, *, overwrite: bool = False) -> Path:
         LogError: If ``path`` is a folder, or a file is already there and ``overwrite`` is false
             (a log is research data: it is never replaced silently).
     """
+    if str(path) == "":
+        raise LogError("empty path; expected a file path for the session log, e.g. logs/session.mcap")
     path = Path(path)
+    if len(os.fsencode(path.name)) > MAX_NAME_BYTES:
+        raise LogError(f"{path.name[:40]}...: the file name is {len(os.fsencode(path.name))} bytes long; "
+                       f"expected at most {MAX_NAME_BYTES} (the file system's limit)")
     if path.is_dir():
         raise LogError(f"{path}: is a folder; expected a file path for the session log, e.g. {path / 'session.mcap'}")
+    folder = path.parent
+    while not folder.exists() and folder != folder.parent:  # the nearest folder that exists must be a folder
+        folder = folder.parent
+    if folder.exists() and not folder.is_dir():
+        raise LogError(f"{path}: {folder} is a file, not a folder; expected a file path in a folder")
+    if folder.is_dir() and not os.access(folder, os.W_OK | os.X_OK):
+        raise LogError(f"{path}: cannot write in the folder {folder} (permission denied)")
     if path.exists() and not overwrite:
         raise LogError(f"{path}: a file is already there; refusing to overwrite it "
                        "(give a new path, or --overwrite to replace it)")
@@ -226,20 +246,46 @@ class SessionRecorder:
         """Close the chunk of this turn and hand everything written so far to the OS (no fsync).
 
         After this returns, a SIGKILL of the process loses nothing already written.
+
+        Raises:
+            LogError: The write failed (e.g. the disk is full); the turns flushed before are kept.
         """
         if not self._closed:
-            self._writer.flush()
+            try:
+                self._writer.flush()
+                self._file.flush()
+            except OSError as exc:
+                self._fail(exc)
+
+    def _fail(self, exc: OSError) -> None:
+        """A write failed: close the file as it is (what was flushed stays readable) and say so."""
+        self._closed = True
+        try:
+            self._file.close()
+        except OSError:
+            pass
+        raise LogError(f"{self.path}: cannot write the session log: {exc.strerror or exc}; the turns written "
+                       "before are kept (coachbot recover can index them)") from None
 
     def close(self) -> None:
-        """Write the summary and footer and close the file. Safe to call more than once."""
+        """Write the summary and footer, fsync, and close the file. Safe to call more than once.
+
+        Raises:
+            LogError: The write failed (e.g. the disk is full); the turns flushed before are kept.
+        """
         if self._closed:
             return
         self._closed = True
         try:
             self._writer.finish()
             self._file.flush()
+            if FSYNC_ON_CLOSE:
+                os.fsync(self._file.fileno())
+        except OSError as exc:
+            self._fail(exc)
         finally:
-            self._file.close()
+            if not self._file.closed:
+                self._file.close()
 
     @property
     def closed(self) -> bool:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from coachbot.errors import DomainError
+from coachbot.limits import MAX_MAP_SIDE, MAX_STEPS
 from coachbot.sim.evacuation.building import key_lines
 
 #: The update signs a coach may try, by name.
@@ -169,6 +170,9 @@ class Section:
             self.fail(key, f"{self.key(key)} is empty; expected rows of map characters")
         self._row_offset = {**getattr(self, "_row_offset", {}), key: skipped}
         widths = sorted({len(r) for r in rows})
+        if len(rows) > MAX_MAP_SIDE or widths[-1] > MAX_MAP_SIDE:  # coachbot.limits
+            self.fail(key, f"{self.key(key)} is {len(rows)} rows of up to {widths[-1]} characters; maps are at "
+                           f"most {MAX_MAP_SIDE}x{MAX_MAP_SIDE}")
         if len(widths) != 1:
             self.fail(key, f"{self.key(key)}: every row must have the same length, got lengths {widths}")
         return tuple(rows)
@@ -240,7 +244,7 @@ def parse_dynamics(doc: DomainFile, *, max_steps: int, slip: bool = True) -> Dyn
     # gamma < 1: with no goal in sight a believed world must still have finite values.
     return Dynamics(d.number("slip", 0.0, low=0.0, high=1.0, high_open=True) if slip else 0.0,
                     d.number("gamma", 0.95, low=0.0, high=1.0, low_open=True, high_open=True),
-                    d.integer("max_steps", max_steps, low=1))
+                    d.integer("max_steps", max_steps, low=1, high=MAX_STEPS))
 
 
 def parse_coach(doc: DomainFile, *, default_updates: tuple[str, ...]) -> CoachParams:

@@ -155,7 +155,7 @@ class Reader:
             self.fail(key, f"expected a number in {lo or '(-inf'}, {hi or 'inf)'}, got {v!r}")
         return float(v)
 
-    def integer(self, key: str, default: int | None = None, *, low: int = 0) -> int:
+    def integer(self, key: str, default: int | None = None, *, low: int = 0, high: int | None = None) -> int:
         if key not in self.table:
             if default is None:
                 self.fail(key, f"missing required integer `{key}`")
@@ -163,6 +163,8 @@ class Reader:
         v = self.table[key]
         if isinstance(v, bool) or not isinstance(v, int) or v < low:
             self.fail(key, f"expected an integer >= {low}, got {v!r}")
+        if high is not None and v > high:
+            self.fail(key, f"expected an integer <= {high}, got {v!r}")
         return int(v)
 
     def string(self, key: str, default: str | None = None, *, choices: tuple[str, ...] | None = None) -> str:

@@ -47,6 +47,7 @@ import numpy as np
 from coachbot.errors import DomainError
 from coachbot.explain.justify import ChooserParams
 from coachbot.explain.voi import VOIParams
+from coachbot.limits import MAX_DRONES, MAX_MAP_SIDE, MAX_SPEED, MAX_STEPS
 from coachbot.search.grid import SearchMap
 from coachbot.search.mars import PlannerConfig
 from coachbot.search.rewards import HumanParams, RobotParams
@@ -161,6 +162,7 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
 
     prob = lambda v: None if 0.0 <= v <= 1.0 else "must be a probability in [0, 1]"  # noqa: E731
     positive = lambda v: None if v > 0 else "must be > 0"  # noqa: E731
+    at_most = lambda high: lambda v: positive(v) or (None if v <= high else f"must be at most {high}")  # noqa: E731
     discount = lambda v: None if 0.0 < v < 1.0 else "must be in (0, 1)"  # noqa: E731
     weight = lambda v: None if 0.0 <= v <= MAX_WEIGHT else f"must be a weight in [0, {MAX_WEIGHT:.0f}]"  # noqa: E731
     points = lambda v: None if abs(v) <= MAX_WEIGHT else f"must be a score in [-{MAX_WEIGHT:.0f}, {MAX_WEIGHT:.0f}]"  # noqa: E731
@@ -169,6 +171,9 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
     if not isinstance(rows, list) or not rows or not all(isinstance(r, str) and r for r in rows):
         raise err("[map] rows must be a non-empty list of strings", "map.rows")
     width = len(rows[0])
+    if len(rows) > MAX_MAP_SIDE or max(len(r) for r in rows) > MAX_MAP_SIDE:  # coachbot.limits
+        raise err(f"the map is {len(rows)} rows of up to {max(len(r) for r in rows)} characters; maps are at most "
+                  f"{MAX_MAP_SIDE}x{MAX_MAP_SIDE}", "map.rows")
     for i, r in enumerate(rows):
         if len(r) != width:
             raise err(f"row {i} has {len(r)} characters, row 0 has {width}", "map.rows")
@@ -203,7 +208,7 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         raise err("no target can be reached from the human's start 'H'", "map.rows")
     if not marked and len(reachable_cells) < 1:
         raise err("the human's start 'H' reaches no open square", "map.rows")
-    n_drones = get("drones", "count", int, positive)
+    n_drones = get("drones", "count", int, at_most(MAX_DRONES))
     starts = cells("D") or (human,) * n_drones
     if len(starts) not in (n_drones,):
         raise err(f"{len(starts)} 'D' in the map for drones.count = {n_drones}", "drones.count")
@@ -228,6 +233,6 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         scenario=scenario, name=str(name), path=str(path), source=text, passable=passable, targets=marked,
         n_targets=n_targets, human_start=human, drone_starts=tuple(starts),
         fp=get("sensor", "false_positive", float, prob), fn=get("sensor", "false_negative", float, prob),
-        drones=n_drones, speed=get("drones", "speed", int, positive), max_turns=get("game", "max_turns", int, positive),
+        drones=n_drones, speed=get("drones", "speed", int, at_most(MAX_SPEED)), max_turns=get("game", "max_turns", int, at_most(MAX_STEPS)),
         found_points=get("game", "found_points", float, points), lost_points=get("game", "lost_points", float, points),
         planner=planner, voi=voi, chooser=chooser)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from coachbot.errors import DomainError, read_text
+from coachbot.limits import MAX_EPISODES, MAX_EXPLORATION_STEPS, MAX_MAP_SIDE, MAX_STEPS
 
 Cell = tuple[int, int]  # (row, col)
 
@@ -345,12 +346,14 @@ class _Checker:
             self.fail(key, f"{key} must be a finite number, got {value!r}")
         return number
 
-    def integer(self, table: dict, name: str, key: str, minimum: int) -> int:
+    def integer(self, table: dict, name: str, key: str, minimum: int, maximum: int | None = None) -> int:
         value = self.value(table, name, key)
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(key, f"{key} must be an integer, got {_type_name(value)} {_short(value)}")
         if value < minimum:
             self.fail(key, f"{key} must be at least {minimum}, got {value!r}")
+        if maximum is not None and value > maximum:  # coachbot.limits: nothing accepted runs for ever
+            self.fail(key, f"{key} must be at most {maximum}, got {value!r}")
         return value
 
     def grid_rows(self, value: str, key: str) -> list[tuple[str, int | None, int]]:
@@ -491,13 +494,13 @@ def _build(ck: _Checker, data: dict) -> Building:
     gamma = ck.number(dyn, "gamma", "dynamics.gamma")
     if not 0.0 < gamma <= 1.0:
         ck.fail("dynamics.gamma", f"dynamics.gamma must be in (0, 1], got {dyn['gamma']!r}")
-    max_steps = ck.integer(dyn, "max_steps", "dynamics.max_steps", 1)
+    max_steps = ck.integer(dyn, "max_steps", "dynamics.max_steps", 1, MAX_STEPS)
 
     coach = ck.table(data, "coach", "coach")
     ck.known(coach, "coach", ("threshold", "exploration_episodes", "exploration_steps"))
     threshold = ck.number(coach, "threshold", "coach.threshold")
-    episodes = ck.integer(coach, "exploration_episodes", "coach.exploration_episodes", 0)
-    steps = ck.integer(coach, "exploration_steps", "coach.exploration_steps", 1)
+    episodes = ck.integer(coach, "exploration_episodes", "coach.exploration_episodes", 0, MAX_EPISODES)
+    steps = ck.integer(coach, "exploration_steps", "coach.exploration_steps", 1, MAX_EXPLORATION_STEPS)
 
     mp = ck.table(data, "map", "map")
     ck.known(mp, "map", ("terrain", "regions"))
@@ -550,6 +553,9 @@ def _build(ck: _Checker, data: dict) -> Building:
 def _terrain(ck: _Checker, mp: dict) -> tuple[list[str], dict[str, list[Cell]], dict[int, int | None]]:
     value = ck.string(mp, "terrain", "map.terrain")
     rows = ck.grid_rows(value, "map.terrain")
+    if len(rows) > MAX_MAP_SIDE or max((len(r[0]) for r in rows), default=0) > MAX_MAP_SIDE:
+        ck.fail("map.terrain", f"map.terrain is {len(rows)} rows of up to {max(len(r[0]) for r in rows)} "
+                               f"characters; maps are at most {MAX_MAP_SIDE}x{MAX_MAP_SIDE}")
     if len(rows) < 3:
         ck.fail("map.terrain", f"map.terrain must have at least 3 rows, got {len(rows)}")
     width = len(rows[0][0])

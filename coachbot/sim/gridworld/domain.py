@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from coachbot.errors import DomainError, read_text
+from coachbot.limits import MAX_STEPS
 from coachbot.mind.factors import Factor, HypothesisSpace
 from coachbot.mind.grid_policies import GridHypotheses
 from coachbot.planning.grid import GridMDP, grid_mdp
@@ -132,7 +133,7 @@ def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
     step_reward = d.number("step_reward", -1.0)
     slip = d.number("slip", 0.0, low=0.0, high=1.0, high_open=True)
     gamma = d.number("gamma", 0.95, low=0.0, high=1.0, low_open=True)
-    max_steps = d.integer("max_steps", 50, low=1)
+    max_steps = d.integer("max_steps", 50, low=1, high=MAX_STEPS)
 
     factors = _parse_factors(data, path, text, passable, starts[0])
     ids = {f.factor.id for f in factors}

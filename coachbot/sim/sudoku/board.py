@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from coachbot.errors import DomainError, read_text
+from coachbot.limits import MAX_STEPS
 from coachbot.mind.factors import Factor, HypothesisSpace
 from coachbot.sim.rare_params import (
     BeliefParams, Compliance, Costs, PlayerParams, Reader, line_of, parse_belief, parse_coach, parse_compliance,
@@ -126,8 +127,8 @@ def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
 
     board = _parse_board(data, path, text, letters)
     play = Reader(text, path, table(data, "play", path, text), "play", {"robot_every", "max_beats"})
-    robot_every = play.integer("robot_every", 2, low=1)
-    max_beats = play.integer("max_beats", 400, low=10)
+    robot_every = play.integer("robot_every", 2, low=1, high=MAX_STEPS)
+    max_beats = play.integer("max_beats", 400, low=10, high=MAX_STEPS)
 
     factors = _parse_factors(data, path, text, names)
     ids = {f.factor.id for f in factors}
