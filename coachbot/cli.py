@@ -50,15 +50,17 @@ def _int_at_least(low: int, expected: str, high: int | None = None) -> Callable[
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {expected}, got {shown!r}") from None
-        if value < low or (high is not None and value > high):
+        if value < low:
             raise argparse.ArgumentTypeError(f"expected {expected}, got {value}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"expected {expected} and at most {high}, got {value}")
         return value
 
     return parse
 
 
 _count = _int_at_least(0, "a whole number, 0 or more")
-_generated = _int_at_least(0, f"a whole number from 0 to {MAX_GENERATED}", MAX_GENERATED)
+_generated = _int_at_least(0, "a whole number, 0 or more", MAX_GENERATED)
 _seed = _count
 _positive = _int_at_least(1, "a whole number, 1 or more")
 
@@ -637,11 +639,11 @@ def build_parser() -> argparse.ArgumentParser:
                   "coachbot play my_building.toml")
     gen.add_argument("kind", choices=["evacuation"], metavar="KIND", help="what to generate: evacuation (the only kind so far)")
     gen.add_argument("--seed", type=_seed, default=0, help="random seed: the same seed gives the same building")
-    gen.add_argument("--size", type=_int_at_least(7, f"a side length from 7 to {MAX_MAP_SIDE}", MAX_MAP_SIDE), default=40,
+    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more", MAX_MAP_SIDE), default=40,
                      help="side length of the square map, in cells (7 or more)")
     gen.add_argument("--rooms", type=_generated, default=10, help="rooms to carve")
     gen.add_argument("--hallways", type=_generated, default=40, help="straight corridor segments to carve")
-    gen.add_argument("--exits", type=_int_at_least(1, f"a whole number from 1 to {MAX_GENERATED}", MAX_GENERATED), default=5, help="exits on the outer wall")
+    gen.add_argument("--exits", type=_int_at_least(1, "a whole number, 1 or more", MAX_GENERATED), default=5, help="exits on the outer wall")
     gen.add_argument("--fires", type=_generated, default=6, help="fires to place")
     gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
     gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")

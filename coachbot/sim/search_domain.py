@@ -1,5 +1,8 @@
 """The domain-file format shared by the search games (``minesweeper``, ``treasure``).
 
+Limits (:mod:`coachbot.limits`): maps at most 200x200, ``drones.count`` and ``drones.speed`` at most
+50, ``game.max_turns`` at most 10,000.
+
 A file is TOML::
 
     [scenario]
