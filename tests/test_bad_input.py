@@ -473,3 +473,26 @@ def test_sigterm_and_sighup_close_the_log(tmp_path, signum):
     contents = read_log(log)
     assert contents.complete, contents.error
     assert any(e.kind == "user_turn" for _, e in contents.events)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
+def test_a_full_disk_is_one_line_and_keeps_what_was_flushed(capsys, tmp_path, good_log, monkeypatch):
+    """Writes that fail with ENOSPC: a LogError naming the log, never a traceback (via a file on /dev/full)."""
+    from coachbot.errors import LogError
+
+    full = tmp_path / "full.mcap"
+    os.symlink("/dev/full", full)
+    with pytest.raises(LogError, match="not a regular file"):  # --overwrite never unlinks a device
+        SessionRecorder(full, metadata={"scenario": "x"}, overwrite=True)
+    rec = SessionRecorder(tmp_path / "ok.mcap", metadata={"scenario": "x"})
+    full_fd = os.open("/dev/full", os.O_WRONLY)
+    os.dup2(full_fd, rec._file.fileno())  # the disk fills up mid-session: every later write is ENOSPC
+    os.close(full_fd)
+    from coachbot.session.events import Event
+
+    rec.write(Event("coach_utterance", 1, {"text": "x" * 100_000}), 1)
+    with pytest.raises(LogError, match="ok.mcap: cannot write the session log: No space left on device"):
+        rec.flush()
+    rec.close()  # already closed by the failure: no second error
+    assert rec.closed
+    assert read_log(tmp_path / "ok.mcap").metadata["coachbot"] == {"scenario": "x"}  # what was flushed stays

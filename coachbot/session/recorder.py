@@ -89,6 +89,8 @@ def check_log_path(path: str | Path, *, overwrite: bool = False) -> Path:
         raise LogError(f"{path}: {folder} is a file, not a folder; expected a file path in a folder")
     if folder.is_dir() and not os.access(folder, os.W_OK | os.X_OK):
         raise LogError(f"{path}: cannot write in the folder {folder} (permission denied)")
+    if path.exists() and not path.is_file():  # a FIFO or a device: never opened, never unlinked by --overwrite
+        raise LogError(f"{path}: not a regular file (a FIFO, socket or device); expected a file path for the log")
     if path.exists() and not overwrite:
         raise LogError(f"{path}: a file is already there; refusing to overwrite it "
                        "(give a new path, or --overwrite to replace it)")
