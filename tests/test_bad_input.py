@@ -496,3 +496,39 @@ def test_a_full_disk_is_one_line_and_keeps_what_was_flushed(capsys, tmp_path, go
     rec.close()  # already closed by the failure: no second error
     assert rec.closed
     assert read_log(tmp_path / "ok.mcap").metadata["coachbot"] == {"scenario": "x"}  # what was flushed stays
+
+
+# --------------------------------------------------------------------------- hypothesis: every loader
+@pytest.mark.parametrize("scenario,name", ONE_FORMAT_PER_SCENARIO)
+def test_random_damage_to_every_domain_format_is_accepted_or_one_line(tmp_path, scenario, name):
+    """Byte flips, inserted bytes and truncations at random offsets: success, or one line naming the file."""
+    import contextlib
+    import io
+
+    original = domain_file(scenario).read_bytes()
+    bad = tmp_path / f"{name}.toml"
+
+    @settings(max_examples=25, deadline=None, derandomize=True)
+    @given(data=st.data())
+    def check(data):
+        raw = bytearray(original)
+        for _ in range(data.draw(st.integers(1, 3))):
+            at = data.draw(st.integers(0, len(raw) - 1))
+            how = data.draw(st.sampled_from(["flip", "insert", "cut"]))
+            if how == "flip":
+                raw[at] ^= data.draw(st.integers(1, 255))
+            elif how == "insert":
+                raw[at:at] = data.draw(st.binary(min_size=1, max_size=8))
+            else:
+                del raw[at:]
+                break
+        bad.write_bytes(bytes(raw))
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            rc = main(["parse", "--scenario", str(bad), "hello"])
+        assert rc in (0, 2), err.getvalue()
+        if rc == 2:
+            lines = err.getvalue().strip().splitlines()
+            assert len(lines) == 1 and str(bad) in lines[0], err.getvalue()
+
+    check()
