@@ -374,6 +374,9 @@ def test_inspect_prints_no_escape_sequences_and_no_markup(capsys, tmp_path, good
             assert "\x1b" not in out and "\x07" not in out
             assert name in out  # the name as it is, markup not interpreted
         assert "[/x]" in run(capsys, "inspect", str(bad))[1]
+        rc, out, err = run(capsys, "eval", str(bad))  # eval's tables and notes too
+        assert rc == 0, err
+        assert "\x1b" not in out and "[/x]" in out
 
 
 # --------------------------------------------------------------------------- nothing is overwritten

@@ -67,6 +67,7 @@ def _cell(value: Any) -> str:
 def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
 
+    from coachbot.errors import markup_safe  # log contents and names are data: no markup, no escapes
     from coachbot.tables import print_table
 
     console = Console()
@@ -78,16 +79,16 @@ def _print_tables(result: dict[str, Any]) -> None:
         used = [c for c in columns if any(r.get(c) not in (None, {}) for r in rows)]
         rows = [{**r, "path": Path(r["path"]).name} if "path" in r else r for r in rows]
         print_table(console, title, rows, used, keys=[c for c in ("path", "scenario", "condition") if c in used][:2],
-                    headers=HEADERS, cell=lambda c, v: _cell(v), right=lambda c: c not in text)
+                    headers=HEADERS, cell=lambda c, v: markup_safe(_cell(v)), right=lambda c: c not in text)
 
     show("sessions", result["sessions"], SESSION_COLUMNS)
     show("pooled per scenario x condition", result["pooled"], POOLED_COLUMNS)
     console.print(f"truncated logs: {result['truncated']} (evaluated up to the break)")
     for s in result["sessions"]:
         if s["truncated"]:
-            console.print(f"[yellow]{s['path']}: {s['error']}[/yellow]")
+            console.print(f"[yellow]{markup_safe(s['path'])}: {markup_safe(s['error'])}[/yellow]")
     for e in result["errors"]:
-        console.print(f"[red]{e['error']}[/red]")
+        console.print(f"[red]{markup_safe(e['error'])}[/red]")
 
 
 def _check_target(flag: str, path: str, overwrite: bool, inputs: list[Path]) -> None:
