@@ -67,7 +67,9 @@ def _cell(value: Any) -> str:
 def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
 
-    from coachbot.errors import markup_safe  # log contents and names are data: no markup, no escapes
+    from coachbot.errors import (
+        markup_safe,  # log contents and names are data: no markup, no escapes
+    )
     from coachbot.tables import print_table
 
     console = Console()
