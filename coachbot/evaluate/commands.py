@@ -67,10 +67,10 @@ def _cell(value: Any) -> str:
 def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
 
-    from coachbot.errors import (
-        markup_safe,  # log contents and names are data: no markup, no escapes
-    )
+    from coachbot.errors import markup_safe
     from coachbot.tables import print_table
+
+    # log contents and names are data: markup escaped, control characters shown as \xNN
 
     console = Console()
     text = {"path", "scenario", "condition", "outcome", "outcomes"}
