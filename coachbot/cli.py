@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from coachbot import __version__
-from coachbot.errors import CoachbotError, LogError
+from coachbot.errors import CoachbotError, LogError, read_text
+from coachbot.limits import MAX_GENERATED, MAX_MAP_SIDE
 
 
 def _print_json(obj: Any) -> None:
@@ -33,24 +34,44 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _int_at_least(low: int, expected: str) -> Callable[[str], int]:
-    """An argparse ``type`` for a whole number >= ``low``; ``expected`` words the rule for the error."""
+def _int_at_least(low: int, expected: str, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type`` for a whole number >= ``low`` (and <= ``high``); ``expected`` words the rule.
+
+    The digits are counted before int() (coachbot.limits.MAX_DIGITS), so a huge number is an error, not
+    an OverflowError or a ValueError from Python's int-string limit.
+    """
+    from coachbot.limits import MAX_DIGITS
 
     def parse(text: str) -> int:
+        shown = text if len(text) <= 30 else f"{text[:30]}... ({len(text)} characters)"
+        if len(text.strip().lstrip("+-")) > MAX_DIGITS:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {shown!r} (more than {MAX_DIGITS} digits)")
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {shown!r}") from None
         if value < low:
             raise argparse.ArgumentTypeError(f"expected {expected}, got {value}")
+        if high is not None and value > high:
+            raise argparse.ArgumentTypeError(f"expected {expected} and at most {high}, got {value}")
         return value
 
     return parse
 
 
 _count = _int_at_least(0, "a whole number, 0 or more")
+_generated = _int_at_least(0, "a whole number, 0 or more", MAX_GENERATED)
 _seed = _count
 _positive = _int_at_least(1, "a whole number, 1 or more")
+
+
+def _log_arg(args: argparse.Namespace) -> Path | None:
+    """``--log`` as a path (None if not given); ``--log ""`` is an error, never a silent fallback to logs/."""
+    if args.log is None:
+        return None
+    if not args.log.strip():
+        raise LogError("--log: empty path; expected a file path for the session log, e.g. logs/session.mcap")
+    return Path(args.log)
 
 
 def _log_target(path: Path, overwrite: bool) -> Path:
@@ -98,7 +119,7 @@ def _play(args: argparse.Namespace) -> int:
         if target is None:
             return 0
     session = open_scenario(target, seed=args.seed, condition=args.condition)
-    log = _log_target(Path(args.log) if args.log else default_log_path(session.scenario, args.seed), args.overwrite)
+    log = _log_target(_log_arg(args) or default_log_path(session.scenario, args.seed), args.overwrite)
     if args.headless or not sys.stdout.isatty():
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
@@ -111,6 +132,7 @@ def _play(args: argparse.Namespace) -> int:
 def _headless(session, log: Path, *, json_output: bool = False) -> int:
     """Play the session without a terminal UI: autoplay, and ask the coach why when it speaks."""
     from rich.console import Console
+    from rich.markup import escape
 
     from coachbot.session.driver import SessionRunner
     from coachbot.session.printer import print_events
@@ -133,7 +155,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
             print_events(console, events, steps=True)
         print_events(console, runner.step(UserTurn.say("where are you?")))
         end = next((e.data for e in reversed(runner.events) if e.kind in ("episode_end", "repair_end")), {})
-    console.print(f"[dim]session log: {log}[/dim]")
+    console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if json_output:
         _print_json({"scenario": session.scenario, "seed": session.seed, "log": str(log),
                      "outcome": end.get("outcome"), "steps": end.get("steps"), "return": end.get("return"),
@@ -160,9 +182,11 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
     else:
         from rich.console import Console
 
+        from coachbot.errors import markup_safe
+
         console = Console()
         if report.truncated:
-            console.print(f"[yellow]{report.truncated}; compared what was read[/yellow]")
+            console.print(f"[yellow]{markup_safe(report.truncated)}; compared what was read[/yellow]")
         if report.wordnet_note:
             console.print(f"[yellow]{report.wordnet_note}: answers that ground names may differ[/yellow]")
         if report.identical:
@@ -171,13 +195,14 @@ def _replay_log(path: Path, args: argparse.Namespace) -> int:
         else:
             diff = report.first_difference or {}
             console.print(f"[red]diverged[/red] at event {diff.get('index')}")
-            console.print(f"  expected: {json.dumps(diff.get('expected'), sort_keys=True)}")
-            console.print(f"  got:      {json.dumps(diff.get('got'), sort_keys=True)}")
+            console.print(f"  expected: {markup_safe(json.dumps(diff.get('expected'), sort_keys=True))}")
+            console.print(f"  got:      {markup_safe(json.dumps(diff.get('got'), sort_keys=True))}")
     return 0 if report.identical else 1
 
 
 def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
     from rich.console import Console
+    from rich.markup import escape
 
     from coachbot.session.driver import default_log_path
     from coachbot.session.printer import print_events
@@ -186,27 +211,33 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
 
     transcript = load_transcript(path)
     scenario = transcript.scenario.partition(":")[0]
-    log = _log_target(Path(args.log) if args.log else default_log_path(Path(scenario).stem, transcript.seed),
+    log = _log_target(_log_arg(args) or default_log_path(Path(scenario).stem, transcript.seed),
                       args.overwrite)
     console = Console(stderr=args.json)
-    console.rule(f"{path} · {transcript.scenario} · seed {transcript.seed}")
+    console.rule(f"{escape(str(path))} · {escape(transcript.scenario)} · seed {transcript.seed}")
     results, failed = [], None
     for result in run_transcript(transcript, log):
         results.append(result)
         print_events(console, result.events)
         if not result.ok and failed is None:
             failed = result
-            console.print(f"[red]divergence at turn {result.number} ({result.label})[/red]")
-            console.print(f"  expected: {list(result.expected or [])}")
-            console.print(f"  got:      {result.got}")
-            if args.check:
+            console.print(f"[red]divergence at turn {result.number} ({escape(result.label)})[/red]")
+            console.print(f"  expected: {escape(str(list(result.expected or [])))}")
+            console.print(f"  got:      {escape(str(result.got))}")
+            if args.check and not args.update:  # --update plays every turn, so it can rewrite every turn
                 break
     if args.update:
+        played, total = len(results) - 1, len(transcript.turns)
+        if played != total:  # never write a transcript with fewer turns than it had
+            raise CoachbotError(f"{path}: --update played {played} of its {total} turns; refusing to rewrite it "
+                                "with fewer turns (the file is unchanged)")
+        changed = sum(1 for r in results if not r.ok)
         per_turn = [r.got for r in results[1:]]
         path.write_text(dump_transcript(transcript, results[0].got, per_turn), encoding="utf-8")
-        console.print(f"[yellow]updated expected lines in {path}[/yellow]")
+        console.print(f"[yellow]updated expected lines in {escape(str(path))}: all {_counted(total, 'turn')} "
+                      f"kept, {changed} changed[/yellow]")
         failed = None
-    console.print(f"[dim]session log: {log}[/dim]")
+    console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if args.json:
         _print_json({"transcript": str(path), "ok": failed is None, "turns": len(results) - 1, "log": str(log),
                      "divergence": None if failed is None else
@@ -307,12 +338,23 @@ def _generate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from coachbot.sim.evacuation.building import parse_building
+
+    if args.output is not None:  # refuse before any work: nothing is replaced silently
+        out = Path(args.output)
+        if not args.output or out.is_dir():
+            raise CoachbotError(f"-o {args.output!r}: expected a file path for the building")
+        if out.exists() and not args.overwrite:
+            raise CoachbotError(f"-o {args.output}: a file is already there; refusing to overwrite it "
+                                "(give a new path, or --overwrite to replace it)")
     from coachbot.sim.evacuation.generate import generate_building
 
     text = generate_building(np.random.default_rng(args.seed), height=args.size, width=args.size, rooms=args.rooms,
                              hallways=args.hallways, exits=args.exits, fires=args.fires,
                              name=args.name or f"Generated building (seed {args.seed})")
     b = parse_building(text, args.output or "<generated>")
+    if len(b.fires) < args.fires:  # never fewer silently
+        print(f"coachbot: note: placed {_counted(len(b.fires), 'fire')} of the {args.fires} asked for "
+              f"(no more fit while some exit stays reachable from the start)", file=sys.stderr)
     if args.output:
         try:
             Path(args.output).write_text(text, encoding="utf-8")
@@ -347,12 +389,14 @@ def _inspect(args: argparse.Namespace) -> int:
     else:
         from rich.console import Console
 
+        from coachbot.errors import markup_safe
         from coachbot.session.printer import print_events
 
         console = Console()
-        console.print(f"{contents.path}: {_counted(len(contents.events), 'event')}, "
-                      + ("complete" if contents.complete else f"[yellow]{contents.error}[/yellow]"))
-        console.print(f"metadata: {contents.metadata.get('coachbot', {})}")
+        # a log and its name are data: control characters shown as \xNN, Rich markup escaped
+        console.print(f"{markup_safe(contents.path)}: {_counted(len(contents.events), 'event')}, "
+                      + ("complete" if contents.complete else f"[yellow]{markup_safe(contents.error)}[/yellow]"))
+        console.print(f"metadata: {markup_safe(contents.metadata.get('coachbot', {}))}")
         print_events(console, [e for _, e in contents.events])
     return 0
 
@@ -374,21 +418,32 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
                      "turn_plan": plan})
         return 0
     from rich.console import Console
+    from rich.text import Text
 
+    from coachbot.errors import markup_safe, printable
     from coachbot.explain.guard import describe as guard_lines
     from coachbot.session.printer import print_events
 
     console = Console()
-    console.print(f"{contents.path}: turn {turn}")
+    console.print(f"{markup_safe(contents.path)}: turn {turn}")
     print_events(console, events, steps=True)
     for e in events:
         if e.kind == "decision":
-            console.print(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}", style="dim")
-            for line in guard_lines(e.data.get("numbers") or {}):
-                console.print(f"  {line}", style="dim", markup=False)
-    lines = explain_plan(plan) if plan is not None else ["(this log has no turn_plan record: written before the turn manager)"]
+            console.print(Text(printable(f"  decision: speak={e.data.get('speak')} {e.data.get('reason', '')}"),
+                               style="dim"))
+            try:
+                checked = guard_lines(e.data.get("numbers") or {})
+            except (KeyError, TypeError, ValueError, AttributeError):  # a damaged record: show the rest
+                checked = ["(the guard's numbers in this decision are damaged)"]
+            for line in checked:
+                console.print(Text(printable(f"  {line}"), style="dim"))
+    try:
+        lines = explain_plan(plan) if plan is not None else [
+            "(this log has no turn_plan record: written before the turn manager)"]
+    except Exception as exc:  # a damaged turn_plan record: say so, show the rest
+        lines = [f"(the turn_plan record is damaged: {type(exc).__name__}: {exc})"]
     for line in lines:
-        console.print(f"  {line}", style="yellow")
+        console.print(Text(printable(f"  {line}"), style="yellow"))
     return 0
 
 
@@ -413,7 +468,7 @@ def _parse(args: argparse.Namespace) -> int:
     parser = Parser(load_vocabulary(args.scenario))
     if args.file:
         try:
-            lines = Path(args.file).read_text(encoding="utf-8").splitlines()
+            lines = read_text(args.file).splitlines()
         except OSError as exc:
             raise CoachbotError(f"cannot read {args.file}: {exc.strerror or exc}") from exc
         _print_json([parser.parse(line).to_data() for line in lines])
@@ -560,6 +615,7 @@ def build_parser() -> argparse.ArgumentParser:
     evl.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
     evl.add_argument("--svg", help="write an SVG report here (default: none)")
     evl.add_argument("--html", help="write an HTML report here (default: none)")
+    evl.add_argument("--overwrite", action="store_true", help="replace the files at --svg/--html if there are any")
     evl.add_argument("--json", action="store_true", help=JSON_HELP)
     evl.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     evl.set_defaults(func=_eval)
@@ -590,14 +646,15 @@ def build_parser() -> argparse.ArgumentParser:
                   "coachbot play my_building.toml")
     gen.add_argument("kind", choices=["evacuation"], metavar="KIND", help="what to generate: evacuation (the only kind so far)")
     gen.add_argument("--seed", type=_seed, default=0, help="random seed: the same seed gives the same building")
-    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more"), default=40,
+    gen.add_argument("--size", type=_int_at_least(7, "a side length of 7 or more", MAX_MAP_SIDE), default=40,
                      help="side length of the square map, in cells (7 or more)")
-    gen.add_argument("--rooms", type=_count, default=10, help="rooms to carve")
-    gen.add_argument("--hallways", type=_count, default=40, help="straight corridor segments to carve")
-    gen.add_argument("--exits", type=_positive, default=5, help="exits on the outer wall")
-    gen.add_argument("--fires", type=_count, default=6, help="fires to place")
+    gen.add_argument("--rooms", type=_generated, default=10, help="rooms to carve")
+    gen.add_argument("--hallways", type=_generated, default=40, help="straight corridor segments to carve")
+    gen.add_argument("--exits", type=_int_at_least(1, "a whole number, 1 or more", MAX_GENERATED), default=5, help="exits on the outer wall")
+    gen.add_argument("--fires", type=_generated, default=6, help="fires to place")
     gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
     gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")
+    gen.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
     gen.add_argument("--json", action="store_true", help="print a JSON summary; without -o the TOML is in it, "
                      "under \"toml\"")
     gen.set_defaults(func=_generate)
@@ -727,6 +784,38 @@ def _error_line(exc: CoachbotError) -> str:
     return text
 
 
+def _error(text: str) -> None:
+    """The one-line error on stderr: control characters shown as \\xNN, a newline never splits it."""
+    from coachbot.errors import printable
+
+    print(f"coachbot: error: {printable(text).replace(chr(10), ' ')}", file=sys.stderr)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP (closing the terminal) while a session runs: unwinds like Ctrl-C, so the
+    session log is closed with its summary and footer (``SessionRunner``'s ``with`` and ``finally``)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise Terminated(signum)
+
+
+def close_logs_on_signals() -> None:
+    """Make SIGTERM and SIGHUP raise :class:`Terminated` (main thread only; commands that write a log)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), _raise_terminated)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = _with_eval_logs(list(sys.argv[1:] if argv is None else argv))
@@ -744,17 +833,35 @@ def main(argv: list[str] | None = None) -> int:
             progress.configure(quiet=args.quiet or getattr(args, "json", False) or getattr(args, "csv", False))
         if getattr(args, "csv", False):
             return _run_csv(args)
+        if args.command in ("play", "replay"):  # they write a session log: a closed terminal closes it too
+            close_logs_on_signals()
         return int(args.func(args) or 0)
     except CoachbotError as exc:
-        print(f"coachbot: error: {_error_line(exc)}", file=sys.stderr)
+        _error(_error_line(exc))
         return 2
     except (FileNotFoundError, NotADirectoryError, IsADirectoryError) as exc:
         # A file a command needs is not there (bad input or incomplete data): one line, never a traceback.
         from coachbot.paths import where
 
         name = exc.filename or "a file"
-        print(f"coachbot: error: {name}: {exc.strerror or exc}{where(name) if exc.filename else ''}", file=sys.stderr)
+        _error(f"{name}: {exc.strerror or exc}{where(name) if exc.filename else ''}")
         return 2
+    except OSError as exc:  # no permission, no space left, a name too long ...: one line naming the file
+        _error(f"{exc.filename or 'a file'}: {exc.strerror or exc}")
+        return 2
+    except (RecursionError, UnicodeDecodeError) as exc:  # last resort: a parser no loader words for this
+        from coachbot import errors
+
+        where = f"{errors.LAST_READ}: " if errors.LAST_READ else ""
+        what = ("nested too deeply to read (RecursionError)" if isinstance(exc, RecursionError)
+                else f"not UTF-8 text ({exc.reason})")
+        _error(f"{where}{what}")
+        return 2
+    except Terminated as exc:
+        import signal
+
+        print(f"coachbot: {signal.Signals(exc.signum).name}: stopped; the session log was closed", file=sys.stderr)
+        return 128 + exc.signum
     except KeyboardInterrupt:
         print("coachbot: interrupted", file=sys.stderr)
         return 130

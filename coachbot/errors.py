@@ -67,3 +67,69 @@ class GenerationError(CoachbotError, ValueError):
 
 class SolverFailed(CoachbotError):
     """An optimisation solver is missing or failed; the message carries the fix."""
+
+
+class NotText(DomainError):
+    """An input file is not UTF-8 text, too big, or not a regular file (a FIFO, a device).
+
+    A :class:`DomainError` (path, line), so loaders that word their own file errors need no change.
+    """
+
+
+#: The input file :func:`read_text` read last: the CLI's last-resort error line names it when a
+#: parser fails in a way no loader words (e.g. ``RecursionError`` from 100,000 nested TOML tables).
+LAST_READ: str | None = None
+
+
+def decode_utf8(data: bytes, name: str | Path) -> str:
+    """``data`` as UTF-8 text; bad bytes raise :class:`NotText` naming ``name``, the line and the offset."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise NotText(name, f"not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+                            "expected a UTF-8 encoded file", line=line) from None
+
+
+def read_text(path: str | Path) -> str:
+    """Read a UTF-8 text input file: one line naming the file for bad bytes, never a traceback or a hang.
+
+    A FIFO or device is refused before it is opened (reading one would block for ever). ``OSError``
+    (missing file, no permission) propagates as from :meth:`Path.read_text`, for the caller to word.
+    """
+    import stat
+
+    global LAST_READ
+    p = Path(path)
+    LAST_READ = str(p)
+    try:
+        mode = p.stat().st_mode
+    except OSError:
+        mode = None  # let read_bytes raise the real error
+    if mode is not None and not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+        raise NotText(p, "not a regular file (a FIFO, socket or device); expected a text file")
+    from coachbot.limits import MAX_INPUT_BYTES
+
+    if mode is not None and stat.S_ISREG(mode) and p.stat().st_size > MAX_INPUT_BYTES:
+        raise NotText(p, f"is {p.stat().st_size} bytes; input files are at most {MAX_INPUT_BYTES} bytes "
+                         "(coachbot.limits)")
+    return decode_utf8(p.read_bytes(), p)
+
+
+_CONTROL = {c: f"\\x{c:02x}" for c in (*range(0x00, 0x09), *range(0x0b, 0x20), 0x7f, *range(0x80, 0xa0))}
+
+
+def printable(text: object) -> str:
+    """``text`` safe to print on a terminal: control characters (ESC, BEL, CR, C1 ...) shown as ``\\xNN``.
+
+    A log or a file name is data, not terminal commands: printed raw, ``\\x1b]0;title\\x07`` would set
+    the window title and ``\\x1b[2J`` clear the screen. Tabs and newlines are kept.
+    """
+    return str(text).translate(_CONTROL)
+
+
+def markup_safe(text: object) -> str:
+    """``text`` for a Rich markup string: :func:`printable`, then ``[`` escaped (``rich.markup.escape``)."""
+    from rich.markup import escape
+
+    return escape(printable(text))

@@ -67,7 +67,10 @@ def _cell(value: Any) -> str:
 def _print_tables(result: dict[str, Any]) -> None:
     from rich.console import Console
 
+    from coachbot.errors import markup_safe
     from coachbot.tables import print_table
+
+    # log contents and names are data: markup escaped, control characters shown as \xNN
 
     console = Console()
     text = {"path", "scenario", "condition", "outcome", "outcomes"}
@@ -78,16 +81,33 @@ def _print_tables(result: dict[str, Any]) -> None:
         used = [c for c in columns if any(r.get(c) not in (None, {}) for r in rows)]
         rows = [{**r, "path": Path(r["path"]).name} if "path" in r else r for r in rows]
         print_table(console, title, rows, used, keys=[c for c in ("path", "scenario", "condition") if c in used][:2],
-                    headers=HEADERS, cell=lambda c, v: _cell(v), right=lambda c: c not in text)
+                    headers=HEADERS, cell=lambda c, v: markup_safe(_cell(v)), right=lambda c: c not in text)
 
     show("sessions", result["sessions"], SESSION_COLUMNS)
     show("pooled per scenario x condition", result["pooled"], POOLED_COLUMNS)
     console.print(f"truncated logs: {result['truncated']} (evaluated up to the break)")
     for s in result["sessions"]:
         if s["truncated"]:
-            console.print(f"[yellow]{s['path']}: {s['error']}[/yellow]")
+            console.print(f"[yellow]{markup_safe(s['path'])}: {markup_safe(s['error'])}[/yellow]")
     for e in result["errors"]:
-        console.print(f"[red]{e['error']}[/red]")
+        console.print(f"[red]{markup_safe(e['error'])}[/red]")
+
+
+def _check_target(flag: str, path: str, overwrite: bool, inputs: list[Path]) -> None:
+    """Refuse, before any work, a report path that is a folder, one of the logs read, or (without
+    ``--overwrite``) any existing file: nothing is replaced silently."""
+    p = Path(path)
+    if not path:
+        raise CoachbotError(f"{flag}: empty path; expected a file to write the report to")
+    if p.is_dir():
+        raise CoachbotError(f"{flag} {path}: is a folder; expected a file path for the report")
+    if p.exists():
+        if any(p.resolve() == q.resolve() for q in inputs):
+            raise CoachbotError(f"{flag} {path}: is one of the session logs being evaluated; "
+                                "refusing to overwrite it (give another path)")
+        if not overwrite:
+            raise CoachbotError(f"{flag} {path}: a file is already there; refusing to overwrite it "
+                                "(give a new path, or --overwrite to replace it)")
 
 
 def _write(flag: str, path: str, text: str) -> None:
@@ -103,6 +123,9 @@ def eval_command(args) -> int:
     from coachbot.evaluate.report import html_report, svg_report
 
     paths = _expand(list(args.targets))
+    for flag in ("svg", "html"):
+        if getattr(args, flag, None) is not None:
+            _check_target(f"--{flag}", getattr(args, flag), getattr(args, "overwrite", False), paths)
     want_report = bool(getattr(args, "svg", None) or getattr(args, "html", None))
     result = evaluate_logs(paths, workers=getattr(args, "workers", None), with_domain=want_report)
     if not result["sessions"]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coachbot.errors import DomainError
+from coachbot.errors import DomainError, read_text
 from coachbot.paths import domains_dir
 
 OBSERVATIONS = ("bayes", "thesis")
@@ -155,7 +155,7 @@ class Reader:
             self.fail(key, f"expected a number in {lo or '(-inf'}, {hi or 'inf)'}, got {v!r}")
         return float(v)
 
-    def integer(self, key: str, default: int | None = None, *, low: int = 0) -> int:
+    def integer(self, key: str, default: int | None = None, *, low: int = 0, high: int | None = None) -> int:
         if key not in self.table:
             if default is None:
                 self.fail(key, f"missing required integer `{key}`")
@@ -163,6 +163,8 @@ class Reader:
         v = self.table[key]
         if isinstance(v, bool) or not isinstance(v, int) or v < low:
             self.fail(key, f"expected an integer >= {low}, got {v!r}")
+        if high is not None and v > high:
+            self.fail(key, f"expected an integer <= {high}, got {v!r}")
         return int(v)
 
     def string(self, key: str, default: str | None = None, *, choices: tuple[str, ...] | None = None) -> str:
@@ -250,7 +252,7 @@ def load_compliance(path: str | Path | None = None) -> Compliance:
     p = Path(path) if path is not None else compliance_path()
     if not p.is_file():
         raise DomainError(p, "compliance model file not found")
-    text = p.read_text(encoding="utf-8")
+    text = read_text(p)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
