@@ -349,7 +349,7 @@ def _generate(args: argparse.Namespace) -> int:
     from coachbot.sim.evacuation.generate import generate_building
 
     text = generate_building(np.random.default_rng(args.seed), height=args.size, width=args.size, rooms=args.rooms,
-                             hallways=args.hallways, exits=args.exits, fires=args.fires,
+                             hallways=args.hallways, exits=args.exits, fires=args.fires, fire_placement=args.fire_placement,
                              name=args.name or f"Generated building (seed {args.seed})")
     b = parse_building(text, args.output or "<generated>")
     if len(b.fires) < args.fires:  # never fewer silently
@@ -650,8 +650,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="side length of the square map, in cells (7 or more)")
     gen.add_argument("--rooms", type=_generated, default=10, help="rooms to carve")
     gen.add_argument("--hallways", type=_generated, default=40, help="straight corridor segments to carve")
-    gen.add_argument("--exits", type=_int_at_least(1, "a whole number, 1 or more", MAX_GENERATED), default=5, help="exits on the outer wall")
+    gen.add_argument("--exits", type=_int_at_least(1, "a whole number, 1 or more", MAX_GENERATED), default=5,
+                     help="exits on the outer wall")
     gen.add_argument("--fires", type=_generated, default=6, help="fires to place")
+    gen.add_argument("--fire-placement", choices=["route", "uniform"], default="route",
+                     help="route: the first fire across the shortest route from the start to its nearest exit; "
+                     "uniform: every fire uniformly at random, as in the thesis")
     gen.add_argument("--name", help="the building's name (default: \"Generated building (seed N)\")")
     gen.add_argument("-o", "--output", help="write the building here (default: the TOML on stdout)")
     gen.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")

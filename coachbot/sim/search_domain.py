@@ -236,6 +236,7 @@ def parse_search_domain(text: str, path: str, *, scenario: str, goal_action: str
         scenario=scenario, name=str(name), path=str(path), source=text, passable=passable, targets=marked,
         n_targets=n_targets, human_start=human, drone_starts=tuple(starts),
         fp=get("sensor", "false_positive", float, prob), fn=get("sensor", "false_negative", float, prob),
-        drones=n_drones, speed=get("drones", "speed", int, at_most(MAX_SPEED)), max_turns=get("game", "max_turns", int, at_most(MAX_STEPS)),
+        drones=n_drones, speed=get("drones", "speed", int, at_most(MAX_SPEED)),
+        max_turns=get("game", "max_turns", int, at_most(MAX_STEPS)),
         found_points=get("game", "found_points", float, points), lost_points=get("game", "lost_points", float, points),
         planner=planner, voi=voi, chooser=chooser)

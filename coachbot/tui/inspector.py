@@ -19,6 +19,7 @@ from textual.containers import VerticalScroll
 from textual.widgets import Static
 
 from coachbot.dialogue.turn_manager import explain_plan
+from coachbot.explain.guard import describe as guard_lines
 from coachbot.session.events import Event
 from coachbot.tui.lines import line
 
@@ -83,7 +84,8 @@ def inspector_lines(events: list[Event]) -> list[Text]:
         short = summary(numbers)
         if short is not None:
             out.append(Text(short, style="bold"))
-        out += [Text(f"  {k}: {_fmt(v)}") for k, v in numbers.items() if v is not None]
+        out += [Text(f"  {k}: {_fmt(v)}") for k, v in numbers.items() if v is not None and k != "guard"]
+        out += [Text(f"  {text}") for text in guard_lines(numbers)]  # what the guard checked, one line each
         out += [Text(f"  {k}: {_fmt(v)}") for k, v in data.items() if k not in ("speak", "reason", "numbers")]
     for kind in DETAIL_KINDS:
         event = last.get(kind)
