@@ -445,6 +445,9 @@ def _examples(*lines: str) -> str:
 JSON_HELP = "print one JSON object on stdout instead of tables (messages go to stderr)"
 CSV_HELP = "print CSV on stdout instead of tables: the rows of --json's object, nested values as JSON text"
 QUIET_HELP = "no progress bar (there is none anyway with --json, or when stderr is not a terminal)"
+CLUSTER_HELP = ("run the tasks on the Dask scheduler at tcp://HOST:PORT, see docs/scale.md (default: "
+                "$COACHBOT_CLUSTER, else local processes)")
+SHARED_FS_HELP = "with --cluster: the workers see this machine's files at the same absolute paths (--logs, LOG...)"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -509,7 +512,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = command("study", "simulated studies with the thesis's conditions",
                  "coachbot study rare --participants 30 --workers 2",
-                 "coachbot study soak --sessions 100 --json > soak.json",
+                 "coachbot study soak --sessions 100 --cluster tcp://127.0.0.1:8786 --json > soak.json",
                  "coachbot study justification --logs runs/ --overwrite")
     st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"], metavar="NAME",
                     help="the study: " + ", ".join(sorted(STUDIES)))
@@ -517,6 +520,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="simulated participants (default: the study's own number)")
     st.add_argument("--sessions", type=_positive, default=None, help="sessions, for the soak run (default: 1000)")
     st.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    st.add_argument("--cluster", default=None, help=CLUSTER_HELP)
+    st.add_argument("--shared-fs", action="store_true", help=SHARED_FS_HELP)
     st.add_argument("--seed", type=_seed, default=0, help="random seed of the whole study")
     st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play "
                     "sessions; default: no logs)")
@@ -555,6 +560,8 @@ def build_parser() -> argparse.ArgumentParser:
     evl.add_argument("targets", nargs="*", metavar="LOG",
                      help="LOG.mcap files or folders of them (default: $COACHBOT_LOG_DIR, else ./logs)")
     evl.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    evl.add_argument("--cluster", default=None, help=CLUSTER_HELP)
+    evl.add_argument("--shared-fs", action="store_true", help=SHARED_FS_HELP)
     evl.add_argument("--svg", help="write an SVG report here (default: none)")
     evl.add_argument("--html", help="write an HTML report here (default: none)")
     evl.add_argument("--json", action="store_true", help=JSON_HELP)
@@ -633,7 +640,7 @@ def build_parser() -> argparse.ArgumentParser:
 METAVARS = {"seed": "S", "participants": "N", "sessions": "N", "workers": "W", "trials": "N", "turn": "N",
             "size": "N", "rooms": "N", "hallways": "N", "exits": "N", "fires": "N", "log": "FILE", "logs": "DIR",
             "svg": "FILE", "html": "FILE", "output": "FILE", "file": "FILE", "explanations": "FILE",
-            "explanation": "TEXT", "name": "TEXT", "condition": "C", "scenario": "S"}
+            "explanation": "TEXT", "name": "TEXT", "condition": "C", "scenario": "S", "cluster": "URL"}
 
 
 def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -> None:
@@ -739,6 +746,10 @@ def main(argv: list[str] | None = None) -> int:
             from coachbot import progress
 
             progress.configure(quiet=args.quiet or getattr(args, "json", False) or getattr(args, "csv", False))
+        if hasattr(args, "cluster"):  # study, eval logs: local pool or a Dask scheduler (coachbot.pool)
+            from coachbot import pool
+
+            pool.configure(cluster=args.cluster, shared_fs=args.shared_fs)
         if getattr(args, "csv", False):
             return _run_csv(args)
         return int(args.func(args) or 0)

@@ -1,4 +1,4 @@
-"""Evaluate many session logs: read each once, compute its measures, on a local process pool.
+"""Evaluate many session logs: read each once, compute its measures, on a local process pool or a Dask cluster.
 
 A log that is truncated or corrupt part-way still counts: its events up to the break are
 evaluated and the session is marked ``truncated`` with the reader's reason. Only a file that is
@@ -43,12 +43,44 @@ def evaluate_log(path: str | Path, *, with_domain: bool = False) -> dict[str, An
     return out
 
 
-def _task(args: tuple[str, bool]) -> dict[str, Any]:
-    path, with_domain = args
+def _task(args: tuple) -> dict[str, Any]:
+    """``(path, with_domain[, source])``: ``source`` is the log's bytes (shipped to a cluster worker) or
+    the path this worker reads it by (``--shared-fs``); ``path`` is what the results call it."""
+    path, with_domain, *source = args
+    if not source:
+        try:
+            return evaluate_log(path, with_domain=with_domain)
+        except LogError as exc:
+            return {"path": path, "failed": str(exc)}
+    import tempfile
+
+    data = source[0]
+    with tempfile.TemporaryDirectory(prefix="coachbot-eval-") as tmp:
+        where = data
+        if isinstance(data, bytes):
+            where = str(Path(tmp) / Path(path).name)
+            Path(where).write_bytes(data)
+        try:
+            out = evaluate_log(where, with_domain=with_domain)
+        except LogError as exc:
+            return {"path": path, "failed": str(exc).replace(str(where), path)}
+    out["path"] = path
+    return out
+
+
+def _ship(task: tuple[str, bool]) -> tuple:
+    """Before a task goes to a cluster worker: the log's bytes travel with it (no shared filesystem)."""
+    path, with_domain = task
     try:
-        return evaluate_log(path, with_domain=with_domain)
-    except LogError as exc:
-        return {"path": path, "failed": str(exc)}
+        data = Path(path).read_bytes()
+    except OSError:
+        return task  # the worker reports it the way a local run does
+    return (path, with_domain, data)
+
+
+def _shared(task: tuple[str, bool]) -> tuple:
+    """``--shared-fs``: the worker reads the log itself, by its absolute path."""
+    return (task[0], task[1], str(Path(task[0]).resolve()))
 
 
 def evaluate_logs(paths: list[str | Path], *, workers: int | None = None,
@@ -57,7 +89,8 @@ def evaluate_logs(paths: list[str | Path], *, workers: int | None = None,
 
     Args:
         paths: Log files, evaluated in this order (results keep it whatever the worker count).
-        workers: Worker processes (default: all cores; 1 runs in this process).
+        workers: Local worker processes (default: all cores; 1 runs in this process); with a cluster
+            (:mod:`coachbot.pool`) the logs go to its workers as bytes.
         with_domain: Keep each log's attached domain file (for the SVG/HTML report).
 
     Returns:
@@ -65,10 +98,13 @@ def evaluate_logs(paths: list[str | Path], *, workers: int | None = None,
     """
     tasks = [(str(p), with_domain) for p in paths]
     workers = workers or os.cpu_count() or 1
-    from coachbot.pool import pool_map
+    from coachbot import pool as executors
 
-    results = pool_map(_task, tasks, workers, chunksize=max(1, len(tasks) // (workers * 8)), serial_below=POOL_MIN,
-                       label="eval: logs")
+    # On a cluster the logs travel as bytes, read here chunk by chunk as they are sent (or, with
+    # --shared-fs, by their absolute paths); locally the workers read them.
+    prepare = None if not executors.remote() else _shared if executors.shared_fs() else _ship
+    results = executors.pool_map(_task, tasks, workers, chunksize=max(1, len(tasks) // (workers * 8)),
+                            serial_below=POOL_MIN, label="eval: logs", prepare=prepare)
     sessions = [r for r in results if "failed" not in r]
     errors = [{"path": r["path"], "error": r["failed"]} for r in results if "failed" in r]
     return {"sessions": sessions, "pooled": pool(sessions),

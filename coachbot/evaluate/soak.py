@@ -110,7 +110,9 @@ def run_one(task: tuple[int, int, str]) -> dict[str, Any]:
     session_seed = int(rng.integers(2**31))
     out: dict[str, Any] = {"index": index, "scenario": scenario, "condition": condition, "seed": session_seed,
                            "turns": 0, "events": 0, "error": None}
-    log = Path(folder) / f"soak-{index:06d}.mcap"
+    # the client's temporary folder, or this worker's own when it runs elsewhere (a Dask worker)
+    here = Path(folder) if Path(folder).is_dir() else Path(tempfile.gettempdir())
+    log = here / f"soak-{os.getpid()}-{index:06d}.mcap"
     caught = warnings.catch_warnings(record=True)
     seen = caught.__enter__()
     warnings.simplefilter("always")

@@ -9,7 +9,8 @@ says. How a player reacts to a warning is the compliance model of ``domains/rare
 players heed a warning more often, and learn the missing rule, when it comes with a reason. That
 model, not the simulation, produces the direction of the result.
 
-Games run in a local process pool (``--workers``); results do not depend on the number of workers.
+Games run in a local process pool (``--workers``) or on a Dask cluster (``--cluster``, :mod:`coachbot.pool`);
+results do not depend on the number of workers or where they run.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from __future__ import annotations
 import os
 
 from coachbot.paths import domains_dir
-from coachbot.pool import finish_part, part_path, pool_map
+from coachbot.pool import finish_part, log_path, part_path, pool_map
 from coachbot.sim.rare_params import compliance_path, load_compliance
 from coachbot.sim.sudoku.board import load_sudoku
 
@@ -36,7 +37,8 @@ def play_one(task: tuple[int, str, str, int]) -> dict:
     domain = load_sudoku(domains_dir() / "sudoku" / f"{board}.toml")
     domain = domain.with_compliance(_compliance())
     session = SudokuSession(domain, seed=seed, condition=condition, backend="numpy")
-    log = f"{log_dir[0]}/rare-{index:05d}-{condition}.mcap" if log_dir and log_dir[0] else None
+    # log_path: on a cluster worker a local folder whose logs go back to the client (coachbot.pool)
+    log = log_path(log_dir[0], f"rare-{index:05d}-{condition}.mcap") if log_dir and log_dir[0] else None
     # written as .part and renamed when whole: an interrupted study leaves no half-written .mcap
     with SessionRunner(session, part_path(log) if log else None) as runner:
         events = runner.start()
@@ -80,7 +82,7 @@ def run_games(participants: int, seed: int = 0, workers: int | None = None, logs
     tasks = [(i, c, BOARDS[i % len(BOARDS)], seed * 1_000_003 + i, logs) for i in range(participants) for c in CONDITIONS]
     n = workers or os.cpu_count() or 1
     results = pool_map(play_one, tasks, workers, chunksize=max(1, len(tasks) // (n * 8)), serial_below=8,
-                       label="study rare: games")
+                       label="study rare: games", logs=logs)
     return sorted(results, key=lambda r: (r["index"], CONDITIONS.index(r["condition"])))
 
 

@@ -28,7 +28,7 @@ from typing import Any, Callable
 import numpy as np
 
 from coachbot.paths import domains_dir
-from coachbot.pool import finish_part, part_path
+from coachbot.pool import finish_part, log_path, part_path
 
 TIMING_TURNS = 21
 STRATEGIES = ("always", "every", "voi")
@@ -38,11 +38,12 @@ HMARS_RUNS = {1_000: 10, 3_000: 10, 10_000: 6, 30_000: 3, 100_000: 3}  # runs pe
 FLAT_MAX_STATES = 30_000  # flat MARS is left out of the study above this (its turns take seconds; see the bench)
 
 
-def _pool_map(fn: Callable, tasks: list, workers: int | None, label: str = "") -> list:
-    """:func:`coachbot.pool.pool_map` (progress on a terminal, a clean Ctrl-C), one task at a time."""
+def _pool_map(fn: Callable, tasks: list, workers: int | None, label: str = "", logs: str | None = None) -> list:
+    """:func:`coachbot.pool.pool_map` (progress on a terminal, a clean Ctrl-C, ``--cluster``), one task at a time."""
     from coachbot.pool import pool_map
 
-    return pool_map(fn, tasks, workers, label=label or f"study: {fn.__name__.strip('_').replace('_task', '')}")
+    return pool_map(fn, tasks, workers, label=label or f"study: {fn.__name__.strip('_').replace('_task', '')}",
+                    logs=logs)
 
 
 def _treasure(seed: int, condition: str = "auto", timing: str | None = None):
@@ -147,11 +148,12 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
     # With ``logs``, the session is written as an MCAP log whose clock is the participant's simulated
     # time, so `coachbot eval` recomputes every column of the table (seconds per move included).
     clock = [0.0]
-    log = None if logs is None else Path(logs) / f"justification-{condition}-{seed}.mcap"
+    log = None if logs is None else log_path(logs, f"justification-{condition}-{seed}.mcap")
     # written as .part and renamed when whole: an interrupted study leaves no half-written .mcap
     runner = SessionRunner(s, None if log is None else part_path(log), clock=lambda: round(clock[0] * 1e9))
     runner.start()
-    person = Participant(load_participants(model_path), np.random.default_rng([seed, 7]))
+    # the model by name, found in this worker's domains (on a cluster: the client's, shipped)
+    person = Participant(load_participants(domains_dir() / model_path), np.random.default_rng([seed, 7]))
     w = s.world
     moves = complied = j_moves = j_complied = 0
     seconds = 0.0
@@ -192,10 +194,10 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
 
 def justification(args) -> dict:
     n = args.participants or 20
-    model = str(domains_dir() / "participants_search.toml")
+    model = "participants_search.toml"
     logs = getattr(args, "logs", None)
     tasks = [(args.seed * 1000 + i, c, model, logs) for c in JUSTIFICATION_CONDITIONS for i in range(n)]
-    results = _pool_map(_participant_task, tasks, args.workers)
+    results = _pool_map(_participant_task, tasks, args.workers, logs=logs)
     rows = []
     for c in JUSTIFICATION_CONDITIONS:
         rs = [r for r in results if r["condition"] == c]
