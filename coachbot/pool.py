@@ -130,7 +130,7 @@ def close_clients() -> None:
 
 def last_run() -> dict[str, Any]:
     """What the last :func:`pool_map` in this process did: where, tasks, chunks, wall and in-task seconds,
-    bytes of results and of logs that came back, and each worker's peak RSS (KiB) by worker id."""
+    bytes of the logs that came back, and each worker's peak RSS (KiB) by ``host:pid``."""
     return dict(_last)
 
 
@@ -284,8 +284,7 @@ def pool_map(fn: Callable[[Any], T], tasks: Sequence[Any], workers: int | None =
     prep = prepare or (lambda t: t)
     started = time.perf_counter()
     _last.clear()
-    _last.update(where="serial", tasks=len(tasks), chunks=0, task_seconds=0.0, result_bytes=0, log_bytes=0,
-                 peak_kb={})
+    _last.update(where="serial", tasks=len(tasks), chunks=0, task_seconds=0.0, log_bytes=0, peak_kb={})
     with progress.task(label or "working", total=len(tasks)) as advance:
         if address is None and (workers <= 1 or len(tasks) < serial_below):
             out = []
@@ -306,9 +305,13 @@ def pool_map(fn: Callable[[Any], T], tasks: Sequence[Any], workers: int | None =
         else:
             c = client(address)
             executor = c.get_executor()
-            context, local = _remote_context(logs), False
+            # sent to every worker once (code version, domain files: ~90 KB), not with every chunk
+            context, local = c.scatter([_remote_context(logs)], broadcast=True, hash=False)[0], False
             slots = max(1, sum(c.nthreads().values()))
             _last["where"] = f"dask {address} ({slots} threads)"
+            # the caller sized its chunks for the local cores; a cluster gets ~8 chunks per thread at most
+            chunksize = min(chunksize, max(1, -(-len(tasks) // (slots * 8))))
+            chunks = [tasks[i:i + chunksize] for i in range(0, len(tasks), chunksize)]
         results = _drive(executor, fn, chunks, context, prep, advance, in_flight=max(2 * slots, 4),
                          logs=None if local or shared_fs() else logs, local=local)
     _finish_stats(started)
@@ -327,7 +330,6 @@ def _finish_stats(started: float, task_seconds: float | None = None) -> None:
 
 def _drive(executor, fn, chunks: list[list], context, prep, advance, *, in_flight: int, logs, local: bool) -> list:
     """Submit the chunks (at most ``in_flight`` at a time), collect results in chunk order, write shipped logs."""
-    import pickle
     from concurrent.futures import FIRST_COMPLETED, wait
 
     results: list = [None] * len(chunks)
@@ -352,8 +354,6 @@ def _drive(executor, fn, chunks: list[list], context, prep, advance, *, in_fligh
                 _last["chunks"] += 1
                 _last["task_seconds"] += out["seconds"]
                 _last["peak_kb"][out["worker"]] = max(out["peak_kb"], _last["peak_kb"].get(out["worker"], 0))
-                if not local:
-                    _last["result_bytes"] += len(pickle.dumps(out["results"], protocol=pickle.HIGHEST_PROTOCOL))
                 for name, data in out["logs"]:
                     _last["log_bytes"] += len(data)
                     if logs is not None:

@@ -18,6 +18,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "parsec": ("coachbot.bench.parsec:run", "PARSEC WordNet similarity: NLTK's wup per call vs per-synset caching"),
     "eval": ("coachbot.bench.eval:run", "evaluating 1,000 session logs: process pool vs one process"),
     "log": ("coachbot.bench.log:run", "session log writer per turn: chunked, indexed, Foxglove topics vs the old one"),
+    "scale": ("coachbot.bench.scale:run",
+              "study games per second: 1 and 2 local workers vs Dask with 2 workers on loopback; what a session costs"),
 }
 
 
@@ -61,7 +63,9 @@ HEADERS = {"participants": "n", "interruptions": "interr", "interruptions_per_ga
            "precompute_seconds": "precomp s", "amortised_seconds": "amort s", "build_seconds": "build s",
            "solve_seconds": "solve s", "iterations": "iters", "compliance": "compl", "justifications": "justif",
            "mean_questions": "mean q", "value_questions": "value q", "repaired_trials": "repaired",
-           "explanations": "expl", "reward_before": "before", "reward_after": "after", "logs_per_second": "logs/s"}
+           "explanations": "expl", "reward_before": "before", "reward_after": "after", "logs_per_second": "logs/s",
+           "sessions_per_second": "sess/s", "peak_rss_mb": "peak MB", "core_seconds_per_session": "core s/sess",
+           "game_seconds_per_session": "game s/sess"}
 
 
 def _cell(value) -> str:
