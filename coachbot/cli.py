@@ -512,7 +512,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = command("study", "simulated studies with the thesis's conditions",
                  "coachbot study rare --participants 30 --workers 2",
-                 "coachbot study soak --sessions 100 --cluster tcp://127.0.0.1:8786 --json > soak.json",
+                 "coachbot study soak --sessions 100 --cluster tcp://127.0.0.1:8786 --json",
                  "coachbot study justification --logs runs/ --overwrite")
     st.add_argument("name", choices=sorted(STUDIES) or ["(none yet)"], metavar="NAME",
                     help="the study: " + ", ".join(sorted(STUDIES)))

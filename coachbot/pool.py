@@ -117,6 +117,12 @@ def client(address: str):
     except (OSError, TimeoutError) as exc:
         raise CoachbotError(f"--cluster {address}: no Dask scheduler answers there ({exc}); start one with "
                             "`dask scheduler` and workers with `dask worker ADDRESS` (docs/scale.md)") from None
+    try:
+        c.wait_for_workers(1, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError):
+        c.close()
+        raise CoachbotError(f"--cluster {address}: the scheduler has no workers; start some with "
+                            f"`dask worker {address}` (docs/scale.md)") from None
     _clients[address] = c
     return c
 
