@@ -76,7 +76,10 @@ def test_soak_same_sessions_on_dask(cluster, tmp_path):
 
     keep = ("index", "scenario", "condition", "seed", "turns", "events", "error")
     tasks = [(i, 2, str(tmp_path / "not-on-the-worker")) for i in (0, 2, 6, 7, 8)]
-    local = pool.pool_map(run_one, tasks, 2, label="study soak: sessions")
+    # The local side in this process (the rows do not depend on the workers): a forked pool would
+    # inherit HiGHS's thread pool if an earlier test solved a MILP here, and HiGHS spins forever in
+    # a forked child (fire-rescue's SPEAR updates solve MILPs).
+    local = pool.pool_map(run_one, tasks, 1, label="study soak: sessions")
     remote = pool.pool_map(run_one, tasks, 2, label="study soak: sessions", cluster=cluster)
     assert pool.last_run()["where"].startswith("dask")
     assert [{k: r[k] for k in keep} for r in remote] == [{k: r[k] for k in keep} for r in local]
