@@ -154,7 +154,9 @@ HEADERS = {"participants": "n", "interruptions": "interr", "interruptions_per_ga
            "precompute_seconds": "precomp s", "amortised_seconds": "amort s", "build_seconds": "build s",
            "solve_seconds": "solve s", "iterations": "iters", "compliance": "compl", "justifications": "justif",
            "mean_questions": "mean q", "value_questions": "value q", "repaired_trials": "repaired",
-           "explanations": "expl", "reward_before": "before", "reward_after": "after", "logs_per_second": "logs/s"}
+           "explanations": "expl", "reward_before": "before", "reward_after": "after", "logs_per_second": "logs/s",
+           "sessions_per_second": "sess/s", "peak_rss_mb": "peak MB", "core_seconds_per_session": "core s/sess",
+           "game_seconds_per_session": "game s/sess"}
 
 
 def _bench_cell(value) -> str:

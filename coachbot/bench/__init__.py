@@ -20,6 +20,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "parsec": ("coachbot.bench.parsec:run", "PARSEC WordNet similarity: NLTK's wup per call vs per-synset caching"),
     "eval": ("coachbot.bench.eval:run", "evaluating 1,000 session logs: process pool vs one process"),
     "log": ("coachbot.bench.log:run", "session log writer per turn: chunked, indexed, Foxglove topics vs the old one"),
+    "scale": ("coachbot.bench.scale:run",
+              "study games per second: 1 and 2 local workers vs Dask with 2 workers on loopback; what a session costs"),
 }
 
 
