@@ -43,6 +43,10 @@ PART = ".part"
 TERM_GRACE = 1.0
 
 
+#: How local worker processes start (see pool_map): "forkserver" keeps them free of this process's state.
+START_METHOD = "forkserver"
+
+
 def _ignore_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -303,9 +307,13 @@ def pool_map(fn: Callable[[Any], T], tasks: Sequence[Any], workers: int | None =
         chunksize = max(1, chunksize)
         chunks = [tasks[i:i + chunksize] for i in range(0, len(tasks), chunksize)]
         if address is None:
+            import multiprocessing
             from concurrent.futures import ProcessPoolExecutor
 
-            executor = ProcessPoolExecutor(max_workers=min(workers, len(chunks) or 1), initializer=_ignore_sigint)
+            # forkserver, not fork: a child forked after this process ran HiGHS (SPEAR-IP) spins forever in
+            # its next solve (its thread pool does not survive the fork); forkserver children start clean.
+            executor = ProcessPoolExecutor(max_workers=min(workers, len(chunks) or 1), initializer=_ignore_sigint,
+                                           mp_context=multiprocessing.get_context(START_METHOD))
             context, slots, local = None, min(workers, len(chunks) or 1), True
             _last["where"] = f"local pool ({slots} workers)"
         else:

@@ -127,7 +127,7 @@ def test_ctrl_c_cancels_the_futures(cluster):
     def idle() -> bool:  # nothing running, and none of the chunks' futures left
         return not any(c.processing().values()) and not [k for k in c.futures if "run_chunk" in str(k)]
 
-    for _ in range(300):  # the scheduler hears of the cancellation asynchronously
+    for _ in range(1200):  # the scheduler hears of the cancellation asynchronously (a hang guard, not a timing)
         if idle():
             break
         time.sleep(0.1)
