@@ -179,6 +179,9 @@ class CoachApp(App[Path | None]):
         self._closed = False
         self._quitting = False
         self._pending = 0  # turns put on the queue and not shown yet
+        #: Whether the person has started a line: from then on every key on the map goes to the
+        #: input, until Escape (see :meth:`typing`).
+        self._typing = False
         self._settled = asyncio.Event()
         self._settled.set()
 
@@ -189,7 +192,8 @@ class CoachApp(App[Path | None]):
             with Vertical(id="side"):  # the inspector goes under the chat, so the chat keeps its width
                 yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
                 yield Inspector(id="inspector")
-        yield ChatInput(placeholder=line("input_placeholder"), id="say")
+        # Not selecting on focus: keys forwarded from the map while the focus moves would replace the first ones.
+        yield ChatInput(placeholder=line("input_placeholder"), id="say", select_on_focus=False)
         yield StatusBar(id="status")
         yield Footer(show_command_palette=False)
 
@@ -256,7 +260,10 @@ class CoachApp(App[Path | None]):
 
     def on_turn_played(self, message: TurnPlayed) -> None:
         self._set_pending(self._pending - 1)
-        self._show(message.events, message.view, message.finished)
+        shown = None
+        if message.turn.kind == "say":  # its line was shown when it was sent (on_input_submitted)
+            shown = next((e for e in message.events if e.kind == "user_turn" and e.data.get("kind") == "say"), None)
+        self._show(message.events, message.view, message.finished, already_shown=shown)
         if self.finished and self.playing:
             self._pause()
         if self._quitting:
@@ -276,10 +283,12 @@ class CoachApp(App[Path | None]):
         if self.pilot_waits_for_turns:
             await self.turns_settled()
 
-    def _show(self, events: list[Event], view: object, finished: bool) -> None:
+    def _show(self, events: list[Event], view: object, finished: bool, already_shown: Event | None = None) -> None:
         self.events.extend(events)
         self.finished = finished
         for event in events:
+            if event is already_shown:
+                continue
             text = event_line(event)
             if text is not None:
                 self.chat.add(text)
@@ -372,7 +381,29 @@ class CoachApp(App[Path | None]):
         self.say.focus()
 
     def action_focus_world(self) -> None:
+        self._typing = False
         self.world.focus()
+
+    def typing(self, event: events.Key, world: WorldView) -> bool:
+        """Called by the world view for each key it gets: take it for the chat input if it is typing.
+
+        A printable key that is not a map key starts a line; once started (or while the input holds
+        text the person has not left with Escape) every key goes to the input, map key or not, so a
+        line such as "quick question" or "where are you?" never quits or pauses. Returns whether the
+        key was taken.
+        """
+        say = self.say
+        printable = bool(event.is_printable and event.character)
+        if not (self._typing or (printable and not world.map_key(event.key))):
+            return False
+        self._typing = True
+        say.focus()
+        say.post_message(events.Key(event.key, event.character))
+        return True
+
+    def on_input_changed(self, message: Input.Changed) -> None:
+        if message.value:
+            self._typing = True
 
     def action_help(self) -> None:
         """F1: what can be asked in this scenario, as a modal (Escape closes it)."""
@@ -439,8 +470,10 @@ class CoachApp(App[Path | None]):
     # ------------------------------------------------------------------ input
     def on_input_submitted(self, message: Input.Submitted) -> None:
         text = message.value.strip()  # ChatInput has already cleared itself
-        if not text:
+        if not text or self._closed or self._quitting:
             return
+        # Shown at once, even while other turns are played: the person sees the line was taken.
+        self.chat.add(event_line(Event("user_turn", 0, {"kind": "say", "text": text})))
         self.play_turn(UserTurn.say(text))
 
 

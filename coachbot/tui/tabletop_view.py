@@ -11,7 +11,8 @@ the gauges; the table always stays. With much room (the whole view fits with 4x2
 table cell, :mod:`coachbot.tui.zoom`) the table is drawn that big.
 
 The widget pauses autoplay and opens the input line whenever the coach asks a question, and
-resumes autoplay when a repaired run starts, so a user only has to answer.
+resumes autoplay when a repaired run starts (leaving the focus in the input), so a user only has
+to answer.
 """
 
 from __future__ import annotations
@@ -204,8 +205,9 @@ class TabletopWorldView(WorldView):
                 app.action_toggle_play()
             app.call_after_refresh(app.action_talk)
         elif phase == "watching" and before == "asking" and not getattr(app, "playing", True):
+            # Focus stays where it is (the chat input, just answered): moving it to the map would
+            # take the person's next typed line as map keys ("q" quits, space pauses).
             app.action_toggle_play()
-            app.call_after_refresh(app.action_focus_world)
 
     def get_content_width(self, container, viewport) -> int:
         w = self.session.domain.world  # the table's fixed size (the snapshot may not exist yet)

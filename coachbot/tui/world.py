@@ -17,6 +17,7 @@ from typing import Any
 
 from rich.console import RenderableType
 from rich.text import Text
+from textual import events
 from textual.binding import Binding
 from textual.widget import Widget
 
@@ -82,6 +83,27 @@ class WorldView(Widget, can_focus=True):
         self.ready = False  # set by the first refresh_view(), once the session has started
         #: The session's ``view()`` after the last turn shown (None before the first).
         self.snapshot: Any = None
+
+    def map_key(self, key: str) -> bool:
+        """Whether ``key`` is one of this view's own (map) keys, as remapped by the keymap."""
+        try:
+            active = self.screen.active_bindings.get(key)
+        except Exception:  # noqa: BLE001  (no screen yet)
+            return False
+        return active is not None and active.node is self
+
+    async def _on_key(self, event: events.Key) -> None:
+        # A typed line is never taken as map keys. A printable key that is not a map key starts a
+        # line in the chat input; once a line is started (or the input holds text) every key goes
+        # there, bound or not, until the person leaves the input with Escape. Keys are re-posted to
+        # the input in the order they arrived, so nothing is lost while its focus is being moved.
+        app = self.app
+        typing = getattr(app, "typing", None)
+        if typing is not None and typing(event, self):
+            event.stop()
+            event.prevent_default()
+            return
+        await super()._on_key(event)
 
     def refresh_view(self, snapshot: Any) -> None:
         """Redraw from ``snapshot``, the session's view after a turn (called by the app after every turn)."""

@@ -1,0 +1,133 @@
+"""Typed lines are never lost nor taken as map keys (issue 16, item 1).
+
+The repro of the issue: in the tabletop, after a repair ("Fixed!") the focus went back to the map,
+so the next typed line ran as map keys ("q" quit the session, spaces toggled autoplay). Now the
+focus stays in the chat input after every phase change, a printable key typed on the map starts a
+line instead of being dropped, and a line sent while a turn is being played shows at once.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import threading
+
+import pytest
+
+from coachbot.scenarios import SCENARIOS, open_scenario
+from coachbot.session.reader import read_log
+from coachbot.session.replay import replay_log
+from coachbot.tui.app import ChatInput, CoachApp
+from coachbot.tui.world import WorldView
+
+SIZE = (80, 24)
+#: The issue's line: its "q" quit the app, its spaces toggled autoplay.
+QUESTION = "quick question: why did that work?"
+#: A line typed straight on the map: its first key is not a map key, its "q", "n", "i" and spaces are.
+ON_MAP = "so quick question, is it fine?"
+
+
+def chat_text(app: CoachApp) -> str:
+    return " ".join(" ".join(strip.text for strip in app.chat.lines).split())
+
+
+def said(app: CoachApp) -> list[str]:
+    return [e.data["text"] for e in app.runner.events if e.kind == "user_turn" and e.data.get("kind") == "say"]
+
+
+async def send(pilot, text: str) -> None:
+    await pilot.press(*text, "enter")
+
+
+async def test_the_issue_repro_after_a_tabletop_repair_keeps_the_app_and_the_line(tmp_path):
+    log = tmp_path / "t.mcap"
+    app = CoachApp(open_scenario("tabletop:handoff", seed=0), log)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        for _ in range(40):  # watch the run until it fails and the coach asks what went wrong
+            if app.world.snapshot.phase != "watching":
+                break
+            await pilot.press("n")
+        assert app.world.snapshot.phase == "asking"
+        await pilot.pause()
+        assert isinstance(app.focused, ChatInput)
+        await send(pilot, "keep the cup upright")
+        session = app.runner.session
+        for _ in range(10):  # answer the coach's questions until the repair is done
+            if app.world.snapshot.phase != "asking":
+                break
+            await send(pilot, "yes" if session.oracle.answer(session.pending) else "no")
+        assert app.world.snapshot.phase != "asking"  # repaired: the new run plays
+        await pilot.pause()
+        assert isinstance(app.focused, ChatInput)  # the focus stayed in the input
+        await send(pilot, QUESTION)
+        await pilot.pause()
+        assert app.is_running
+        assert said(app)[-1] == QUESTION
+        assert QUESTION in chat_text(app)
+        app._pause()
+        await pilot.press("ctrl+q")
+    assert read_log(log).complete and replay_log(log).identical
+
+
+@pytest.mark.parametrize("scenario", sorted(SCENARIOS))
+async def test_a_line_typed_on_the_map_goes_to_the_chat_in_every_scenario(tmp_path, scenario):
+    app = CoachApp(open_scenario(scenario, seed=0), tmp_path / "t.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert isinstance(app.focused, WorldView)
+        await send(pilot, ON_MAP)
+        await pilot.pause()
+        assert app.is_running and not app.playing
+        assert isinstance(app.focused, ChatInput)
+        assert said(app) == [ON_MAP]
+        assert ON_MAP in chat_text(app)
+        await pilot.press("escape")  # back on the map, its keys work again
+        assert isinstance(app.focused, WorldView)
+        await pilot.press("n")
+        assert sum(e.kind == "user_turn" and e.data.get("kind") == "tick" for e in app.runner.events) == 1
+        await pilot.press("q")
+    assert not app.is_running
+
+
+async def test_map_keys_work_on_the_map_and_never_inside_a_started_line(tmp_path):
+    app = CoachApp(open_scenario("evacuation", seed=0), tmp_path / "t.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("space")  # a map key on the map: autoplay
+        assert app.playing
+        await pilot.press("space")
+        assert not app.playing
+        await pilot.press("w", "h", "e", "r", "e", "space", "q")  # a started line takes every key
+        assert app.is_running and not app.playing
+        assert app.say.value == "where q"
+        await pilot.press("enter")
+        assert said(app) == ["where q"] and app.say.value == ""
+
+
+async def test_a_line_sent_during_a_slow_turn_shows_at_once_and_is_played_after_it(tmp_path):
+    app = CoachApp(open_scenario("evacuation", seed=0), tmp_path / "t.mcap")
+    app.pilot_waits_for_turns = False
+    playing, release = threading.Event(), threading.Event()
+    step = app.runner.step
+
+    def held_step(turn):
+        if turn.kind == "tick":
+            playing.set()
+            release.wait(timeout=60)
+        return step(turn)
+
+    app.runner.step = held_step
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("n")
+        assert await asyncio.to_thread(playing.wait, 60)
+        await send(pilot, "where are you?")
+        await pilot.pause()
+        assert "you › where are you?" in chat_text(app)  # shown before its turn is played
+        assert app.thinking and said(app) == []
+        release.set()
+        await app.turns_settled()
+        await pilot.pause()
+        assert said(app) == ["where are you?"]
+        assert chat_text(app).count("you › where are you?") == 1  # not shown twice
+        assert [e.kind for e in app.events] == [e.kind for e in app.runner.events]
