@@ -97,15 +97,37 @@ def _play(args: argparse.Namespace) -> int:
         target = pick_scenario()
         if target is None:
             return 0
-    session = open_scenario(target, seed=args.seed, condition=args.condition)
-    log = _log_target(Path(args.log) if args.log else default_log_path(session.scenario, args.seed), args.overwrite)
     if args.headless or not sys.stdout.isatty():
+        session = open_scenario(target, seed=args.seed, condition=args.condition)
+        log = _log_target(Path(args.log) if args.log else default_log_path(session.scenario, args.seed),
+                          args.overwrite)
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
 
-    path, code = run_app(session, log)
-    print(f"session log: {path}")
+    # The domain file is read and checked here (its errors before the TUI opens); the session,
+    # whose models may take seconds to load, is made by the TUI behind a "getting ready…" screen.
+    make_session, scenario_id = tui_session_maker(target, args.seed, args.condition)
+    log = _log_target(Path(args.log) if args.log else default_log_path(scenario_id, args.seed), args.overwrite)
+    path, code = run_app(make_session, log)
+    if path is not None:
+        print(f"session log: {path}")
+    from coachbot.tui.turn_queue import leave_background_work
+
+    leave_background_work(code)  # a warm-up still loading models must not delay the exit
     return code
+
+
+def tui_session_maker(target: str, seed: int, condition: str | None):
+    """A function making the session of ``target`` (domain already loaded and checked) and its scenario id."""
+    from coachbot.errors import CoachbotError as _Error
+    from coachbot.scenarios import create_session, load_domain, resolve
+
+    scenario, path = resolve(target)
+    domain = load_domain(scenario, path.read_text(encoding="utf-8"), str(path))
+    if condition is not None and condition not in scenario.conditions:
+        raise _Error(f"unknown condition {condition!r} for {scenario.id}; expected one of "
+                     f"{', '.join(scenario.conditions)}")
+    return (lambda: create_session(scenario, domain, seed=seed, condition=condition)), scenario.id
 
 
 def _headless(session, log: Path, *, json_output: bool = False) -> int:

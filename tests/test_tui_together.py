@@ -99,7 +99,9 @@ async def test_a_slow_turn_does_not_block_the_ui(tmp_path):
     assert replay_log(tmp_path / "t.mcap").identical  # same seed, same turns: the same events
 
 
-async def test_quitting_during_a_turn_finishes_it_then_exits(tmp_path):
+async def test_quitting_during_a_slow_turn_exits_at_once_and_logs_only_finished_turns(tmp_path):
+    # Issue 16: quit used to wait for the turn being played (17 s for a first RARE move). Now it
+    # gives it a short grace, then leaves it unfinished: the log is complete without it.
     log = tmp_path / "q.mcap"
     app = CoachApp(open_scenario("evacuation", seed=0), log)
     app.pilot_waits_for_turns = False
@@ -107,21 +109,25 @@ async def test_quitting_during_a_turn_finishes_it_then_exits(tmp_path):
     step = app.runner.step
 
     def held_step(turn):
-        if turn.kind == "tick":
+        if turn.kind == "say":
             playing.set()
             release.wait(timeout=60)
         return step(turn)
 
     app.runner.step = held_step
-    async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
-        await pilot.press("n")
-        assert await asyncio.to_thread(playing.wait, 60)
-        await pilot.press("slash", *"why?", "enter", "ctrl+q")  # the "why?" is dropped, the step finished
-        assert line("state_finishing") in app.status.parts and app.is_running
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause()
+            await pilot.press("n")
+            await app.turns_settled()
+            await pilot.press("slash", *"why?", "enter")
+            assert await asyncio.to_thread(playing.wait, 60)
+            await pilot.press("slash", *"where are you?", "enter", "ctrl+q")  # the second line is dropped
+            assert line("state_finishing") in app.status.parts
+            while app.is_running:  # the held turn never ends while the app runs: it exits anyway
+                await pilot.pause(0.05)
+    finally:
         release.set()
-        await app.turns_settled()
-        await pilot.pause()
     assert app.return_value == log
     contents = read_log(log)
     assert contents.complete

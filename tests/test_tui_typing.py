@@ -131,3 +131,76 @@ async def test_a_line_sent_during_a_slow_turn_shows_at_once_and_is_played_after_
         assert said(app) == ["where are you?"]
         assert chat_text(app).count("you › where are you?") == 1  # not shown twice
         assert [e.kind for e in app.events] == [e.kind for e in app.runner.events]
+
+
+# --------------------------------------------------------------------------- a slow start (item 2)
+def slow_maker(scenario: str):
+    """A session maker that waits until told: the UI must be up and usable meanwhile."""
+    started, go = threading.Event(), threading.Event()
+
+    def make():
+        started.set()
+        go.wait(timeout=60)
+        return open_scenario(scenario, seed=0)
+
+    return make, started, go
+
+
+async def test_a_slow_session_paints_at_once_and_queues_the_lines_typed_meanwhile(tmp_path):
+    from coachbot.tui.lines import line
+    from coachbot.tui.world import LoadingView
+
+    log = tmp_path / "t.mcap"
+    make, started, go = slow_maker("evacuation")
+    app = CoachApp(make, log)
+    app.pilot_waits_for_turns = False
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause()
+            assert await asyncio.to_thread(started.wait, 60)
+            assert not app.ready and isinstance(app.world, LoadingView)
+            assert line("state_getting_ready") in app.status.parts
+            assert line("getting_ready") in " ".join(t.plain for t in app.chat.entries)
+            await send(pilot, "where are you?")
+            assert "you › where are you?" in chat_text(app)  # shown before the session exists
+            go.set()
+            await app.turns_settled()
+            await pilot.pause()
+            assert app.ready and not isinstance(app.world, LoadingView)
+            assert said(app) == ["where are you?"]
+            assert [e.kind for e in app.events] == [e.kind for e in app.runner.events]
+            await pilot.press("ctrl+q")
+    finally:
+        go.set()
+    assert app.return_value == log
+    assert read_log(log).complete and replay_log(log).identical
+
+
+async def test_quitting_while_getting_ready_exits_and_writes_no_log(tmp_path):
+    log = tmp_path / "t.mcap"
+    make, started, go = slow_maker("evacuation")
+    app = CoachApp(make, log)
+    app.pilot_waits_for_turns = False
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            assert await asyncio.to_thread(started.wait, 60)
+            await pilot.press("ctrl+q")
+            while app.is_running:  # the maker never returns while the app runs: it exits anyway
+                await pilot.pause(0.05)
+    finally:
+        go.set()
+    app.turns._thread.join(60)
+    assert app.return_value is None and not log.exists()
+
+
+async def test_a_session_that_cannot_be_made_ends_the_app_with_its_error(tmp_path):
+    from coachbot.errors import CoachbotError
+
+    def make():
+        raise CoachbotError("the domain is broken")
+
+    app = CoachApp(make, tmp_path / "t.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        while app.is_running:
+            await pilot.pause(0.05)
+    assert app.return_code == 2 and not (tmp_path / "t.mcap").exists()

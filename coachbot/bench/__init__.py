@@ -17,6 +17,8 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
     "rare": ("coachbot.bench.rare:run", "RARE belief update per move over 2^n hypotheses, n=3-10: exact vs pruned"),
     "parsec": ("coachbot.bench.parsec:run", "PARSEC WordNet similarity: NLTK's wup per call vs per-synset caching"),
     "eval": ("coachbot.bench.eval:run", "evaluating 1,000 session logs: process pool vs one process"),
+    "tui": ("coachbot.bench.tui:run",
+            "the real TUI per scenario: time to first paint, turn latency p50/p95, cold and warm"),
     "log": ("coachbot.bench.log:run", "session log writer per turn: chunked, indexed, Foxglove topics vs the old one"),
 }
 

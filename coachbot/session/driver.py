@@ -14,6 +14,7 @@ message of that turn and as the log time of the attachments (the clock's first r
 from __future__ import annotations
 
 import os
+import threading
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -81,6 +82,10 @@ class SessionRunner:
         self.recorder: SessionRecorder | None = None
         self._last_time = 0
         self._foxglove = None
+        # Held while a turn is written and while closing: a front end that gave up waiting for a
+        # slow turn (the TUI's quit) closes the log, and the turn, when done, is then not logged.
+        self._lock = threading.Lock()
+        self._closed = False
         if self.log_path is not None:
             self.log_path.parent.mkdir(parents=True, exist_ok=True)
             metadata = dict(session.metadata())
@@ -98,6 +103,13 @@ class SessionRunner:
         return self._record(self.session.step(turn))
 
     def _record(self, events: list[Event]) -> list[Event]:
+        with self._lock:
+            if self._closed:
+                return events  # finished after the log was closed: not part of the session
+            self._write(events)
+        return events
+
+    def _write(self, events: list[Event]) -> None:
         self.events.extend(events)
         if self.recorder is not None:
             now = self._now()
@@ -106,7 +118,6 @@ class SessionRunner:
             for topic, schema, data in self._foxglove.messages(self.session, events, now):
                 self.recorder.write_message(topic, schema, schema_bytes(schema), data, now)
             self.recorder.flush()
-        return events
 
     def _now(self) -> int:
         """The clock's reading, held at the last one if the clock went back (log times never decrease)."""
@@ -118,9 +129,11 @@ class SessionRunner:
         return self.session.finished
 
     def close(self) -> Path | None:
-        """Finish the log (idempotent) and return its path."""
-        if self.recorder is not None:
-            self.recorder.close()
+        """Finish the log (idempotent) and return its path; turns finished after it are not logged."""
+        with self._lock:
+            self._closed = True
+            if self.recorder is not None:
+                self.recorder.close()
         return self.log_path
 
     def __enter__(self) -> "SessionRunner":

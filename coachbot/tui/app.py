@@ -38,8 +38,9 @@ from coachbot.session.turns import UserTurn
 from coachbot.tui.help_screen import HelpScreen, help_lines
 from coachbot.tui.inspector import Inspector
 from coachbot.tui.lines import line
-from coachbot.tui.turn_queue import TurnFailed, TurnPlayed, TurnQueue, asked_to_quit, session_view
-from coachbot.tui.world import WorldView, world_view_for
+from coachbot.tui.turn_queue import (OpenFailed, SessionOpened, TurnFailed, TurnPlayed, TurnQueue, asked_to_quit,
+                                     in_background, session_view)
+from coachbot.tui.world import LoadingView, WorldView, world_view_for
 
 #: Autoplay speeds, seconds per step, slowest first; ``+`` moves right, ``-`` left.
 SPEEDS = (2.0, 1.0, 0.5, 0.25, 0.1)
@@ -53,6 +54,8 @@ APP_KEYS = {"help": "f1", "inspector": "f2", "theme": "f3", "quit": "ctrl+q"}
 PALETTE_KEY = "ctrl+p"
 #: The two themes ``toggle_theme`` switches between (Textual's built-in themes).
 THEMES = ("textual-dark", "textual-light")
+#: Seconds a quit waits for the turn being played before it leaves it unfinished (and unlogged).
+QUIT_GRACE = 0.3
 
 
 class ChatLog(RichLog, can_focus=False):
@@ -142,7 +145,9 @@ class CoachApp(App[Path | None]):
     """The coaching TUI for one session; the app's result is the log path.
 
     Args:
-        session: A not yet started session.
+        session: A not yet started session, or a function making one: then the screen paints at
+            once with a "getting ready…" line while the session is made (WordNet, a planner) on
+            the turn worker thread, and typed lines queue behind it.
         log_path: Where the runner writes the MCAP log.
     """
 
@@ -164,9 +169,16 @@ class CoachApp(App[Path | None]):
         #: Binding id -> keys, from :func:`coachbot.tui.keys.load_keys` (empty: the defaults).
         self.keymap = dict(keymap or {})
         self.set_keymap(self.keymap)
-        self.runner = SessionRunner(session, log_path)
+        self.log_path = Path(log_path) if log_path is not None else None
+        self._make_session = session if callable(session) and not hasattr(session, "step") else None
+        if self._make_session is None:
+            self.runner: SessionRunner | None = SessionRunner(session, log_path)
+        else:
+            self.session, self.runner = None, None
         #: Plays the turns on one worker thread, which owns the session from the first turn on.
         self.turns = TurnQueue(self.runner, self)
+        #: Whether the session has been made and started (at once when a session was given).
+        self.ready = False
         #: The events shown so far (the UI thread's copy; the runner's list grows on the worker).
         self.events: list[Event] = []
         #: Whether the episode was over after the last turn shown.
@@ -188,7 +200,7 @@ class CoachApp(App[Path | None]):
     # ------------------------------------------------------------------ layout
     def compose(self) -> ComposeResult:
         with Horizontal(id="main"):
-            yield world_view_for(self.session, id="world")
+            yield world_view_for(self.session, id="world") if self.session is not None else LoadingView(id="world")
             with Vertical(id="side"):  # the inspector goes under the chat, so the chat keeps its width
                 yield ChatLog(id="chat", wrap=True, min_width=1, markup=False, highlight=False)
                 yield Inspector(id="inspector")
@@ -226,12 +238,45 @@ class CoachApp(App[Path | None]):
         return SPEEDS[self.speed_index]
 
     def on_mount(self) -> None:
+        if self._make_session is not None:
+            self.note(line("getting_ready"))
+            self._set_pending(self._pending + 1)
+            self.turns.open(self._make_session, self.log_path)
+            self.world.focus()
+            self._update_status()
+            return
         # Started here, before the worker thread exists: no other thread touches the session yet.
-        self._show(self.runner.start(), session_view(self.session), self.runner.finished)
+        self._started(self.runner.start(), session_view(self.session), self.runner.finished)
+
+    def _started(self, events: list[Event], view: object, finished: bool) -> None:
+        self.ready = True
+        self._show(events, view, finished)
         self.note(line("hint"))
-        self.world.focus()
+        if not self._typing:
+            self.world.focus()
         # Load what a later turn may need (WordNet for grounding names) while the user reads.
-        self.run_worker(lambda: warm_up(self.runner.session), thread=True, exclusive=True, group="warm-up")
+        session = self.session
+        in_background(lambda: warm_up(session), "coachbot-warm-up")
+
+    async def on_session_opened(self, message: SessionOpened) -> None:
+        self.runner, self.session = message.runner, message.runner.session
+        self._set_pending(self._pending - 1)
+        old = self.world
+        had_focus = self.focused is old
+        await old.remove()
+        view = world_view_for(self.session, id="world")
+        await self.screen_stack[0].query_one("#main", Horizontal).mount(view, before=0)
+        self._started(message.events, message.view, message.finished)
+        if not had_focus and not self._typing:
+            self.say.focus()
+        if self._quitting and not self._pending:
+            self._finish()
+
+    def on_open_failed(self, message: OpenFailed) -> None:
+        self._set_pending(0)
+        self._closed = True
+        error = message.error
+        self.exit(None, return_code=2, message=Text(f"coachbot: error: {error}", style="bold red"))
 
     # ------------------------------------------------------------------ turns
     def play_turn(self, turn: UserTurn) -> None:
@@ -259,6 +304,8 @@ class CoachApp(App[Path | None]):
         await self._settled.wait()
 
     def on_turn_played(self, message: TurnPlayed) -> None:
+        if self._closed:
+            return
         self._set_pending(self._pending - 1)
         shown = None
         if message.turn.kind == "say":  # its line was shown when it was sent (on_input_submitted)
@@ -317,11 +364,13 @@ class CoachApp(App[Path | None]):
                  line("status_speed", speed=f"{self.speed:g}")]
         if self._quitting:
             parts.insert(0, line("state_finishing"))
-        elif self._pending:
+        elif self._pending and self.ready:
             parts.insert(0, line("state_thinking") if self._pending == 1
                          else line("state_thinking_queued", waiting=self._pending - 1))
-        if self.runner.log_path is not None:
-            parts.append(line("status_log", log=self.runner.log_path.name))
+        if not self.ready:
+            parts.insert(0, line("state_getting_ready"))
+        if self.log_path is not None:
+            parts.append(line("status_log", log=self.log_path.name))
         self.status.set_parts(parts)
 
     # ------------------------------------------------------------------ autoplay
@@ -409,6 +458,9 @@ class CoachApp(App[Path | None]):
         """F1: what can be asked in this scenario, as a modal (Escape closes it)."""
         if isinstance(self.screen, HelpScreen):
             return
+        if self.session is None:
+            self.note(line("getting_ready"))
+            return
         keys = {**APP_KEYS, **self.keymap}
         shown = {"inspector": keys["inspector"], "theme": keys["theme"], "palette": PALETTE_KEY, "help": keys["help"]}
         self.push_screen(HelpScreen(help_lines(self.session, shown)))
@@ -444,27 +496,36 @@ class CoachApp(App[Path | None]):
     def quit_session(self) -> None:
         """Stop autoplay, drop the turns still waiting, finish the log and exit with its path.
 
-        A turn being played is finished first (without blocking the UI), so its events are logged.
+        A turn being played gets :data:`QUIT_GRACE` seconds to finish (without blocking the UI), so
+        its events are logged; a slower one is left unfinished and unlogged, and the app exits.
         """
         self._pause()
         self._set_pending(self._pending - self.turns.drop_waiting())
         if self._pending:
-            self._quitting = True
-            self._update_status()
+            if not self._quitting:
+                self._quitting = True
+                self._update_status()
+                self.set_timer(QUIT_GRACE, self._finish)
             return
         self._finish()
 
     def _finish(self) -> None:
-        path = self.close_runner()
+        if self._closed:
+            return
+        path = self.close_runner(timeout=0)
+        if path is None and self.log_path is not None and not self.log_path.exists():
+            self.exit(None, message=Text(line("quit_before_ready"), style="dim"))
+            return
         self.exit(path, message=Text(line("quit_confirmation"), style="dim"))
 
-    def close_runner(self) -> Path | None:
-        """Finish the log (idempotent): wait for the turn being played, drop the others, close."""
+    def close_runner(self, timeout: float = QUIT_GRACE) -> Path | None:
+        """Finish the log (idempotent): wait (at most ``timeout`` s) for the turn being played, drop the others."""
         self._closed = True
         try:
-            self.turns.close()
+            self.turns.close(timeout)
         finally:  # a second Ctrl-C while the last turn finishes must still close the log
-            path = self.runner.close()
+            runner = self.runner if self.runner is not None else self.turns.runner
+            path = runner.close() if runner is not None else None
         return path
 
     # ------------------------------------------------------------------ input
@@ -494,8 +555,11 @@ def warm_up(session: Any) -> None:
     wordnet_similarity()
 
 
-def run_app(session: Any, log_path: Path) -> tuple[Path, int]:
-    """Run the TUI on ``session``, logging to ``log_path``; return the log path and the app's exit code.
+def run_app(session: Any, log_path: Path) -> tuple[Path | None, int]:
+    """Run the TUI on ``session`` (or a function making it), logging to ``log_path``.
+
+    Returns the log path (None when the app ended before the session was made: no log) and the
+    app's exit code.
 
     The runner is closed (the log finished) however the app ends: quit, crash or interrupt. Textual
     prints a crash's traceback itself and sets a non-zero return code, which the CLI passes on.
@@ -507,4 +571,4 @@ def run_app(session: Any, log_path: Path) -> tuple[Path, int]:
         app.run()
     finally:
         path = app.close_runner()
-    return (path if path is not None else Path(log_path)), int(app.return_code or 0)
+    return path, int(app.return_code or 0)

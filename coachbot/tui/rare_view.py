@@ -210,8 +210,10 @@ class _RareView(WorldView):
     def on_mount(self) -> None:
         from coachbot.mind.hmm import warm_up
 
+        from coachbot.tui.turn_queue import in_background
+
         def warm() -> None:  # after the first screen is drawn, so it never delays it
-            self.run_worker(warm_up, thread=True, exclusive=True, group="rare-warm-up")
+            in_background(warm_up, "rare-warm-up")
 
         if getattr(getattr(self.session, "mind", None), "filter", None) is not None \
                 and self.session.mind.filter.backend == "pomegranate":

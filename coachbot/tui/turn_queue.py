@@ -13,7 +13,9 @@ and :class:`~coachbot.session.driver.SessionRunner` still flushes the log after 
 
 from __future__ import annotations
 
-from concurrent.futures import Future, ThreadPoolExecutor
+import threading
+from collections import deque
+from collections.abc import Callable
 from typing import Any
 
 from textual.message import Message
@@ -56,45 +58,134 @@ def session_view(session: Any) -> Any:
     return view() if callable(view) else None
 
 
+class SessionOpened(Message):
+    """The session made by :meth:`TurnQueue.open` has started: its runner, first events and snapshot."""
+
+    def __init__(self, runner: SessionRunner, events: list[Event], view: Any, finished: bool):
+        super().__init__()
+        self.runner = runner
+        self.events = events
+        self.view = view
+        self.finished = finished
+
+
+class OpenFailed(Message):
+    """Making the session failed (a bad domain file, say): the app shows ``error`` and ends."""
+
+    def __init__(self, error: BaseException):
+        super().__init__()
+        self.error = error
+
+
 class TurnQueue:
     """Play ``runner``'s turns on one worker thread, in order, posting each result to ``target``.
 
+    The thread is a daemon, so a turn that is slow (an import, an integer program) never keeps
+    the process alive once the app has ended: :meth:`close` waits for it only ``timeout`` seconds,
+    after which the runner (closed) drops its events instead of logging them.
+
     Args:
-        runner: The runner (and so the session) the worker thread owns from the first :meth:`put`.
+        runner: The runner (and so the session) the worker thread owns from the first :meth:`put`;
+            None when :meth:`open` makes it on the worker thread.
         target: Where :class:`TurnPlayed` / :class:`TurnFailed` are posted (the app).
     """
 
-    def __init__(self, runner: SessionRunner, target: MessagePump):
+    def __init__(self, runner: SessionRunner | None, target: MessagePump):
         self.runner = runner
         self.target = target
-        # One thread: its FIFO work queue is what keeps the turns in the order they were put.
-        self._executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="coachbot-turns")
-        self._futures: list[Future[None]] = []
+        self._jobs: deque[tuple[str, Any]] = deque()
+        self._wake = threading.Condition()
+        self._thread: threading.Thread | None = None
+        self._busy = False
         self._failed = False
         self._quit = False
         self._view: Any = None
         self._closed = False
 
+    def _submit(self, kind: str, item: Any) -> None:
+        with self._wake:
+            if self._closed:
+                return
+            self._jobs.append((kind, item))
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._work, name="coachbot-turns", daemon=True)
+                self._thread.start()
+            self._wake.notify()
+
+    def open(self, make_session: Callable[[], Any], log_path: Any) -> None:
+        """Make the session and its runner on the worker thread, start it, post :class:`SessionOpened`.
+
+        Nothing is logged (no log file made) if the queue is closed before the session is made.
+        """
+        self._submit("open", (make_session, log_path))
+
     def put(self, turn: UserTurn) -> None:
         """Queue ``turn`` behind every turn put before it (ignored once closed)."""
-        if self._closed:
-            return
-        self._futures = [f for f in self._futures if not f.done()]
-        self._futures.append(self._executor.submit(self._play, turn))
+        self._submit("turn", turn)
 
     def drop_waiting(self) -> int:
         """Forget the turns not started yet; return how many were dropped (the playing one goes on)."""
-        dropped = sum(f.cancel() for f in self._futures)
-        self._futures = [f for f in self._futures if not f.cancelled()]
+        with self._wake:
+            dropped = sum(kind == "turn" for kind, _ in self._jobs)
+            self._jobs = deque(job for job in self._jobs if job[0] != "turn")
         return dropped
 
-    def close(self) -> None:
-        """Drop the waiting turns and wait for the one being played, whose events are then in the log.
+    @property
+    def busy(self) -> bool:
+        """Whether a job is being played or waits to be."""
+        with self._wake:
+            return self._busy or bool(self._jobs)
 
-        Idempotent. After it returns no thread touches the runner, so it can be closed.
+    def close(self, timeout: float | None = None) -> bool:
+        """Drop the waiting turns and wait (at most ``timeout`` seconds) for the one being played.
+
+        Idempotent. Returns whether the worker is idle: then no thread touches the runner any more.
+        Otherwise the turn being played is abandoned; the runner, once closed, logs none of it.
         """
-        self._closed = True
-        self._executor.shutdown(wait=True, cancel_futures=True)
+        with self._wake:
+            self._closed = True
+            self._jobs.clear()
+            self._wake.notify_all()
+            thread = self._thread
+        if thread is None:
+            return True
+        thread.join(timeout)
+        return not thread.is_alive()
+
+    def _work(self) -> None:
+        while True:
+            with self._wake:
+                while not self._jobs and not self._closed:
+                    self._wake.wait()
+                if not self._jobs:
+                    return
+                kind, item = self._jobs.popleft()
+                self._busy = True
+            try:
+                if kind == "open":
+                    self._open(item)
+                else:
+                    self._play(item)
+            finally:
+                with self._wake:
+                    self._busy = False
+
+    def _open(self, job: tuple[Callable[[], Any], Any]) -> None:
+        make_session, log_path = job
+        try:
+            session = make_session()
+            with self._wake:  # close() takes this too: either the runner exists for it to close, or none is made
+                if self._closed:
+                    return
+                self.runner = SessionRunner(session, log_path)
+            events = self.runner.start()
+            view = session_view(self.runner.session)
+        except BaseException as error:  # noqa: BLE001  (shown by the UI thread)
+            self._failed = True
+            self.target.post_message(OpenFailed(error))
+            return
+        self._view = view
+        self.target.post_message(SessionOpened(self.runner, events, view, self.runner.finished))
 
     def _play(self, turn: UserTurn) -> None:
         # On the worker thread. After a failure the session may be half-way through a turn: stop.
@@ -114,3 +205,43 @@ class TurnQueue:
             return
         self._quit, self._view = asked_to_quit(events), view
         self.target.post_message(TurnPlayed(turn, events, view, finished))
+
+
+def in_background(work: Callable[[], Any], name: str) -> threading.Thread:
+    """Run ``work`` (a warm-up: imports, caches) on a daemon thread, which never delays quitting.
+
+    Not a Textual thread worker: those run on asyncio's default executor, which the event loop
+    waits for when the app ends (a torch import still running kept the process 17 s after "quit").
+    """
+    def run() -> None:
+        try:
+            work()
+        except Exception:  # noqa: BLE001  (a warm-up only fills caches; the turn that needs it reports)
+            pass
+
+    thread = threading.Thread(target=run, name=name, daemon=True)
+    thread.start()
+    return thread
+
+
+def leave_background_work(code: int) -> None:
+    """End the process now with ``code`` if a background thread of ours is still busy.
+
+    Called by ``coachbot play`` after the TUI has ended and the log is closed. Python's own
+    shutdown waits for the interpreter's threads to let go (a daemon thread parsing WordNet or
+    importing torch kept the process 1.5-3 s after "Session ended"); nothing is left to save, so
+    the process exits at once. Does nothing when no such thread runs.
+    """
+    import os
+    import sys
+
+    busy = [t for t in threading.enumerate()
+            if t.daemon and t.is_alive() and t.name in ("coachbot-turns", "coachbot-warm-up", "rare-warm-up")]
+    if not busy:
+        return
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:  # noqa: BLE001
+            pass
+    os._exit(code)

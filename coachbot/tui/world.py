@@ -130,3 +130,19 @@ class PlaceholderView(WorldView):
 
     def get_content_width(self, container, viewport) -> int:
         return max(12, min(30, container.width // 3))
+
+
+class LoadingView(WorldView):
+    """The left pane while the session is being made: "getting ready…" (replaced once it has started)."""
+
+    def __init__(self, **kwargs: Any):
+        super().__init__(None, **kwargs)
+
+    def render(self) -> RenderableType:
+        return Text(line("state_getting_ready"), style="dim italic")
+
+    def render_world(self, width: int, height: int) -> RenderableType:
+        return self.render()
+
+    def get_content_width(self, container, viewport) -> int:
+        return max(16, min(36, container.width // 3))
