@@ -4,8 +4,9 @@ Each scenario runs in a fresh Python process (a cold start, as a person gets it)
 :class:`~coachbot.tui.app.CoachApp` is run headless with Textual's ``run_test`` at 80x24, the
 session made by the app behind its "getting ready…" screen as ``coachbot play`` does:
 
-- ``paint_s``: from launching the process to the first frame drawn (the first refresh after the
-  app is mounted): imports, the domain file and the app, not the session's models;
+- ``paint_s``: from launching the process to the first frame drawn (``run_test`` entered, the app
+  mounted, and one refresh waited for): imports, the domain file and the app, not the session's
+  models (with ``eager``, as before issue 16, those too);
 - ``ready_s``: from launching the process until the session has started (its models loaded);
 - ``first_tick_ms`` / ``first_question_ms``: the first world step and the first "why?" once ready
   (cold: whatever the warm-up has not loaded yet is loaded by them);
@@ -41,12 +42,6 @@ import tempfile, pathlib
 scenario, ticks, questions = sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3])
 painted = {}
 
-class Timed(CoachApp):
-    CSS_PATH = str(pathlib.Path(sys.modules[CoachApp.__module__].__file__).with_name("app.tcss"))
-    def on_mount(self):
-        super().on_mount()
-        self.call_after_refresh(lambda: painted.setdefault("paint", time.time() - T0))
-
 async def turn(app, t):
     start = time.perf_counter()
     app.play_turn(t)
@@ -59,11 +54,15 @@ async def main():
         made = make()
         make = made
     folder = tempfile.mkdtemp()
-    app = Timed(make, pathlib.Path(folder) / "b.mcap")
+    app = CoachApp(make, pathlib.Path(folder) / "b.mcap")
     out = {}
     async with app.run_test(size=(80, 24)) as pilot:
-        await app.turns_settled()
+        await pilot.pause()  # mounted, and the first frame drawn
+        painted["paint"] = time.time() - T0
+        while not app.ready:
+            await pilot.pause(0.01)
         out["ready_s"] = time.time() - T0
+        await app.turns_settled()
         await pilot.pause()
         out["paint_s"] = painted.get("paint")
         out["first_tick_ms"] = await turn(app, UserTurn.tick())
@@ -80,7 +79,7 @@ async def main():
         for q in questions:
             ask_ms.append(await turn(app, UserTurn.say(q)))
         out["ticks"], out["questions"] = tick_ms, ask_ms
-        app.quit_session()
+        await pilot.press("ctrl+q")
     print("BENCH " + json.dumps(out))
 
 asyncio.run(main())
