@@ -135,8 +135,16 @@ class StatusBar(Widget):
         return Text(STATUS_SEPARATOR.join(self.parts))
 
     def render(self) -> Text:
+        width = max(self.size.width, 1)
         text = self.text
-        text.truncate(max(self.size.width, 1), overflow="ellipsis")
+        if text.cell_len > width and self.parts:  # the log's name goes short first ("log coachbot…seed0.mcap")
+            last = self.parts[-1]
+            room = width - (text.cell_len - len(last))
+            if last.startswith(line("status_log", log="")) and room >= 12:
+                keep = room - 1
+                head, tail = keep // 2, keep - keep // 2
+                text = Text(STATUS_SEPARATOR.join([*self.parts[:-1], last[:head] + "…" + last[-tail:]]))
+        text.truncate(width, overflow="ellipsis")
         text.no_wrap = True
         return text
 

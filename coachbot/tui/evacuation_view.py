@@ -98,6 +98,16 @@ def _window(size: int, shown: int, centre: int) -> int:
     return max(0, min(centre - shown // 2, size - shown))
 
 
+def crop_sign(r0: int, rows: int, height: int, c0: int, cols: int, width: int) -> str:
+    """What part of a cropped map is shown, counted from 1: "rows 3-20/40 cols 1-18/40 (scrolls)"."""
+    parts = []
+    if rows < height:
+        parts.append(f"rows {r0 + 1}-{r0 + rows}/{height}")
+    if cols < width:
+        parts.append(f"cols {c0 + 1}-{c0 + cols}/{width}")
+    return " ".join(parts) + " ↕"
+
+
 def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) -> Text:
     """Draw ``view`` in at most ``max_width`` columns and ``max_height`` rows.
 
@@ -130,7 +140,14 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
     out = Text(no_wrap=True, overflow="crop", end="")
     lines: list[Text] = []
     if title:
-        lines.append(Text(b.name[:max_width], style=TITLE_STYLE))
+        head = Text(b.name, style=TITLE_STYLE)
+        if rows < b.height or cols < b.width:  # cropped: say so, and which part is shown
+            where = crop_sign(r0, rows, b.height, c0, cols, b.width)
+            if head.cell_len + 1 + len(where) > max_width:
+                head.truncate(max(0, max_width - len(where) - 2), overflow="ellipsis")
+            head.append(" " + where, style="dim")
+        head.truncate(max_width, overflow="ellipsis")
+        lines.append(head)
     for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
         texts = [Text() for _ in range(cell_height)]
         for c in range(c0, c0 + cols):

@@ -108,7 +108,7 @@ def _table(view: TabletopView, zoom: bool = False) -> list[Text]:
     return out
 
 
-def _gauges(view: TabletopView) -> list[Text]:
+def _gauges(view: TabletopView, max_width: int | None = None) -> list[Text]:
     if not view.poses:
         return [Text(line("tabletop_no_plan"), style="dim")]
     w = view.domain.world
@@ -120,9 +120,11 @@ def _gauges(view: TabletopView) -> list[Text]:
     for i in range(BAR):
         bar.append("█" if i < filled else ("┊" if i == spill else "░"), _cup_style(view, tilt) if i < filled else "grey50")
     bar.append("]")
-    return [Text(line("tabletop_height", z=f"{z:g}")),
-            Text.assemble(line("tabletop_tilt_label"), bar, " ", line("tabletop_tilt", tilt=f"{tilt:g}",
-                                                                      spill=f"{w.spill_angle:g}")),
+    tilt_line = Text.assemble(line("tabletop_tilt_label"), bar, " ", line("tabletop_tilt", tilt=f"{tilt:g}",
+                                                                          spill=f"{w.spill_angle:g}"))
+    if max_width is not None and tilt_line.cell_len > max_width:  # too narrow: the words, not the bar, go short
+        tilt_line = Text.assemble(line("tabletop_tilt_label"), bar, " ", f"{tilt:g}°/{w.spill_angle:g}°")
+    return [Text(line("tabletop_height", z=f"{z:g}")), tilt_line,
             Text(line("tabletop_distance", distance=f"{view.distances[view.frame]:.0f}"))]
 
 
@@ -167,7 +169,7 @@ def render_tabletop(view: TabletopView, *, max_width: int, max_height: int) -> T
     if max_width < 1 or max_height < 1:
         return Text("")
     title = Text(f"{view.domain.name}", style="bold")
-    extras = [_state(view), _gauges(view), _legend(view, max_width)]
+    extras = [_state(view), _gauges(view, max_width), _legend(view, max_width)]
     cols, rows = _cells(view)
     table = _table(view, zoom=zoomed(cols, rows, max_width - 2, max_height, lambda _: 4 + sum(map(len, extras))))
     lines = [title] + table
