@@ -219,7 +219,9 @@ class Parser:
             kinds = tuple({e.kind for e in v.entities} - {"action"})  # a domain's verbs go in their own slot
             ent = v.ground(span, kinds, wordnet=False) or v.ground(canon, kinds, wordnet=False) or v.ground(span, kinds)
             slots = {"alternative": ent.id, "kind": ent.kind} if ent else {}
-            return slots | self._cell(text, "alternative" not in slots) | self._action(canon)
+            # A colour is placed on a cell: "why not red at row 1 column 1?" names both (issue 16).
+            wanted = "alternative" not in slots or slots.get("kind") == "colour"
+            return slots | self._cell(text, wanted) | self._action(canon)
         if name in ("what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you"):
             span = condition_span(canon) if name == "what_do_you_do_when" else canon
             slots: dict[str, str] = {}
