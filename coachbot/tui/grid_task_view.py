@@ -163,7 +163,8 @@ def render_navigation(view, session, *, max_width: int, max_height: int) -> Text
         return (" ", colours.get(ch, ""))
 
     legend = [(AGENT[0], AGENT[1], word(session, "view_agent")), (GOAL[0], GOAL[1], word(session, "view_goal"))]
-    legend += [(" ", colours[c.key], c.name) for c in d.colours]
+    on_map = {ch for row in d.terrain for ch in row}  # a domain may define colours its map does not use
+    legend += [(" ", colours[c.key], c.name) for c in d.colours if c.key in on_map]
     legend += [(PLAN[0], PLAN[1], word(session, "view_plan")), (TRAIL[0], TRAIL[1], word(session, "view_trail"))]
     if view.highlight:
         mark = NAMED_BAD if view.highlight_sign < 0 else NAMED_GOOD
