@@ -416,8 +416,10 @@ def _inspect(args: argparse.Namespace) -> int:
 
         console = Console()
         # a log and its name are data: control characters shown as \xNN, Rich markup escaped
+        # soft_wrap: a long path is never broken over two lines (it stays whole to copy)
         console.print(f"{markup_safe(contents.path)}: {_counted(len(contents.events), 'event')}, "
-                      + ("complete" if contents.complete else f"[yellow]{markup_safe(contents.error)}[/yellow]"))
+                      + ("complete" if contents.complete else f"[yellow]{markup_safe(contents.error)}[/yellow]"),
+                      soft_wrap=True)
         console.print(f"metadata: {markup_safe(contents.metadata.get('coachbot', {}))}")
         print_events(console, [e for _, e in contents.events])
     return 0
@@ -447,7 +449,7 @@ def _inspect_turn(contents, turn: int, as_json: bool) -> int:
     from coachbot.session.printer import print_events
 
     console = Console()
-    console.print(f"{markup_safe(contents.path)}: turn {turn}")
+    console.print(f"{markup_safe(contents.path)}: turn {turn}", soft_wrap=True)
     print_events(console, events, steps=True)
     for e in events:
         if e.kind == "decision":

@@ -17,7 +17,7 @@ import coachbot
 ROOT = Path(coachbot.__file__).parent
 
 #: Leaf utilities: they import nothing of coachbot (``__init__`` holds only the version).
-LEAVES = {"__init__", "errors", "tables", "progress", "wordnet_setup"}
+LEAVES = {"__init__", "errors", "limits", "tables", "progress", "wordnet_setup"}
 PURE = {"mind", "explain", "parsec", "search"}
 #: What each part of the package may import besides itself (docs/architecture.md, "Layers").
 ALLOWED: dict[str, set[str]] = {
@@ -27,7 +27,7 @@ ALLOWED: dict[str, set[str]] = {
 }
 ALLOWED["paths"] = {"errors"}
 ALLOWED["scenarios"] = {"errors", "paths"}  # the registry: string entry points, nothing imported until used
-ALLOWED["pool"] = set(LEAVES)
+ALLOWED["pool"] = set(LEAVES) | {"paths"}  # ships the client's domain files to cluster workers
 ALLOWED["dialogue"] = ALLOWED["sim"] | {"sim", "scenarios"}
 ALLOWED["session"] = ALLOWED["dialogue"] | {"dialogue", "pool"}
 ALLOWED["evaluate"] = ALLOWED["session"] | {"session"}
@@ -35,6 +35,7 @@ ALLOWED["bench"] = ALLOWED["evaluate"] | {"evaluate"}
 ALLOWED["tui"] = ALLOWED["bench"] | {"bench"}
 for leaf in LEAVES:
     ALLOWED[leaf] = set()
+ALLOWED["errors"] = {"limits"}  # the input-size limits its readers check (limits imports nothing)
 #: The front ends and the studies registry sit on everything.
 TOP = {"cli", "__main__", "doctor", "studies"}
 
