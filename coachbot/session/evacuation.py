@@ -266,21 +266,7 @@ class EvacuationSession(EventStream):
                 plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
                 safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
                 safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=answers.count(self, "cells", n["targets"]))
-            guard = n.get("guard", [])
-            rejected = guard[:next((i for i, t in enumerate(guard) if t.get("chosen")), 0)]
-            if rejected:
-                if not any(t["improves"] for t in rejected):
-                    key = "why_guard_fallback"
-                else:
-                    key = "why_guard_fallback_short" if not any(t.get("reaches_goal") for t in rejected) \
-                        else "why_guard_fallback_mixed"
-                said = Utterance(said.text + self._line(
-                    key, n=answers.count(self, "shorter", len(rejected)), it="it" if len(rejected) == 1 else "they",
-                    best=f"{max(t['after_return'] for t in rejected):g}"), said.template)
-            if warning.exits and warning.update is not None:
-                also = "why_also_exit" if n.get("exit_needed") else "why_also_better_exit"
-                said = Utterance(said.text + self._line(also, exits=shown), said.template)
-            self._utter(said, intent=intent)
+            self._utter(Utterance(said.text + self._why_checked(warning, shown), said.template), intent=intent)
             return
         decision = self.decision
         if decision is not None and decision.reason == "no_improvement":
@@ -295,6 +281,24 @@ class EvacuationSession(EventStream):
         exit_ = self.world.exit_at(decision.plan[-1])
         self._say("why_quiet", intent=intent, exit=exit_.phrase if exit_ else "an exit",
                   steps=answers.steps(self, decision.numbers["plan_steps"]), plan_return=f"{decision.numbers['plan_return']:g}")
+
+    def _why_checked(self, warning: Decision, shown: str) -> str:
+        """What "why?" adds after the reasons: the shorter updates the guard turned down, and the exit shown."""
+        n, extra = warning.numbers, ""
+        guard = n.get("guard", [])
+        rejected = guard[:next((i for i, t in enumerate(guard) if t.get("chosen")), 0)]
+        if rejected:
+            if not any(t["improves"] for t in rejected):
+                key = "why_guard_fallback"
+            else:
+                key = "why_guard_fallback_short" if not any(t.get("reaches_goal") for t in rejected) \
+                    else "why_guard_fallback_mixed"
+            extra += self._line(key, n=answers.count(self, "shorter", len(rejected)),
+                                it="it" if len(rejected) == 1 else "they",
+                                best=f"{max(t['after_return'] for t in rejected):g}")
+        if warning.exits and warning.update is not None:
+            extra += self._line("why_also_exit" if n.get("exit_needed") else "why_also_better_exit", exits=shown)
+        return extra
 
     # ----------------------------------------------------------------- helpers
     def _place(self, cell: Cell) -> str:
