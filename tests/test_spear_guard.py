@@ -211,3 +211,58 @@ def test_inspect_shows_what_the_guard_checked(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "checked before speaking: silence scores -115" in out
     assert "C3: -400 (not better than silence, does not get out)" in out and "<- said" in out
+
+
+_CORRIDOR = """
+[scenario]
+id = "evacuation"
+name = "Corridor"
+
+[rewards]
+exit = 100.0
+fire = -100.0
+step = -1.0
+
+[dynamics]
+slip = 0.0
+gamma = 0.95
+max_steps = 60
+
+[coach]
+threshold = -50.0
+exploration_episodes = 0
+exploration_steps = 1
+
+[map]
+terrain = \"\"\"
+###########
+E.F..S....E
+###########
+\"\"\"
+"""
+
+
+def test_missing_goals_is_the_exit_the_safe_path_needs():
+    """S-bar's positive part, on a corridor: the evacuee knows only the west exit, behind the fire."""
+    from coachbot.explain.spear import missing_goals, spear
+    from coachbot.sim.evacuation.world import Belief, EvacuationWorld
+
+    b = parse_building(_CORRIDOR, "<corridor>")
+    w = EvacuationWorld(b)
+    west, east = sorted(b.exits, key=lambda e: e.cell[1])
+    start = w.grid.state_of(b.start)
+    knows_west = Belief(frozenset({west.id}))
+    told = knows_west.with_fires(b.fires)  # told about the fire, it has no way out it knows
+    assert missing_goals(w, told, start, b.max_steps) == (w.grid.state_of(east.cell),)
+    assert missing_goals(w, knows_west.with_exits([east.id]).with_fires(b.fires), start, b.max_steps) == ()
+    result = spear(w, knows_west, start, np.eye(w.mdp.n_states, dtype=bool), np.ones(w.mdp.n_states),
+                   threshold=b.threshold, max_steps=b.max_steps, reveal=True)
+    assert result.revealed == (w.grid.state_of(east.cell),) and w.is_goal(result.desired[-1])
+    assert not result.no_alternative
+    # without the east exit in the building, no desired path reaches a goal: "no alternative" from round 1
+    walled = parse_building(_CORRIDOR.replace("S....E", "S....#"), "<corridor, one exit>")
+    w2 = EvacuationWorld(walled)
+    only = Belief(frozenset(e.id for e in walled.exits))
+    r2 = spear(w2, only, w2.grid.state_of(walled.start), np.eye(w2.mdp.n_states, dtype=bool),
+               np.ones(w2.mdp.n_states), threshold=walled.threshold, max_steps=walled.max_steps, reveal=True)
+    assert r2.no_alternative and r2.revealed == () and r2.case in (1, 2)
