@@ -619,12 +619,7 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--explanation", required=True, help="what the user says went wrong (required)")
     ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"],
                     help="how questions are ranked: the tree and the words, the tree only, or the words only")
-    ps.add_argument("--trials", type=_positive, default=100, help="trials, each with the tree's children shuffled")
-    ps.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
-    ps.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
-                    help="equal scores: first what could change the plan, or the thesis's shuffled order")
-    ps.add_argument("--json", action="store_true", help=JSON_HELP)
-    ps.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    _trial_options(ps, "trials, each with the tree's children shuffled")
     ps.set_defaults(func=_parsec)
 
     ev = command("eval", "evaluate session logs (eval logs), or PARSEC over a file of explanations (eval parsec)",
@@ -658,12 +653,7 @@ def build_parser() -> argparse.ArgumentParser:
                                              "coachbot eval parsec --explanations mine.tsv --trials 20 --seed 1"))
     evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
                      "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
-    evp.add_argument("--trials", type=_positive, default=100, help="trials per explanation and method")
-    evp.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
-    evp.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
-                     help="equal scores: first what could change the plan, or the thesis's shuffled order")
-    evp.add_argument("--json", action="store_true", help=JSON_HELP)
-    evp.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    _trial_options(evp, "trials per explanation and method")
     evp.set_defaults(func=_eval_parsec)
 
     sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",
@@ -729,6 +719,16 @@ METAVARS = {"seed": "S", "participants": "N", "sessions": "N", "workers": "W", "
             "size": "N", "rooms": "N", "hallways": "N", "exits": "N", "fires": "N", "log": "FILE", "logs": "DIR",
             "svg": "FILE", "html": "FILE", "output": "FILE", "file": "FILE", "explanations": "FILE",
             "explanation": "TEXT", "name": "TEXT", "condition": "C", "scenario": "S", "cluster": "URL"}
+
+
+def _trial_options(p: argparse.ArgumentParser, trials_help: str) -> None:
+    """The options `parsec` and `eval parsec` share: PARSEC's shuffled trials and their output."""
+    p.add_argument("--trials", type=_positive, default=100, help=trials_help)
+    p.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
+    p.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
+                   help="equal scores: first what could change the plan, or the thesis's shuffled order")
+    p.add_argument("--json", action="store_true", help=JSON_HELP)
+    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
 
 
 def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -> None:
