@@ -104,7 +104,7 @@ def _logs_folder(folder: str | None, overwrite: bool) -> None:
 
 # --------------------------------------------------------------------------- play / demo
 def _play(args: argparse.Namespace) -> int:
-    from coachbot.scenarios import DEFAULT_SCENARIO, open_scenario
+    from coachbot.registry import DEFAULT_SCENARIO, open_scenario
     from coachbot.session.driver import default_log_path
 
     target = args.scenario or DEFAULT_SCENARIO
@@ -141,7 +141,7 @@ def tui_session_maker(target: str, seed: int, condition: str | None):
     """A function making the session of ``target`` (domain already loaded and checked) and its scenario id."""
     from coachbot.errors import CoachbotError as _Error
     from coachbot.errors import read_text
-    from coachbot.scenarios import create_session, load_domain, resolve
+    from coachbot.registry import create_session, load_domain, resolve
 
     scenario, path = resolve(target)
     domain = load_domain(scenario, read_text(path), str(path))
@@ -341,7 +341,7 @@ def _eval_parsec(args: argparse.Namespace) -> int:
 
 def _scenarios(args: argparse.Namespace) -> int:
     from coachbot.paths import MissingData, domains_dir, where
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     if not domains_dir().is_dir():
         raise MissingData(f"{domains_dir()}: no domains folder{where(domains_dir())}")

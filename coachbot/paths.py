@@ -104,14 +104,14 @@ def where(path: Path | str) -> str:
 
 def dialogue_names() -> tuple[str, ...]:
     """Every dialogue file coachbot loads: the TUI's and each registered scenario's, sorted."""
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     return tuple(sorted({*DIALOGUES, *(name for s in SCENARIOS.values() for name in s.dialogues)}))
 
 
 def data_problems() -> list[str]:
     """What is missing from coachbot's data, one line each (empty when everything is there)."""
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     try:
         source, root = data_source()

@@ -274,7 +274,8 @@ def pool_map(fn: Callable[[Any], T], tasks: Sequence[Any], workers: int | None =
         tasks: Its arguments, one per call.
         workers: Local worker processes (default: all cores); a cluster has its own.
         chunksize: Tasks sent to a worker at a time.
-        label: What the progress bar says (:mod:`coachbot.progress`; drawn only on a terminal).
+        label: What the progress bar says (:mod:`coachbot.progress`; drawn only on a terminal); by
+            default the function's name (``_timing_task`` -> "timing").
         serial_below: Fewer tasks than this run in this process (never with a cluster: asked for, used).
         cluster: A Dask scheduler address (default: :func:`cluster_address`).
         logs: The folder the tasks' logs are for (through :func:`log_path`); on a cluster the logs come
@@ -295,7 +296,8 @@ def pool_map(fn: Callable[[Any], T], tasks: Sequence[Any], workers: int | None =
     started = time.perf_counter()
     _last.clear()
     _last.update(where="serial", tasks=len(tasks), chunks=0, task_seconds=0.0, log_bytes=0, peak_kb={})
-    with progress.task(label or "working", total=len(tasks)) as advance:
+    label = label or getattr(fn, "__name__", "working").strip("_").removesuffix("_task")
+    with progress.task(label, total=len(tasks)) as advance:
         if address is None and (workers <= 1 or len(tasks) < serial_below):
             out = []
             t = time.perf_counter()

@@ -31,7 +31,7 @@ MAX_TURNS = 60
 
 CHILD = """
 import sys
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.turns import UserTurn
 
@@ -51,7 +51,7 @@ print("closed", flush=True)
 
 
 def expected_events(target: str, seed: int) -> list:
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     session = open_scenario(target, seed=seed)

@@ -21,7 +21,7 @@ from hypothesis import strategies as st
 
 from coachbot.cli import main
 from coachbot.paths import domains_dir
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 from coachbot.session.reader import read_log
 from coachbot.session.recorder import SessionRecorder
 
@@ -458,7 +458,7 @@ def test_sigterm_and_sighup_close_the_log(tmp_path, signum):
     script = (
         "import os, signal, sys\n"
         "from coachbot.cli import close_logs_on_signals, Terminated\n"
-        "from coachbot.scenarios import open_scenario\n"
+        "from coachbot.registry import open_scenario\n"
         "from coachbot.session.driver import SessionRunner\n"
         "from coachbot.session.turns import UserTurn\n"
         "close_logs_on_signals()\n"

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from coachbot.errors import DomainError
-from coachbot.scenarios import domains_dir
+from coachbot.registry import domains_dir
 from coachbot.sim.gridworld.domain import parse_two_rewards
 from coachbot.sim.sudoku.board import parse_sudoku
 from coachbot.sim.tabletop.domain import parse_tabletop

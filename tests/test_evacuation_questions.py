@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from coachbot.dialogue.coach import decide
+from coachbot.scenarios.evacuation.coach import decide
 from coachbot.errors import CoachbotError
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log
@@ -13,7 +13,7 @@ from coachbot.session.turns import UserTurn
 from coachbot.sim.evacuation.building import load_building
 from coachbot.sim.evacuation.evacuee import explore
 from coachbot.sim.evacuation.world import Belief, EvacuationWorld
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 
 
 def play(seed=0, target="evacuation", condition=None, says=("why?",)):
@@ -220,7 +220,7 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
 
 
 def test_registry_lists_the_session_conditions():
-    from coachbot.session.evacuation import CONDITIONS
+    from coachbot.scenarios.evacuation.session import CONDITIONS
 
     assert SCENARIOS["evacuation"].conditions == CONDITIONS
 

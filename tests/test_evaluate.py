@@ -13,7 +13,7 @@ import pytest
 from coachbot.cli import main
 from coachbot.evaluate.logs import evaluate_log, evaluate_logs
 from coachbot.evaluate.metrics import pool
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.recorder import SessionRecorder
@@ -225,7 +225,7 @@ def test_svg_and_html_reports_are_written_and_well_formed(tmp_path, capsys):
 
 def test_rare_study_is_reproduced_from_its_logs(tmp_path):
     """`coachbot study rare` with logs: evaluating the logs alone gives the study's per-condition table."""
-    from coachbot.session.rare_study import CONDITIONS, run_games, summarise
+    from coachbot.scenarios.rare_games.study import CONDITIONS, run_games, summarise
 
     study = {r["condition"]: r for r in summarise(run_games(2, seed=3, workers=1, logs=str(tmp_path)))}
     logs = sorted(tmp_path.glob("*.mcap"))
@@ -248,7 +248,7 @@ def test_justification_study_is_reproduced_from_its_logs(tmp_path):
     """`coachbot study justification --logs`: the logs alone give the study's per-condition table."""
     from types import SimpleNamespace
 
-    from coachbot.session.search_studies import JUSTIFICATION_CONDITIONS, justification
+    from coachbot.scenarios.search_games.studies import JUSTIFICATION_CONDITIONS, justification
 
     study = {r["condition"]: r for r in justification(
         SimpleNamespace(participants=1, seed=2, workers=1, logs=str(tmp_path)))["rows"]}

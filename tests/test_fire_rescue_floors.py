@@ -11,7 +11,7 @@ from dataclasses import replace
 import pytest
 
 from coachbot.paths import domains_dir
-from coachbot.session.fire_rescue import FireRescueSession
+from coachbot.scenarios.reward_tasks.fire_rescue import FireRescueSession
 from coachbot.session.turns import UserTurn
 from coachbot.sim.fire_rescue import (
     flight_from,
@@ -256,7 +256,7 @@ def test_a_route_that_gets_there_says_nothing_of_falling_short(three_floors):
     ("why not take the stairs?", "why_not", {"alternative": "stairs", "kind": "region"}),  # not "upstairs"
 ])
 def test_relative_floors_parse_to_their_ids(three_floors, text, intent, slots):
-    from coachbot.session.spear_questions import parser_for
+    from coachbot.scenarios.reward_tasks.questions import parser_for
 
     parsed = parser_for("fire-rescue", three_floors).parse(text)
     assert (parsed.name, parsed.slots) == (intent, slots)

@@ -26,11 +26,12 @@ ALLOWED: dict[str, set[str]] = {
     "sim": {"planning", *PURE, *LEAVES, "paths"},
 }
 ALLOWED["paths"] = {"errors"}
-ALLOWED["scenarios"] = {"errors", "paths"}  # the registry: string entry points, nothing imported until used
+ALLOWED["registry"] = {"errors", "paths"}  # the registry: string entry points, nothing imported until used
 ALLOWED["pool"] = set(LEAVES) | {"paths"}  # ships the client's domain files to cluster workers
-ALLOWED["dialogue"] = ALLOWED["sim"] | {"sim", "scenarios"}
-ALLOWED["session"] = ALLOWED["dialogue"] | {"dialogue", "pool"}
-ALLOWED["evaluate"] = ALLOWED["session"] | {"session"}
+ALLOWED["dialogue"] = ALLOWED["sim"] | {"sim", "registry"}
+ALLOWED["session"] = ALLOWED["dialogue"] | {"dialogue", "pool"}  # the engine
+ALLOWED["scenarios"] = ALLOWED["session"] | {"session"}  # the families, on the engine
+ALLOWED["evaluate"] = ALLOWED["scenarios"] | {"scenarios"}
 ALLOWED["bench"] = ALLOWED["evaluate"] | {"evaluate"}
 ALLOWED["tui"] = ALLOWED["bench"] | {"bench"}
 for leaf in LEAVES:
@@ -46,7 +47,7 @@ KNOWN = {
         "explain <-> dialogue); issue 13 wants explain to take a phrasebook instead",
     ("coachbot/explain/describe.py", "coachbot.dialogue.templates"):
         "explain returns dialogue Utterance objects for the SPEAR updates it words (same cycle)",
-    ("coachbot/paths.py", "coachbot.scenarios"):
+    ("coachbot/paths.py", "coachbot.registry"):
         "data_problems() (coachbot doctor) checks every registered scenario's domain folder; function-local",
 }
 
@@ -124,3 +125,26 @@ def test_the_checker_sees_function_local_and_relative_imports(tmp_path, monkeypa
                                             "from ..tui import app\n")
     monkeypatch.setattr(__import__(__name__), "ROOT", fake)
     assert sorted(m for _, m in _imports(fake / "planning" / "x.py")) == ["coachbot.session", "coachbot.tui"]
+
+
+def test_scenario_families_do_not_import_each_other():
+    """A family (``scenarios/<family>/``) is a unit: it imports its own folder and the modules all
+    families share (``scenarios/*.py``), never another family."""
+    families = {p.name for p in (ROOT / "scenarios").iterdir() if p.is_dir() and (p / "__init__.py").exists()}
+    assert {"evacuation", "reward_tasks", "rare_games", "search_games", "tabletop"} <= families
+    bad = []
+    for family in sorted(families):
+        for path in sorted((ROOT / "scenarios" / family).rglob("*.py")):
+            for line, module in _imports(path):
+                parts = module.split(".")
+                if parts[:2] == ["coachbot", "scenarios"] and len(parts) > 2 and parts[2] in families - {family}:
+                    bad.append(f"{path.relative_to(ROOT)}:{line}: {family} imports {module}")
+    assert bad == []
+
+
+def test_the_engine_names_no_scenario():
+    """``session/`` is the engine only: no module there imports a scenario family."""
+    bad = [f"{path.relative_to(ROOT)}:{line}: {module}"
+           for path in sorted((ROOT / "session").rglob("*.py"))
+           for line, module in _imports(path) if module.startswith("coachbot.scenarios")]
+    assert bad == []

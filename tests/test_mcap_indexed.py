@@ -280,7 +280,7 @@ def test_world_grids_validate_and_show_the_map(logs) -> None:
     # evacuation: the walls of the file, its fires and exits, and the evacuee where the last step put it
     path = logs["evacuation"][0]
     contents = read_log(path)
-    from coachbot.scenarios import SCENARIOS, load_domain
+    from coachbot.registry import SCENARIOS, load_domain
 
     building = load_domain(SCENARIOS["evacuation"], contents.attachments["domain.toml"].decode(), "b")
     _, _, body = _messages(path, foxglove.WORLD_TOPIC)[-1]
@@ -359,7 +359,7 @@ def test_metadata_names_the_domain_relatively(logs, tmp_path, monkeypatch) -> No
 
 
 def test_log_times_never_go_back_when_the_clock_does(tmp_path) -> None:
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     readings = iter([50, 100, 90, 80, 200])
@@ -376,7 +376,7 @@ def test_log_times_never_go_back_when_the_clock_does(tmp_path) -> None:
 CHILD = textwrap.dedent(
     """
     import sys
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.driver import SessionRunner
     from coachbot.session.turns import UserTurn
 
@@ -425,7 +425,7 @@ def killed(tmp_path_factory) -> tuple[Path, int]:
 
 @pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX SIGKILL")
 def test_killed_log_keeps_every_completed_turn_and_recover_indexes_it(killed, tmp_path) -> None:
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     path, turns = killed

@@ -520,7 +520,7 @@ def test_sigkill_after_flush_keeps_flushed_turns(tmp_path: Path) -> None:
 
 
 def test_logs_record_wordnet_and_replay_says_when_it_differs(tmp_path, monkeypatch):
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session import driver
     from coachbot.session.driver import SessionRunner
     from coachbot.session.reader import read_log

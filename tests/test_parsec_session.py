@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from coachbot.scenarios import SCENARIOS, open_scenario, resolve
-from coachbot.session import tabletop as tabletop_module
+from coachbot.registry import SCENARIOS, open_scenario, resolve
+from coachbot.scenarios.tabletop import session as tabletop_module
 from coachbot.session.driver import SessionRunner
 from coachbot.session.events import EVENT_SCHEMAS
 from coachbot.session.reader import read_log

@@ -3,7 +3,7 @@
 import json
 
 from coachbot.cli import main
-from coachbot.session.rare_study import CONDITIONS, run_games, summarise
+from coachbot.scenarios.rare_games.study import CONDITIONS, run_games, summarise
 
 
 def test_bench_rare_quick_json(capsys):

@@ -11,7 +11,7 @@ import pytest
 from coachbot.dialogue.intents import Parser
 from coachbot.dialogue.vocabulary import load_vocabulary
 from coachbot.paths import domains_dir
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.turns import UserTurn
 from coachbot.sim.gridworld.domain import load_two_rewards
 from coachbot.sim.gridworld.questions import (

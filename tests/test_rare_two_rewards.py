@@ -6,10 +6,11 @@ import pytest
 from coachbot.errors import DomainError
 from coachbot.mind.comprehension import ComprehensionFilter
 from coachbot.paths import domains_dir
-from coachbot.scenarios import open_scenario
-from coachbot.session import sudoku_questions, two_rewards_questions
+from coachbot.registry import open_scenario
+from coachbot.scenarios.rare_games import sudoku_questions
+from coachbot.scenarios.rare_games import two_rewards_questions
 from coachbot.session.driver import SessionRunner
-from coachbot.session.observing import REASON_QUESTIONS
+from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.sim.gridworld.domain import load_two_rewards, parse_two_rewards

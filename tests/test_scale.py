@@ -87,7 +87,7 @@ def test_soak_same_sessions_on_dask(cluster, tmp_path):
 
 
 def test_eval_same_result_on_dask_shipped_and_shared(cluster, tmp_path):
-    from coachbot.session.rare_study import run_games
+    from coachbot.scenarios.rare_games.study import run_games
 
     run_games(2, seed=1, workers=1, logs=str(tmp_path))
     (tmp_path / "broken.mcap").write_bytes(b"not a log")
@@ -101,7 +101,7 @@ def test_eval_same_result_on_dask_shipped_and_shared(cluster, tmp_path):
 
 
 def test_a_worker_with_other_code_is_refused(cluster, monkeypatch):
-    from coachbot.session.search_studies import _timing_task
+    from coachbot.scenarios.search_games.studies import _timing_task
 
     real = pool._remote_context
     monkeypatch.setattr(pool, "_remote_context", lambda logs: {**real(logs), "code": "0.0.0+other"})
@@ -110,7 +110,7 @@ def test_a_worker_with_other_code_is_refused(cluster, monkeypatch):
 
 
 def test_ctrl_c_cancels_the_futures(cluster):
-    from coachbot.session.search_studies import _timing_task
+    from coachbot.scenarios.search_games.studies import _timing_task
 
     sent = []
 

@@ -8,13 +8,13 @@ import re
 import numpy as np
 import pytest
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.search import alternatives as alt
 from coachbot.search.grid import MOVE_NAMES, SearchMap
 from coachbot.search.rewards import HumanParams
 from coachbot.search.world import SearchWorld, Sensor
-from coachbot.session.minesweeper import MAP_CHANGE
-from coachbot.session.search_map_questions import _map_key
+from coachbot.scenarios.search_games.minesweeper import MAP_CHANGE
+from coachbot.scenarios.search_games.map_questions import _map_key
 from coachbot.session.turns import UserTurn
 from coachbot.tui.inspector import inspector_lines
 from test_search_questions import _ask, check_plan_on_pmf
@@ -196,7 +196,7 @@ def test_ties_are_relative_counted_over_reachable_squares_and_over_a_set():
 
 
 def test_a_walled_off_open_square_is_not_called_settled():
-    from coachbot.session.search_map_questions import nothing_open_key
+    from coachbot.scenarios.search_games.map_questions import nothing_open_key
     walled = SearchMap(np.array([[True, False, True]]))
     w = SearchWorld(walled, np.zeros(2, bool), np.array([0.0, 0.5]), 0, [0], Sensor(0.1, 0.1), 1, detonate_on_leave=True)
     assert alt.map_step(w, alt.human_model(w, HumanParams(), "defuse"), "defuse", 0.3) is None

@@ -14,7 +14,7 @@ import pytest
 from coachbot.cli import main
 from coachbot.dialogue.search_moves import parse_situation
 from coachbot.explain.voi import VOIParams
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.search import alternatives as alt
 from coachbot.search import policy_questions as pq
 from coachbot.search.grid import SearchMap

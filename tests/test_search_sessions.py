@@ -10,7 +10,7 @@ import pytest
 from coachbot.cli import main
 from coachbot.dialogue.search_moves import Move, parse_move
 from coachbot.errors import CoachbotError
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
@@ -127,7 +127,7 @@ def test_no_justification_condition_records_voi_but_never_justifies():
 
 
 def test_timing_strategies_in_a_session():
-    from coachbot.session.search_studies import _treasure
+    from coachbot.scenarios.search_games.studies import _treasure
 
     for timing, expected in (("always", 21), ("every", 5)):
         s = _treasure(1, "auto", timing)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from argparse import Namespace
 
-import coachbot.scenarios as scenarios
+import coachbot.registry as scenarios
 from coachbot.evaluate.soak import memory_rows, run_one, soak
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 
 
 def test_soak_runs_every_scenario_without_errors():

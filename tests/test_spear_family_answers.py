@@ -10,9 +10,9 @@ import re
 
 import pytest
 
-from coachbot.scenarios import open_scenario
-from coachbot.session.evacuation import CONDITIONS as EVACUATION_CONDITIONS
-from coachbot.session.spear_session import CONDITIONS as SPEAR_CONDITIONS
+from coachbot.registry import open_scenario
+from coachbot.scenarios.evacuation.session import CONDITIONS as EVACUATION_CONDITIONS
+from coachbot.scenarios.reward_tasks.session import CONDITIONS as SPEAR_CONDITIONS
 from coachbot.session.turns import UserTurn
 
 FAMILY = ("evacuation", "evacuation:office_stochastic", "navigation", "fire-rescue", "cleaning")

@@ -18,7 +18,7 @@ import pytest
 
 from coachbot.explain.guard import first_improving
 from coachbot.paths import domains_dir
-from coachbot.session.evacuation import EvacuationSession
+from coachbot.scenarios.evacuation.session import EvacuationSession
 from coachbot.session.turns import UserTurn
 from coachbot.sim.evacuation.building import load_building, parse_building
 from coachbot.sim.evacuation.generate import generate_building
@@ -90,8 +90,8 @@ def test_first_improving_prefers_a_goal_and_falls_back_to_any_improvement():
 
 
 def test_the_spear_family_stays_silent_when_no_update_helps():
-    from coachbot.dialogue.spear_coach import decide
-    from coachbot.scenarios import open_scenario
+    from coachbot.scenarios.reward_tasks.coach import decide
+    from coachbot.registry import open_scenario
 
     from coachbot.sim.reward_belief import RewardBelief
 

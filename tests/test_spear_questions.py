@@ -11,8 +11,8 @@ import pytest
 from coachbot.cli import main
 from coachbot.explain import policy_queries as pq
 from coachbot.planning import grid_mdp, value_iteration
-from coachbot.session.cleaning import CleaningSession
-from coachbot.session.navigation import NavigationSession
+from coachbot.scenarios.reward_tasks.cleaning import CleaningSession
+from coachbot.scenarios.reward_tasks.navigation import NavigationSession
 from coachbot.session.turns import UserTurn
 from coachbot.sim.cleaning import parse_cleaning
 from coachbot.sim.navigation import parse_navigation

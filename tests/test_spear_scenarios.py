@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coachbot.dialogue.spear_coach import decide
+from coachbot.scenarios.reward_tasks.coach import decide
 from coachbot.dialogue.templates import load_templates
 from coachbot.errors import CoachbotError, DomainError
 from coachbot.explain.spear import spear
-from coachbot.scenarios import SCENARIOS, create_session, load_domain, open_scenario
+from coachbot.registry import SCENARIOS, create_session, load_domain, open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
@@ -466,7 +466,7 @@ async def test_tui_plays_the_scenario_in_80x24(tmp_path, target):
 
 
 def test_study_episode_before_and_after():
-    from coachbot.session.spear_studies import _episode
+    from coachbot.scenarios.reward_tasks.studies import _episode
 
     before = _episode(("cleaning", "cereals", 0.0, "silent", 0))
     after = _episode(("cleaning", "cereals", 0.0, "coach", 0))

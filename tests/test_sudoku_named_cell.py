@@ -1,6 +1,6 @@
 """Issue 16, item 5: "why not red at row 1 column 1?" is about row 1, column 1, not the next cell."""
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.turns import UserTurn
 

@@ -6,10 +6,10 @@ import dataclasses
 import pytest
 
 from coachbot.paths import domains_dir
-from coachbot.scenarios import SCENARIOS, open_scenario
+from coachbot.registry import SCENARIOS, open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.replay import replay_log
-from coachbot.session.sudoku import SudokuSession
+from coachbot.scenarios.rare_games.sudoku import SudokuSession
 from coachbot.session.turns import UserTurn
 from coachbot.sim.sudoku.board import load_sudoku, parse_sudoku
 

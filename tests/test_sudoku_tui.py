@@ -2,7 +2,7 @@
 
 import re
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.turns import UserTurn
 from coachbot.tui.app import CoachApp
 from coachbot.tui.rare_view import SudokuWorldView, TwoRewardsWorldView, compact_label, render_grid, render_sudoku

@@ -8,7 +8,7 @@ import pytest
 from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.vocabulary import Constraint
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.turns import UserTurn
 
 EXPLANATION = "Hold the mug level, you spilled my coffee"

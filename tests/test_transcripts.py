@@ -78,7 +78,7 @@ def test_each_scenario_has_three_transcripts_covering_its_intents():
 
     from coachbot.dialogue.intents import Parser
     from coachbot.dialogue.vocabulary import load_vocabulary
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     asked: dict[str, set[str]] = defaultdict(set)
     count: dict[str, int] = defaultdict(int)

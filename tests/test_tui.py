@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 from textual.app import App
 
-from coachbot.scenarios import open_scenario
-from coachbot.session.evacuation import EvacuationSession
+from coachbot.registry import open_scenario
+from coachbot.scenarios.evacuation.session import EvacuationSession
 from coachbot.session.events import Event
 from coachbot.session.reader import read_log
 from coachbot.sim.evacuation.building import load_building, parse_building
@@ -448,7 +448,7 @@ def test_run_app_closes_the_log_when_interrupted(tmp_path, monkeypatch):
 KILLED_SCRIPT = textwrap.dedent("""
     import asyncio, sys
     from pathlib import Path
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.tui.app import CoachApp
 
     async def main(log, turns):

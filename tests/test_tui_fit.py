@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.tui.app import CoachApp
 from coachbot.tui.evacuation_view import crop_sign, render_evacuation
 from coachbot.tui.tabletop_view import render_tabletop

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.tui.app import APP_KEYS, CoachApp
 
 pytest.importorskip("pytest_textual_snapshot")

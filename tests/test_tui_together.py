@@ -10,7 +10,7 @@ import time
 import pytest
 from textual import events
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.events import Event
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log
@@ -413,7 +413,7 @@ async def test_remapped_keys_drive_the_app(tmp_path):
 
 # --------------------------------------------------------------------------- the scenario picker
 async def test_picker_lists_the_registry_and_returns_the_choice():
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
     from coachbot.tui.picker import PickerApp, picker_targets
 
     targets = [t for t, _ in picker_targets()]

@@ -13,7 +13,7 @@ import threading
 
 import pytest
 
-from coachbot.scenarios import SCENARIOS, open_scenario
+from coachbot.registry import SCENARIOS, open_scenario
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log
 from coachbot.tui.app import ChatInput, CoachApp

@@ -33,7 +33,7 @@ def test_odd_numbers_for_a_colour_are_reported_as_typed(text, word):
 
 
 def _coach(scenario, seed, text):
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     s = open_scenario(scenario, seed=seed)

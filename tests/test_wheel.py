@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 from coachbot.wordnet_setup import nltk_search_paths
 
 pytestmark = pytest.mark.slow
@@ -156,7 +156,7 @@ def test_the_tui_starts_at_80x24_and_quits(installed):
     r = python(installed, """
         import asyncio
         from pathlib import Path
-        from coachbot.scenarios import open_scenario
+        from coachbot.registry import open_scenario
         from coachbot.tui.app import CoachApp
 
         async def main():

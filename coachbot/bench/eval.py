@@ -22,7 +22,7 @@ UNIQUE_PER_SCENARIO = 4
 def _record(folder: Path) -> list[Path]:
     import numpy as np
 
-    from coachbot.scenarios import SCENARIOS, open_scenario
+    from coachbot.registry import SCENARIOS, open_scenario
     from coachbot.session.driver import SessionRunner
     from coachbot.session.turns import UserTurn
 

@@ -64,7 +64,7 @@ class _Snapshot:
 def _play(sid: str, seed: int, turns: int, view_times: list[float]) -> tuple[dict[str, str], dict[str, bytes], list]:
     import numpy as np
 
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     rng = np.random.default_rng([15, seed])

@@ -28,7 +28,7 @@ from pathlib import Path
 
 def _way(label: str, participants: int, seed: int, workers: int, logs: Path, cluster: str | None) -> dict:
     from coachbot import pool
-    from coachbot.session.rare_study import run_games, summarise
+    from coachbot.scenarios.rare_games.study import run_games, summarise
 
     logs.mkdir(parents=True)
     t = time.perf_counter()
@@ -65,7 +65,7 @@ def run(quick: bool = False) -> dict:
     from distributed import LocalCluster
 
     from coachbot import pool
-    from coachbot.session.rare_study import BOARDS, CONDITIONS, run_games
+    from coachbot.scenarios.rare_games.study import BOARDS, CONDITIONS, run_games
 
     participants = 2 if quick else 16
     seed = 0

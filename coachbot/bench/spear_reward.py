@@ -43,7 +43,7 @@ def _building(size: int, slip: float, placement: str, i: int):
 
 def play(building, seed: int, condition: str) -> dict[str, Any]:
     """Play one evacuation session to its end with the coach in ``condition``."""
-    from coachbot.session.evacuation import EvacuationSession
+    from coachbot.scenarios.evacuation.session import EvacuationSession
     from coachbot.session.turns import UserTurn
 
     session = EvacuationSession(building, seed=seed, condition=condition)
@@ -86,9 +86,9 @@ def episode(task: tuple[int, float, str, int]) -> dict[str, Any]:
 
 def run_variant(size: int, slip: float, placement: str, episodes: int, workers: int | None = None) -> list[dict]:
     """The rows of one variant: one per update style, each against silence on the same buildings."""
-    from coachbot.session.search_studies import _pool_map
+    from coachbot.pool import pool_map
 
-    results = _pool_map(episode, [(size, slip, placement, i) for i in range(episodes)], workers)
+    results = pool_map(episode, [(size, slip, placement, i) for i in range(episodes)], workers)
     before = [r["silent"]["return"] for r in results]
     informed = [r["informed"] for r in results]
     variant = f"{size}x{size} {'deterministic' if not slip else f'{100 - 100 * slip:g}% stochastic'}, " \

@@ -265,14 +265,14 @@ def treasure_vocabulary(domain: Any = None) -> Vocabulary:
 def vocabulary_for(scenario: str, domain: Any = None) -> Vocabulary:
     """The vocabulary of a scenario id and its loaded domain object (None: no named entities).
 
-    The registry entry (:class:`coachbot.scenarios.Scenario`) names the builder, its move parser
+    The registry entry (:class:`coachbot.registry.Scenario`) names the builder, its move parser
     and its free-text intent.
 
     Example:
         >>> vocabulary_for("treasure").moves
         'search'
     """
-    from coachbot.scenarios import load_entry, spec  # noqa: PLC0415  (the registry names the builders)
+    from coachbot.registry import load_entry, spec  # noqa: PLC0415  (the registry names the builders)
 
     entry = spec(scenario)
     if entry is None:
@@ -286,9 +286,9 @@ def load_vocabulary(target: str) -> Vocabulary:
     """The vocabulary of a scenario target (``evacuation``, ``evacuation:office`` or a domain file).
 
     Raises:
-        UnknownScenario, DomainError: As :func:`coachbot.scenarios.resolve` and the domain loader.
+        UnknownScenario, DomainError: As :func:`coachbot.registry.resolve` and the domain loader.
     """
-    from coachbot.scenarios import load_domain, resolve  # noqa: PLC0415  (keeps this module light)
+    from coachbot.registry import load_domain, resolve  # noqa: PLC0415  (keeps this module light)
 
     scenario, path = resolve(target)
     domain = load_domain(scenario, read_text(path), str(path))

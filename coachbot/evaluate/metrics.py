@@ -11,7 +11,7 @@ months ago by another build evaluates the same way:
   ``recommendation`` before them. **Compliance during justification**: the same over the moves
   made in the user turn right after a turn that gave a ``justification`` (condition ``none``:
   after a turn whose ``decision`` says VOI would have justified), as in
-  :mod:`coachbot.session.search_studies`. RARE: the share of warnings heeded (``reaction``).
+  :mod:`coachbot.scenarios.search_games.studies`. RARE: the share of warnings heeded (``reaction``).
 - **seconds per move**: log time of the move's turn minus log time of the turn before it (the
   runner stamps all events of a turn at once, after the coach answered), so it measures the
   human's time plus the coach's; **during justification** over the justified moves only.
@@ -37,7 +37,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from coachbot.scenarios import spec
+from coachbot.registry import spec
 from coachbot.session.events import Event
 
 #: Which measures apply is the registry's ``family`` (``search``, ``rare``, ``spear``: a spoken

@@ -21,7 +21,7 @@ DEFAULT_TRIALS = 100
 
 def _repair_for(task: str, cache: dict[str, Any] | None = None):
     """The PARSEC pieces for a task name (``handoff``) or a task file path; WordNet checked for CI."""
-    from coachbot.scenarios import load_domain, resolve  # noqa: PLC0415
+    from coachbot.registry import load_domain, resolve  # noqa: PLC0415
     from coachbot.sim.tabletop.repair import prepare  # noqa: PLC0415
     from coachbot.wordnet_setup import truthy  # noqa: PLC0415
 

@@ -26,7 +26,7 @@ def world_grid(scenario: str, domain_toml: str | None) -> dict[tuple[int, int], 
     (the report then draws the bounding box of the utterance squares).
     """
     from coachbot.errors import CoachbotError
-    from coachbot.scenarios import load_domain, spec
+    from coachbot.registry import load_domain, spec
 
     entry = spec(scenario)
     if not domain_toml or entry is None or not entry.grid:
@@ -52,7 +52,7 @@ def world_grid(scenario: str, domain_toml: str | None) -> dict[tuple[int, int], 
 
 def _has_grid(scenario: str) -> bool:
     """Whether the report draws a grid for the scenario (ids not registered: the utterance squares)."""
-    from coachbot.scenarios import spec
+    from coachbot.registry import spec
 
     entry = spec(scenario)
     return entry is None or bool(entry.grid)

@@ -1,6 +1,6 @@
 """``coachbot study soak --sessions N [--workers W] [--seed S]``: many headless sessions, no errors, flat memory.
 
-Session ``i`` plays scenario ``i mod k`` (all k scenarios in :data:`coachbot.scenarios.SCENARIOS`)
+Session ``i`` plays scenario ``i mod k`` (all k scenarios in :data:`coachbot.registry.SCENARIOS`)
 in a random condition with a random seed, and feeds it random but deterministic user turns
 (``default_rng([seed, i])``): mostly ticks, questions ("why?", "help", "where are you?"..., and
 every line typed in the scenario's transcripts: its own why-not, what-if and policy questions),
@@ -40,7 +40,7 @@ OTHER_MOVES = ("north", "south", "east", "west", "up", "left", "wait", "go to th
 
 def _soak_turns(scenario: str) -> tuple[str, ...]:
     """The scenario's typed moves for the soak (the registry's ``soak_turns``; empty: none)."""
-    from coachbot.scenarios import spec
+    from coachbot.registry import spec
 
     entry = spec(scenario)
     return entry.soak_turns if entry is not None else ()
@@ -98,7 +98,7 @@ def _turn(rng: np.random.Generator, scenario: str):
 
 def run_one(task: tuple[int, int, str]) -> dict[str, Any]:
     """One soak session (runs in a worker): returns its counts, any error, and the worker's memory."""
-    from coachbot.scenarios import SCENARIOS, open_scenario
+    from coachbot.registry import SCENARIOS, open_scenario
     from coachbot.session.driver import SessionRunner
     from coachbot.session.reader import read_log
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from coachbot.errors import LogError, decode_utf8, printable
-from coachbot.scenarios import SCENARIOS, create_session, load_domain, open_scenario
+from coachbot.registry import SCENARIOS, create_session, load_domain, open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.events import INPUT_KIND, Event
 from coachbot.session.reader import read_log

@@ -1,6 +1,6 @@
 """The cleaning world view: the objects on the table, the robot's hand, the trash can.
 
-:func:`render_cleaning` is a pure function from a :class:`~coachbot.session.cleaning.CleaningView`
+:func:`render_cleaning` is a pure function from a :class:`~coachbot.scenarios.reward_tasks.cleaning.CleaningView`
 to a Rich :class:`~rich.text.Text` within the size given. A long table shows a window of objects
 around the robot.
 """

@@ -16,7 +16,7 @@ from __future__ import annotations
 from rich.console import RenderableType
 from rich.text import Text
 
-from coachbot.session.evacuation import EvacuationView
+from coachbot.scenarios.evacuation.session import EvacuationView
 from coachbot.sim.evacuation.building import WALL
 from coachbot.tui.lines import line
 from coachbot.tui.world import WorldView

@@ -41,7 +41,7 @@ def help_lines(session: Any, keys: dict[str, str]) -> list[str]:
         keys: Display names of the app's keys: ``inspector``, ``theme``, ``palette``, ``help``.
 
     Example:
-        >>> from coachbot.scenarios import open_scenario
+        >>> from coachbot.registry import open_scenario
         >>> keys = {"inspector": "f2", "theme": "f3", "palette": "ctrl+p", "help": "f1"}
         >>> "up, down" in " ".join(help_lines(open_scenario("two-rewards", seed=0), keys))
         True

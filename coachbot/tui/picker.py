@@ -1,6 +1,6 @@
 """The scenario picker of ``coachbot play --pick``: a list of every playable target, from the registry.
 
-Each scenario of :data:`coachbot.scenarios.SCENARIOS` is listed by its id and title (its default
+Each scenario of :data:`coachbot.registry.SCENARIOS` is listed by its id and title (its default
 domain), followed by its other domain files as ``id:name``. Enter returns the chosen target (what
 ``coachbot play`` takes), Escape or q returns None.
 """
@@ -24,7 +24,7 @@ def picker_targets() -> list[tuple[str, str]]:
         >>> picker_targets()[0][0]
         'evacuation'
     """
-    from coachbot.scenarios import SCENARIOS  # noqa: PLC0415
+    from coachbot.registry import SCENARIOS  # noqa: PLC0415
 
     out = []
     for sid, scenario in SCENARIOS.items():

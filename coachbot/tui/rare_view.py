@@ -18,7 +18,7 @@ from rich.text import Text
 from textual.binding import Binding
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.session.rare_words import phrase
+from coachbot.scenarios.rare_games.words import phrase
 from coachbot.session.turns import UserTurn
 from coachbot.tui.world import WorldView
 
@@ -97,7 +97,7 @@ def belief_panel(belief: dict, condition: str | None, width: int, rows: int) -> 
 
 
 def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
-    """Draw a :class:`~coachbot.session.sudoku.SudokuView`: board, staged block, robot's blocks, belief."""
+    """Draw a :class:`~coachbot.scenarios.rare_games.sudoku.SudokuView`: board, staged block, robot's blocks, belief."""
     if max_width < 1 or max_height < 1:
         return Text("")
     lines: list[Text] = []

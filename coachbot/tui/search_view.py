@@ -1,6 +1,6 @@
 """World views of the search games (minesweeper, treasure): heatmap, arrows, or both.
 
-:func:`render_search` is a pure function from a :class:`~coachbot.session.search_game.SearchView`
+:func:`render_search` is a pure function from a :class:`~coachbot.scenarios.search_games.session.SearchView`
 to a Rich :class:`~rich.text.Text` no larger than the size it is given.
 
 - The heatmap (``heatmap`` and ``combined`` guidance, and every environment-based justification)
@@ -28,8 +28,8 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.scenarios import spec
-from coachbot.session.search_game import SearchView
+from coachbot.registry import spec
+from coachbot.scenarios.search_games.session import SearchView
 from coachbot.tui.world import WorldView
 from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
 

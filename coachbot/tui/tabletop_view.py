@@ -1,6 +1,6 @@
 """The tabletop world view: the table from above, with the cup's run animated one pose per step.
 
-:func:`render_tabletop` is a pure function from a :class:`~coachbot.session.tabletop.TabletopView`
+:func:`render_tabletop` is a pure function from a :class:`~coachbot.scenarios.tabletop.session.TabletopView`
 snapshot to a Rich :class:`~rich.text.Text` no larger than the size it is given. The table is
 drawn from above, the user's side at the top: the path so far (``*``), the rest of the plan
 (``o``), the cup (``c``: green upright, yellow tilted, red tipped past the spill angle),
@@ -24,7 +24,7 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.session.tabletop import TabletopView
+from coachbot.scenarios.tabletop.session import TabletopView
 from coachbot.tui.world import WorldView
 from coachbot.tui.zoom import ZOOMED, cell_rows, zoomed
 

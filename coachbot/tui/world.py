@@ -6,7 +6,7 @@ bindings (play, step, speed, talk, quit); it has focus by default. The app calls
 the thread that played the turn: a world view draws from :attr:`WorldView.snapshot` and never calls
 ``session.view()`` itself, since the next turn may be being played on that thread meanwhile (it
 may read the session's fixed parts: its domain, building or templates). Scenarios register theirs in :data:`WORLD_VIEWS`
-as ``module:Class`` strings (imported only when used), like :mod:`coachbot.scenarios` does; a
+as ``module:Class`` strings (imported only when used), like :mod:`coachbot.registry` does; a
 scenario without one gets :class:`PlaceholderView`.
 """
 
@@ -21,7 +21,7 @@ from textual import events
 from textual.binding import Binding
 from textual.widget import Widget
 
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 from coachbot.tui.lines import line
 
 #: Scenario id -> ``module:Class`` (or the class itself) of its world view: the registry's

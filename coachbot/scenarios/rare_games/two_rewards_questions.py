@@ -24,17 +24,17 @@ from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
-from coachbot.session.answers import cover_numbers as _cover_numbers
-from coachbot.session.answers import dnf as _dnf
-from coachbot.session.answers import fixed as _fixed
-from coachbot.session.answers import join as _join
-from coachbot.session.answers import over as _over
-from coachbot.session.answers import record as _record
-from coachbot.session.rare_words import join_names, percent
+from coachbot.scenarios.answers import cover_numbers as _cover_numbers
+from coachbot.scenarios.answers import dnf as _dnf
+from coachbot.scenarios.answers import fixed as _fixed
+from coachbot.scenarios.answers import join as _join
+from coachbot.scenarios.answers import over as _over
+from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.gridworld import questions as q
 
 if TYPE_CHECKING:
-    from coachbot.session.two_rewards import TwoRewardsSession
+    from coachbot.scenarios.rare_games.two_rewards import TwoRewardsSession
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
 HANDLED = QUESTION_INTENTS

@@ -5,7 +5,7 @@ falls to R_L (it is about to throw away the energy drinks, a full cereal box) th
 in the thesis's words "There's a bad reward when the energy drinks are in the trash", or naturally
 "Don't throw away the energy drinks." The update styles of thesis 3.2.6.2 read as in its Fig. 3.8:
 C1 the states in the robot's own terms, C2 "the red cereal or the purple cereal", C3 "the cereals".
-The shared logic is :class:`~coachbot.session.spear_session.SpearTaskSession`.
+The shared logic is :class:`~coachbot.scenarios.reward_tasks.session.SpearTaskSession`.
 """
 
 from __future__ import annotations
@@ -14,14 +14,14 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from coachbot.dialogue.intents import Intent
-from coachbot.dialogue.spear_vocabulary import unnamed
+from coachbot.scenarios.reward_tasks.vocabulary import unnamed
 from coachbot.dialogue.templates import Utterance
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
 from coachbot.explain.phrasing import dedupe_words, join_list
-from coachbot.session.answers import record
-from coachbot.session.spear_questions import Target
-from coachbot.session.spear_session import Agent, SpearDecision, SpearTaskSession
+from coachbot.scenarios.answers import record
+from coachbot.scenarios.reward_tasks.questions import Target
+from coachbot.scenarios.reward_tasks.session import Agent, SpearDecision, SpearTaskSession
 from coachbot.sim.cleaning import (
     REACH,
     TABLE,

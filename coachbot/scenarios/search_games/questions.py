@@ -26,14 +26,14 @@ from coachbot.search import alternatives as alt
 from coachbot.search import policy_questions as pq
 from coachbot.search.grid import MOVE_NAMES
 from coachbot.search.mars import rollout_to_goal
-from coachbot.session.answers import cover_numbers as _cover_numbers
-from coachbot.session.answers import dnf as _dnf
-from coachbot.session.answers import fixed as _fixed
-from coachbot.session.answers import join as _join
-from coachbot.session.answers import over as _over
+from coachbot.scenarios.answers import cover_numbers as _cover_numbers
+from coachbot.scenarios.answers import dnf as _dnf
+from coachbot.scenarios.answers import fixed as _fixed
+from coachbot.scenarios.answers import join as _join
+from coachbot.scenarios.answers import over as _over
 
 if TYPE_CHECKING:
-    from coachbot.session.search_game import SearchGameSession
+    from coachbot.scenarios.search_games.session import SearchGameSession
 
 #: Intents answered here (the rest stay in SearchGameSession._answer).
 HANDLED = QUESTION_INTENTS

@@ -1,6 +1,6 @@
 """The named things of SPEAR's study scenarios, for the intent parser: colours, rooms, floors, objects, actions.
 
-Entity ids are the ones the sessions resolve (:mod:`coachbot.session.spear_questions`):
+Entity ids are the ones the sessions resolve (:mod:`coachbot.scenarios.reward_tasks.questions`):
 
 * navigation: colours (``colour`` ``red``), the cells next to a colour (``region`` ``next_to_red``),
   the goal (``region`` ``goal``), the halves of the grid (``region`` ``half:north``), directions;

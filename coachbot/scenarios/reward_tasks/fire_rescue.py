@@ -4,7 +4,7 @@ The rescuer heads for the room where victims were reported and knows nothing of 
 coach tells it where the victims really are ("There are victims in the kitchen on the second
 floor") and where the fire is ("There's fire in the north stairs: keep out"), whichever its route
 needs first. Reaching a room it believed held victims, the rescuer sees it is empty. The shared
-logic is :class:`~coachbot.session.spear_session.SpearTaskSession`.
+logic is :class:`~coachbot.scenarios.reward_tasks.session.SpearTaskSession`.
 
 Questions may name floors from where the rescuer is ("why not go upstairs?", "the stairs down"):
 they resolve against the floor of its cell, and where there is no floor that way the coach says so.
@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from coachbot.dialogue.spear_vocabulary import ORDINALS
+from coachbot.scenarios.reward_tasks.vocabulary import ORDINALS
 from coachbot.explain.phrasing import join_list, phrase
 from coachbot.explain.policy_queries import RouteStats
-from coachbot.session.answers import record
-from coachbot.session.spear_questions import Target
-from coachbot.session.spear_session import Agent, SpearTaskSession
+from coachbot.scenarios.answers import record
+from coachbot.scenarios.reward_tasks.questions import Target
+from coachbot.scenarios.reward_tasks.session import Agent, SpearTaskSession
 from coachbot.sim.fire_rescue import (
     FireRescueDomain,
     fire_rescue_predicates,

@@ -15,7 +15,7 @@ then C1); a sign none of whose candidates helps gives way to the next sign, and 
 the coach stays silent (``no_improvement``) with the numbers of every candidate in the log.
 
 Worlds are :class:`~coachbot.sim.reward_belief.BeliefWorld` s; the evacuation coach is
-:mod:`coachbot.dialogue.coach`.
+:mod:`coachbot.scenarios.evacuation.coach`.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The agent takes what it believes is the cheapest path to a goal and knows nothing of what the
 coloured cells are worth. When its route falls to R_L the coach tells it, negatively ("Keep off the
 red cells") or positively ("Head for the blue cells"). The shared logic is
-:class:`~coachbot.session.spear_session.SpearTaskSession`.
+:class:`~coachbot.scenarios.reward_tasks.session.SpearTaskSession`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from coachbot.explain.policy_queries import RouteStats
-from coachbot.session.spear_questions import Target
-from coachbot.session.spear_session import Agent, SpearTaskSession
+from coachbot.scenarios.reward_tasks.questions import Target
+from coachbot.scenarios.reward_tasks.session import Agent, SpearTaskSession
 from coachbot.sim.navigation import (
     NavigationDomain,
     navigation_predicates,

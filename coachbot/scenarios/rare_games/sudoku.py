@@ -32,10 +32,10 @@ from coachbot.dialogue.moves import (
 )
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
-from coachbot.session import sudoku_questions as questions
+from coachbot.scenarios.rare_games import sudoku_questions as questions
 from coachbot.session.events import Event
-from coachbot.session.observing import REASON_QUESTIONS, condition_key, observing
-from coachbot.session.rare_words import guess_line, percent, phrase
+from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS, condition_key, observing
+from coachbot.scenarios.rare_games.words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
 from coachbot.sim.rare_params import (
     CONDITIONS,

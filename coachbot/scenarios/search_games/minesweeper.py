@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from coachbot.search import alternatives as alt
 from coachbot.search.mars import Recommendation
-from coachbot.session import search_map_questions as map_questions
-from coachbot.session.search_game import SearchGameSession, _pct
+from coachbot.scenarios.search_games import map_questions
+from coachbot.scenarios.search_games.session import SearchGameSession, _pct
 
 CONDITIONS = ("combined", "arrow", "heatmap")
 #: How far the hottest square's chance must move (5 points) before the heatmap line is said again.

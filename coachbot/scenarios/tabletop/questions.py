@@ -23,7 +23,7 @@ from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.tree import Node
 from coachbot.parsec.units import parse_quantity
-from coachbot.session.tabletop_words import (
+from coachbot.scenarios.tabletop.words import (
     action,
     fixed,
     joined,
@@ -32,7 +32,7 @@ from coachbot.session.tabletop_words import (
 )
 
 if TYPE_CHECKING:
-    from coachbot.session.tabletop import TabletopSession
+    from coachbot.scenarios.tabletop.session import TabletopSession
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
 HANDLED = QUESTION_INTENTS

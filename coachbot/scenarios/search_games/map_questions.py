@@ -31,12 +31,12 @@ import numpy as np
 
 from coachbot.dialogue.intents import Intent
 from coachbot.search import alternatives as alt
-from coachbot.session import search_questions as sq
-from coachbot.session.answers import fixed as _fixed
-from coachbot.session.answers import record as _record
+from coachbot.scenarios.search_games import questions as sq
+from coachbot.scenarios.answers import fixed as _fixed
+from coachbot.scenarios.answers import record as _record
 
 if TYPE_CHECKING:
-    from coachbot.session.search_game import SearchGameSession
+    from coachbot.scenarios.search_games.session import SearchGameSession
 
 
 def why(s: SearchGameSession) -> None:
@@ -55,7 +55,7 @@ def why(s: SearchGameSession) -> None:
 
 
 def answer(s: SearchGameSession, intent: Intent) -> None:
-    """Answer one of :data:`coachbot.session.search_questions.HANDLED` from the map."""
+    """Answer one of :data:`coachbot.scenarios.search_games.questions.HANDLED` from the map."""
     name = intent.name
     target = sq.target_of(s, intent)
     if name == "why_didnt_you" and target is None:

@@ -14,12 +14,12 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.coach import STYLES, Decision, decide, utterance
+from coachbot.scenarios.evacuation.coach import STYLES, Decision, decide, utterance
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import building_predicates, exit_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
-from coachbot.session import answers
+from coachbot.scenarios import answers
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
 from coachbot.sim.evacuation.building import Building, Cell
@@ -206,7 +206,7 @@ class EvacuationSession(EventStream):
                               "plan_return": round(plan.total, 3)})
 
     def _on_say(self, text: str) -> None:
-        from coachbot.session import evacuation_questions as questions  # noqa: PLC0415  (its own module)
+        from coachbot.scenarios.evacuation import questions  # noqa: PLC0415  (its own module)
 
         intent = questions.parser_for(self.building).parse(text)
         name = intent.name

@@ -2,12 +2,12 @@
 
 A simulated agent acts in a :class:`~coachbot.sim.reward_belief.BeliefWorld` on its own (wrong)
 belief about the rewards; each ``tick`` moves it one step under the true dynamics, after which the
-coach decides with SPEAR (:func:`coachbot.dialogue.spear_coach.decide`) whether to tell it about a
+coach decides with SPEAR (:func:`coachbot.scenarios.reward_tasks.coach.decide`) whether to tell it about a
 reward it has wrong. When the coach speaks, the agent (and the coach's estimate of its belief) take
 in the update and the agent re-plans. "why?" is answered from the decision's recorded numbers (the
 cover, R_L, the returns; for a silence, the plan against R_L); help, repeat, where and quit are the
 shared intents; why not / what if / what do you do when / when do you / why didn't you are answered in
-:mod:`coachbot.session.spear_questions`. Everything is an :class:`Event`, and the same seed and turns
+:mod:`coachbot.scenarios.reward_tasks.questions`. Everything is an :class:`Event`, and the same seed and turns
 give the same events.
 
 A scenario subclasses :class:`SpearTaskSession` and fills in the hooks (its world, predicates, how a
@@ -31,16 +31,16 @@ from typing import Any
 import numpy as np
 
 from coachbot import __version__
-from coachbot.dialogue.spear_coach import STYLES, SpearDecision, decide
+from coachbot.scenarios.reward_tasks.coach import STYLES, SpearDecision, decide
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
-from coachbot.session import answers
-from coachbot.session import spear_questions as questions
+from coachbot.scenarios import answers
+from coachbot.scenarios.reward_tasks import questions
 from coachbot.session.events import Event
-from coachbot.session.spear_questions import QuestionHooks
+from coachbot.scenarios.reward_tasks.questions import QuestionHooks
 from coachbot.session.stream import EventStream
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 

@@ -25,9 +25,9 @@ from typing import TYPE_CHECKING, Any
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import sudoku_vocabulary
-from coachbot.session.answers import fixed as _fixed
-from coachbot.session.answers import record as _record
-from coachbot.session.rare_words import join_names, percent
+from coachbot.scenarios.answers import fixed as _fixed
+from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.sudoku.alternatives import (
     Completions,
     check_placement,
@@ -37,7 +37,7 @@ from coachbot.sim.sudoku.alternatives import (
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
 
 if TYPE_CHECKING:
-    from coachbot.session.sudoku import SudokuSession
+    from coachbot.scenarios.rare_games.sudoku import SudokuSession
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
 HANDLED = QUESTION_INTENTS

@@ -17,8 +17,8 @@ from dataclasses import replace
 import numpy as np
 
 from coachbot.errors import read_text
-from coachbot.scenarios import SCENARIOS
-from coachbot.session.search_studies import _pool_map
+from coachbot.registry import SCENARIOS
+from coachbot.pool import pool_map
 
 #: (scenario, domain file) pairs the study plays.
 DOMAINS = (("navigation", "red_cells"), ("navigation", "blue_cells"), ("fire-rescue", "three_floors"),
@@ -30,7 +30,7 @@ STOCHASTIC_SLIP = 0.15
 
 
 def _domain(scenario_id: str, name: str, slip: float):
-    from coachbot.scenarios import SCENARIOS, load_domain
+    from coachbot.registry import SCENARIOS, load_domain
 
     scenario = SCENARIOS[scenario_id]
     path = scenario.domain_files()[name]
@@ -41,7 +41,7 @@ def _domain(scenario_id: str, name: str, slip: float):
 
 
 def _episode(task: tuple[str, str, float, str, int]) -> dict:
-    from coachbot.scenarios import create_session
+    from coachbot.registry import create_session
     from coachbot.session.turns import UserTurn
 
     scenario_id, name, slip, condition, seed = task
@@ -65,7 +65,7 @@ def study(args) -> dict:
         for slip in slips:
             n = 1 if slip == 0 else episodes
             tasks += [(scenario_id, name, slip, c, args.seed * 10_000 + i) for c in CONDITIONS for i in range(n)]
-    results = _pool_map(_episode, tasks, args.workers)
+    results = pool_map(_episode, tasks, args.workers)
     rows = []
     for key in dict.fromkeys((r["scenario"], r["domain"], r["slip"]) for r in results):
         cell = [r for r in results if (r["scenario"], r["domain"], r["slip"]) == key]

@@ -17,18 +17,18 @@ from typing import TYPE_CHECKING, Any
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
 from coachbot.explain.describe import describe_cells
-from coachbot.session.answers import cover_numbers as _cover_numbers
-from coachbot.session.answers import dnf as _dnf
-from coachbot.session.answers import fixed as _fixed
-from coachbot.session.answers import join as _join
-from coachbot.session.answers import over as _over
-from coachbot.session.answers import record as _record
-from coachbot.session.answers import steps as _steps
+from coachbot.scenarios.answers import cover_numbers as _cover_numbers
+from coachbot.scenarios.answers import dnf as _dnf
+from coachbot.scenarios.answers import fixed as _fixed
+from coachbot.scenarios.answers import join as _join
+from coachbot.scenarios.answers import over as _over
+from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios.answers import steps as _steps
 from coachbot.sim.evacuation import alternatives as alt
 from coachbot.sim.evacuation import policy_questions as pq
 
 if TYPE_CHECKING:
-    from coachbot.session.evacuation import EvacuationSession
+    from coachbot.scenarios.evacuation.session import EvacuationSession
 
 #: Intents answered here (the rest stay in EvacuationSession._on_say).
 HANDLED = QUESTION_INTENTS

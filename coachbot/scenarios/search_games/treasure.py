@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from coachbot.explain.justify import TYPES
 from coachbot.search.mars import Recommendation
-from coachbot.session.search_game import SearchGameSession, _pct
+from coachbot.scenarios.search_games.session import SearchGameSession, _pct
 
 CONDITIONS = ("auto", *TYPES, "none")
 

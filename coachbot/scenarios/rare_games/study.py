@@ -4,7 +4,7 @@ Each simulated participant gets a board (one of the standard boards in ``domains
 turn) and lacks one real factor chosen at random; it is Boltzmann-rational on what it knows. The
 same participant (same seed: same board, same missing factor, same random draws) plays once per
 condition, ``none``, ``control`` and ``justification``, through the real
-:class:`~coachbot.session.sudoku.SudokuSession`, so the conditions differ only in what the coach
+:class:`~coachbot.scenarios.rare_games.sudoku.SudokuSession`, so the conditions differ only in what the coach
 says. How a player reacts to a warning is the compliance model of ``domains/rare/compliance.toml``:
 players heed a warning more often, and learn the missing rule, when it comes with a reason. That
 model, not the simulation, produces the direction of the result.
@@ -30,7 +30,7 @@ DEFAULT_PARTICIPANTS = 200
 def play_one(task: tuple[int, str, str, int]) -> dict:
     """Play one participant's game in one condition; return its counts (runs in a worker)."""
     from coachbot.session.driver import SessionRunner
-    from coachbot.session.sudoku import SudokuSession
+    from coachbot.scenarios.rare_games.sudoku import SudokuSession
     from coachbot.session.turns import UserTurn
 
     index, condition, board, seed, *log_dir = task  # optional 5th item: folder for the game's MCAP log

@@ -22,13 +22,13 @@ aggregated in task order, so the tables do not depend on the number of workers.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from coachbot.errors import read_text
 from coachbot.paths import domains_dir
-from coachbot.pool import finish_part, log_path, part_path
+from coachbot.pool import finish_part, log_path, part_path, pool_map
 
 TIMING_TURNS = 21
 STRATEGIES = ("always", "every", "voi")
@@ -38,17 +38,9 @@ HMARS_RUNS = {1_000: 10, 3_000: 10, 10_000: 6, 30_000: 3, 100_000: 3}  # runs pe
 FLAT_MAX_STATES = 30_000  # flat MARS is left out of the study above this (its turns take seconds; see the bench)
 
 
-def _pool_map(fn: Callable, tasks: list, workers: int | None, label: str = "", logs: str | None = None) -> list:
-    """:func:`coachbot.pool.pool_map` (progress on a terminal, a clean Ctrl-C, ``--cluster``), one task at a time."""
-    from coachbot.pool import pool_map
-
-    return pool_map(fn, tasks, workers, label=label or f"study: {fn.__name__.strip('_').replace('_task', '')}",
-                    logs=logs)
-
-
 def _treasure(seed: int, condition: str = "auto", timing: str | None = None):
-    from coachbot.scenarios import SCENARIOS, load_domain
-    from coachbot.session.treasure import TreasureSession
+    from coachbot.registry import SCENARIOS, load_domain
+    from coachbot.scenarios.search_games.treasure import TreasureSession
 
     scenario = SCENARIOS["treasure"]
     path = scenario.default_path()
@@ -80,7 +72,7 @@ def _timing_task(task: tuple[int, str]) -> dict:
 def voi_timing(args) -> dict:
     n = args.participants or 10
     tasks = [(args.seed * 1000 + i, st) for i in range(n) for st in STRATEGIES]
-    results = _pool_map(_timing_task, tasks, args.workers)
+    results = pool_map(_timing_task, tasks, args.workers)
     rows = []
     for st in STRATEGIES:
         rs = [r for r in results if r["strategy"] == st]
@@ -101,7 +93,7 @@ MAP_READER_PLAYERS = {"heatmap": "map reader (heatmap)", "combined": "MARS follo
 
 
 def _map_reader_task(task: tuple[int, str, str]) -> dict:
-    from coachbot.scenarios import open_scenario
+    from coachbot.registry import open_scenario
     from coachbot.session.turns import UserTurn
 
     seed, field, condition = task
@@ -123,7 +115,7 @@ def _map_reader_task(task: tuple[int, str, str]) -> dict:
 def map_reader(args) -> dict:
     n = args.participants or 5
     tasks = [(args.seed * 1000 + i, f, c) for i in range(n) for f in MAP_READER_FIELDS for c in MAP_READER_PLAYERS]
-    results = _pool_map(_map_reader_task, tasks, args.workers)
+    results = pool_map(_map_reader_task, tasks, args.workers)
     rows = []
     for c, player in MAP_READER_PLAYERS.items():
         rs = [r for r in results if r["condition"] == c]
@@ -197,7 +189,7 @@ def justification(args) -> dict:
     model = "participants_search.toml"
     logs = getattr(args, "logs", None)
     tasks = [(args.seed * 1000 + i, c, model, logs) for c in JUSTIFICATION_CONDITIONS for i in range(n)]
-    results = _pool_map(_participant_task, tasks, args.workers, logs=logs)
+    results = pool_map(_participant_task, tasks, args.workers, logs=logs)
     rows = []
     for c in JUSTIFICATION_CONDITIONS:
         rs = [r for r in results if r["condition"] == c]
@@ -243,7 +235,7 @@ def hmars(args) -> dict:
     runs = {n: args.participants or HMARS_RUNS[n] for n in sizes}
     tasks = [(n, args.seed, k, m, steps) for n in sizes for m in methods for k in range(runs[n])
              if not (m == "mars" and n > FLAT_MAX_STATES)]
-    results = _pool_map(_hmars_task, tasks, args.workers)
+    results = pool_map(_hmars_task, tasks, args.workers)
     rows = []
     for n in sizes:
         flat = {r["task"]: r["found"] for r in results if r["size"] == n and r["method"] == "mars"}

@@ -37,10 +37,10 @@ from coachbot.parsec.loop import (
     parsec,
 )
 from coachbot.parsec.search import NO, UNSURE
-from coachbot.session import tabletop_questions as questions
+from coachbot.scenarios.tabletop import questions
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
-from coachbot.session.tabletop_words import (
+from coachbot.scenarios.tabletop.words import (
     action,
     fixed,
     joined,

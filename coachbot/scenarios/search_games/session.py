@@ -11,9 +11,9 @@ answered and cost nothing. "Why?" is answered from the recorded V(J), C(J) and t
 A condition that shows no suggestion (Minesweeper's ``heatmap``, :attr:`shows_suggestion` false)
 still plans every turn (the recommendation is logged), but the coach never speaks of it: changes
 are not justified, a tick takes the step of a player reading the map (:func:`coachbot.search.
-alternatives.map_step`) and questions are answered from the map (:mod:`coachbot.session.search_map_questions`).
+alternatives.map_step`) and questions are answered from the map (:mod:`coachbot.scenarios.search_games.map_questions`).
 
-Subclasses (:mod:`coachbot.session.minesweeper`, :mod:`coachbot.session.treasure`) set the words,
+Subclasses (:mod:`coachbot.scenarios.search_games.minesweeper`, :mod:`coachbot.scenarios.search_games.treasure`) set the words,
 the guidance style and how the justification type is chosen.
 """
 
@@ -29,7 +29,7 @@ from coachbot import __version__
 from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 from coachbot.explain.justify import (
     POLICY_TYPES,
     TYPES,
@@ -47,10 +47,10 @@ from coachbot.search.mars import FlatMARS, Recommendation, rollout_to_goal
 from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
-from coachbot.session import search_map_questions as map_questions
-from coachbot.session import search_questions as questions
+from coachbot.scenarios.search_games import map_questions
+from coachbot.scenarios.search_games import questions
 from coachbot.session.events import Event
-from coachbot.session.search_questions import pct as _pct
+from coachbot.scenarios.search_games.questions import pct as _pct
 from coachbot.session.stream import EventStream
 from coachbot.sim.search_domain import SearchDomain
 

@@ -24,11 +24,11 @@ from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
-from coachbot.session import two_rewards_questions as questions
-from coachbot.session.answers import count
+from coachbot.scenarios.rare_games import two_rewards_questions as questions
+from coachbot.scenarios.answers import count
 from coachbot.session.events import Event
-from coachbot.session.observing import REASON_QUESTIONS, condition_key, observing
-from coachbot.session.rare_words import guess_line, percent, phrase
+from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS, condition_key, observing
+from coachbot.scenarios.rare_games.words import guess_line, percent, phrase
 from coachbot.session.stream import EventStream
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain

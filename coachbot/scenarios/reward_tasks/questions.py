@@ -25,12 +25,12 @@ from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
 from coachbot.planning import grid_mdp, value_iteration
-from coachbot.session.answers import cover_numbers as _cover_numbers
-from coachbot.session.answers import over as _over
-from coachbot.session.answers import record as _record
+from coachbot.scenarios.answers import cover_numbers as _cover_numbers
+from coachbot.scenarios.answers import over as _over
+from coachbot.scenarios.answers import record as _record
 
 if TYPE_CHECKING:
-    from coachbot.session.spear_session import SpearTaskSession
+    from coachbot.scenarios.reward_tasks.session import SpearTaskSession
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
 HANDLED = QUESTION_INTENTS
@@ -107,7 +107,7 @@ class QuestionHooks:
 
     The defaults suit the grid worlds (navigation, fire rescue: states are cells, the predicates
     describe cells); cleaning overrides them. Mixed into
-    :class:`~coachbot.session.spear_session.SpearTaskSession`, whose world, predicates, agent and
+    :class:`~coachbot.scenarios.reward_tasks.session.SpearTaskSession`, whose world, predicates, agent and
     templates they use.
     """
 

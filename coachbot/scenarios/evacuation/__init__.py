@@ -1,0 +1,1 @@
+"""The evacuation scenarios (see :mod:`coachbot.scenarios`)."""

@@ -1,0 +1,1 @@
+"""The rare_games scenarios (see :mod:`coachbot.scenarios`)."""

@@ -1,0 +1,1 @@
+"""The reward_tasks scenarios (see :mod:`coachbot.scenarios`)."""

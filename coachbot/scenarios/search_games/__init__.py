@@ -1,0 +1,1 @@
+"""The search_games scenarios (see :mod:`coachbot.scenarios`)."""

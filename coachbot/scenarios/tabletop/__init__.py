@@ -1,0 +1,1 @@
+"""The tabletop scenarios (see :mod:`coachbot.scenarios`)."""
