@@ -9,19 +9,17 @@ and the same turns always give the same events.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.scenarios.evacuation.coach import STYLES, Decision, decide, utterance
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import building_predicates, exit_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.scenarios import answers
+from coachbot.scenarios.conversation import Conversation
 from coachbot.session.events import Event
-from coachbot.session.stream import EventStream
 from coachbot.sim.evacuation.building import Building, Cell
 from coachbot.sim.evacuation.evacuee import (
     EvacueeState,
@@ -55,20 +53,17 @@ class EvacuationView:
     outcome: str | None
 
 
-class EvacuationSession(EventStream):
+class EvacuationSession(Conversation):
     """One evacuation episode with a coach. See the module docstring."""
 
     scenario = "evacuation"
     capability = "evacuation"
 
     def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, CONDITIONS)
+        super().__init__(building, seed=seed, condition=condition, conditions=CONDITIONS,
+                         templates=templates or load_templates("common", "spear", "evacuation"))
         self.building = building
-        self.seed = int(seed)
-        self.condition = condition
         self.world = EvacuationWorld(building)
-        self.templates = templates or load_templates("common", "spear", "evacuation")
         self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
         self.exit_words = exit_predicates(building, self.world.grid)
         # The fifth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
@@ -79,25 +74,11 @@ class EvacuationSession(EventStream):
         self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief
         self.decision: Decision | None = None
         self.last_warning: Decision | None = None
-        self.last_line: str | None = None
         self.trail: list[Cell] = []
         self.highlight: frozenset[Cell] = frozenset()
         self.plan: tuple[Cell, ...] = ()  # the evacuee's plan as the coach now estimates it
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {
-            "scenario": self.scenario,
-            "domain": self.building.path,
-            "domain_name": self.building.name,
-            "seed": str(self.seed),
-            "condition": self.condition,
-            "coachbot_version": __version__,
-        }
-
-    def attachments(self) -> dict[str, bytes]:
-        return {"domain.toml": self.building.source.encode("utf-8")}
-
     @property
     def finished(self) -> bool:
         return self.evacuee is not None and self.evacuee.finished
@@ -209,38 +190,31 @@ class EvacuationSession(EventStream):
         from coachbot.scenarios.evacuation import questions  # noqa: PLC0415  (its own module)
 
         intent = questions.parser_for(self.building).parse(text)
-        name = intent.name
-        if name == "why":
-            self._why()
-        elif name in questions.HANDLED:
+        if intent.name in questions.HANDLED:
             questions.answer(self, intent)
-        elif name == "where_are_you":
-            ev = self.evacuee
-            assert ev is not None
-            exit_ = self.world.exit_at(ev.position)
-            if exit_ is not None:
-                self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=answers.steps(self, ev.steps))
-                return
-            self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0] + 1,
-                      col=ev.position[1] + 1, steps=answers.steps(self, ev.steps))  # spoken from 1, as in every scenario
-        elif name == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif name == "help":
-            self._say("help", intent="help", suggestions=questions.suggestions(self), keys=self._line("keys"))
-        elif name == "quit":
-            ev = self.evacuee
-            assert ev is not None
-            if not ev.finished:
-                self.evacuee = replace(ev, outcome="quit")
-                self._emit("episode_end", {"outcome": "quit", "steps": ev.steps, "return": ev.total})
-            self._say("goodbye", intent="quit")
-        elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
-        else:
-            self._say("didnt_catch", intent="unknown", suggestions=questions.suggestions(self))
+        elif not self._common(intent.name):
+            self._didnt_catch()
+
+    def suggestions(self) -> str:
+        from coachbot.scenarios.evacuation import questions  # noqa: PLC0415  (its own module)
+
+        return questions.suggestions(self)
+
+    def _where(self) -> None:
+        ev = self.evacuee
+        assert ev is not None
+        exit_ = self.world.exit_at(ev.position)
+        if exit_ is not None:
+            self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=answers.steps(self, ev.steps))
+            return
+        self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0] + 1,
+                  col=ev.position[1] + 1, steps=answers.steps(self, ev.steps))  # spoken from 1, as in every scenario
+
+    def _end_by_quit(self) -> None:
+        ev = self.evacuee
+        assert ev is not None
+        self.evacuee = replace(ev, outcome="quit")
+        self._emit("episode_end", {"outcome": "quit", "steps": ev.steps, "return": ev.total})
 
     def _why(self, intent: str = "why") -> None:
         if self.condition == "silent":  # the control condition: what it would have said stays in the log only
@@ -308,26 +282,5 @@ class EvacuationSession(EventStream):
     def _join(self, items: list[str]) -> str:
         return answers.join(self, items)
 
-    def _line(self, key: str, **fields: Any) -> str:
-        """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
-        return self.templates.fixed(key, **fields)
-
-    def _say(self, key: str, *, intent: str | None = None, highlight=frozenset(), remember: bool = True,
-             **fields: Any) -> Utterance:
-        if key == "session_over" and self.condition == "silent":  # "why?" answers nothing here
-            key = "session_over_observing"
-        return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
-                           remember=remember)
-
-    def _utter(self, utterance: Utterance, *, intent: str | None = None, highlight=frozenset(),
-               remember: bool = True) -> Utterance:
-        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
-        if intent is not None:
-            data["intent"] = intent
-        if highlight:
-            data["highlight"] = [list(c) for c in sorted(highlight)]
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = utterance.text
-        return utterance
-
+    def say_key(self, key: str) -> str:
+        return "session_over_observing" if key == "session_over" and self.condition == "silent" else key

@@ -22,7 +22,6 @@ from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.dialogue.intents import parse
 from coachbot.dialogue.moves import (
     MoveError,
@@ -35,8 +34,8 @@ from coachbot.errors import CoachbotError
 from coachbot.scenarios.rare_games import sudoku_questions as questions
 from coachbot.session.events import Event
 from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS, condition_key, observing
-from coachbot.scenarios.rare_games.words import guess_line, percent, phrase
-from coachbot.session.stream import EventStream
+from coachbot.scenarios.conversation import Conversation
+from coachbot.scenarios.rare_games.words import compliance_appendix, guess_line, percent, phrase
 from coachbot.sim.rare_params import (
     CONDITIONS,
     Compliance,
@@ -80,7 +79,7 @@ class SudokuView:
     condition: str
 
 
-class SudokuSession(EventStream):
+class SudokuSession(Conversation):
     """One colour-Sudoku game with a RARE coach. See the module docstring."""
 
     scenario = "sudoku"
@@ -88,11 +87,9 @@ class SudokuSession(EventStream):
 
     def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, SUDOKU_CONDITIONS)
-        self.domain, self.seed, self.condition = domain, int(seed), condition
+        super().__init__(domain, seed=seed, condition=condition, conditions=SUDOKU_CONDITIONS,
+                         templates=templates or load_templates("common", "rare", "sudoku"))
         self.compliance: Compliance = domain.compliance or load_compliance()
-        self.templates = templates or load_templates("common", "rare", "sudoku")
         self._rng_player, self._rng_robot, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
         self.solver = Solver()
         self.game = SudokuGame(domain, self.solver)
@@ -112,7 +109,6 @@ class SudokuSession(EventStream):
         self.doomed_seen = 0  # of them, blocks that would have made the board unfinishable
         self._completions = None  # (board, its completions), for "what if" (see sudoku_questions)
         self.interruptions = 0
-        self.last_line: str | None = None
         self._ended = False
 
     def _simulated_comprehension(self) -> int:
@@ -120,15 +116,8 @@ class SudokuSession(EventStream):
         return simulated_comprehension(d.space, d.factors, d.player, self._rng_player)
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
-                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__}
-
-    def attachments(self) -> dict[str, bytes]:
-        source = self.domain.source
-        if self.domain.compliance is None:  # record the model used, so the log replays on its own
-            source += "\n# Appended by coachbot: the compliance model this session used.\n" + self.compliance.to_toml()
-        return {"domain.toml": source.encode("utf-8")}
+    def source_appendix(self) -> str:
+        return compliance_appendix(self.domain, self.compliance)
 
     @property
     def finished(self) -> bool:
@@ -387,30 +376,18 @@ class SudokuSession(EventStream):
         if name in questions.HANDLED:
             questions.answer(self, intent)
             return
-        if name == "why":
-            self._why()
-        elif name == "where_are_you":
-            self._where()
-        elif name == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif name == "help":
-            self._say("help", intent="help", suggestions=phrase(self.templates, self._key("suggestions")),
-                      keys=phrase(self.templates, "keys"))
-        elif name == "quit":
-            if not self.finished:
-                self.game.outcome = "quit"
-                self._ended = True
-                self._emit("episode_end", {"outcome": "quit", "steps": self.game.beat, "return": 0.0,
-                                           "moves": self.game.human_placed, "interruptions": self.interruptions,
-                                           "returns": self.game.returns})
-            self._say("goodbye", intent="quit")
-        elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
-        else:
-            self._say("didnt_catch", intent="unknown", suggestions=phrase(self.templates, self._key("suggestions")))
+        if not self._common(name):
+            self._didnt_catch()
+
+    def suggestions(self) -> str:
+        return self.fixed(self._key("suggestions"))
+
+    def _end_by_quit(self) -> None:
+        self.game.outcome = "quit"
+        self._ended = True
+        self._emit("episode_end", {"outcome": "quit", "steps": self.game.beat, "return": 0.0,
+                                   "moves": self.game.human_placed, "interruptions": self.interruptions,
+                                   "returns": self.game.returns})
 
     def _typed_move(self, move: SudokuMove) -> None:
         game = self.game
@@ -510,17 +487,6 @@ class SudokuSession(EventStream):
     def _emit_step(self, p: Placement) -> None:
         self._emit("world_step", {"position": list(p.cell), "action": f"place {self._colour(p.colour)}",
                                   "reward": 0.0, "step": self.game.beat, "by": p.by})
-
-    def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True, **fields: Any) -> None:
-        u = self.templates.render(key, self._rng_talk, **fields)
-        data: dict[str, Any] = {"text": u.text, "template": u.template}
-        if intent is not None:
-            data["intent"] = intent
-        if highlight:
-            data["highlight"] = [list(c) for c in highlight]
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = u.text
 
 
 

@@ -16,7 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.dialogue.intents import parse
 from coachbot.dialogue.moves import parse_grid_move, parse_question
 from coachbot.dialogue.templates import Templates, load_templates
@@ -26,10 +25,10 @@ from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.scenarios.rare_games import two_rewards_questions as questions
 from coachbot.scenarios.answers import count
+from coachbot.scenarios.conversation import Conversation
 from coachbot.session.events import Event
 from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS, condition_key, observing
-from coachbot.scenarios.rare_games.words import guess_line, percent, phrase
-from coachbot.session.stream import EventStream
+from coachbot.scenarios.rare_games.words import compliance_appendix, guess_line, percent, phrase
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain
 from coachbot.sim.gridworld.questions import grid_predicates
@@ -43,7 +42,7 @@ GRID_CONDITIONS = ("justification", "control", "none")
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
 
 
-class TwoRewardsSession(EventStream):
+class TwoRewardsSession(Conversation):
     """One two-rewards episode with a RARE coach. See the module docstring."""
 
     scenario = "two-rewards"
@@ -51,11 +50,9 @@ class TwoRewardsSession(EventStream):
 
     def __init__(self, domain: TwoRewardsDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, GRID_CONDITIONS)
-        self.domain, self.seed, self.condition = domain, int(seed), condition
+        super().__init__(domain, seed=seed, condition=condition, conditions=GRID_CONDITIONS,
+                         templates=templates or load_templates("common", "rare"))
         self.compliance: Compliance = domain.compliance or load_compliance()
-        self.templates = templates or load_templates("common", "rare")
         # The fourth generator samples "what if" rollouts on a slippery grid, so questions never
         # change what the agent or the world do next.
         self._rng_agent, self._rng_world, self._rng_talk, self._rng_questions = np.random.default_rng(self.seed).spawn(4)
@@ -78,22 +75,14 @@ class TwoRewardsSession(EventStream):
         self.last_action: str | None = None
         self.prompted = False  # "it's your move" said since the last move (said once per wait)
         self.interruptions = 0
-        self.last_line: str | None = None
 
     def _simulated_comprehension(self) -> int:
         d = self.domain
         return simulated_comprehension(d.space, d.factors, d.player, self._rng_agent)
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
-                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__}
-
-    def attachments(self) -> dict[str, bytes]:
-        source = self.domain.source
-        if self.domain.compliance is None:
-            source += "\n# Appended by coachbot: the compliance model this session used.\n" + self.compliance.to_toml()
-        return {"domain.toml": source.encode("utf-8")}
+    def source_appendix(self) -> str:
+        return compliance_appendix(self.domain, self.compliance)
 
     @property
     def finished(self) -> bool:
@@ -261,33 +250,25 @@ class TwoRewardsSession(EventStream):
         if name in questions.HANDLED:
             questions.answer(self, intent)
             return
-        if name == "why":
-            self._why()
-        elif name == "where_are_you":
-            self._say("grid_where_over" if self.finished else "grid_where", intent="where_are_you",
-                      cell=self._cell(self.position), steps=self.steps_phrase(self.steps), score=self.points(self.score))
-        elif name == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif name == "help":
-            self._say("help", intent="help", suggestions=self.suggestions(),
-                      keys=phrase(self.templates, "grid_keys"))
-        elif name == "quit":
-            if not self.finished:
-                self.outcome = "quit"
-                self._emit("episode_end", {"outcome": "quit", "steps": self.steps, "return": self.score,
-                                           "interruptions": self.interruptions})
-            self._say("goodbye", intent="quit")
-        elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
+        if self._common(name):
+            return
+        words = text.lower().split()
+        if words and words[0] in ("go", "move", "walk", "head"):
+            self._say("grid_unknown_move", intent="move")
         else:
-            words = text.lower().split()
-            if words and words[0] in ("go", "move", "walk", "head"):
-                self._say("grid_unknown_move", intent="move")
-            else:
-                self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
+            self._didnt_catch()
+
+    def help_line(self) -> tuple[str, dict[str, Any]]:
+        return "help", {"suggestions": self.suggestions(), "keys": self.fixed("grid_keys")}
+
+    def _where(self) -> None:
+        self._say("grid_where_over" if self.finished else "grid_where", intent="where_are_you",
+                  cell=self._cell(self.position), steps=self.steps_phrase(self.steps), score=self.points(self.score))
+
+    def _end_by_quit(self) -> None:
+        self.outcome = "quit"
+        self._emit("episode_end", {"outcome": "quit", "steps": self.steps, "return": self.score,
+                                   "interruptions": self.interruptions})
 
     def _why(self) -> None:
         w = self.last_warning
@@ -335,15 +316,4 @@ class TwoRewardsSession(EventStream):
 
     def _dir(self, action: str) -> str:
         return phrase(self.templates, f"dir_{action}")
-
-    def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True, **fields: Any) -> None:
-        u = self.templates.render(key, self._rng_talk, **fields)
-        data: dict[str, Any] = {"text": u.text, "template": u.template}
-        if intent is not None:
-            data["intent"] = intent
-        if highlight:
-            data["highlight"] = [list(c) for c in highlight]
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = u.text
 

@@ -51,3 +51,11 @@ def guess_line(templates: Templates, space: HypothesisSpace, posterior: np.ndarr
 
 def percent(p: float) -> str:
     return f"{100 * p:.0f}"
+
+
+def compliance_appendix(domain: Any, compliance: Any) -> str:
+    """The compliance model a session used, as text appended to the domain file it attaches to its
+    log, when the domain file gives none (so the log replays on its own); else nothing."""
+    if domain.compliance is not None:
+        return ""
+    return "\n# Appended by coachbot: the compliance model this session used.\n" + compliance.to_toml()

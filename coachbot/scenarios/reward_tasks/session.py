@@ -30,7 +30,6 @@ from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.scenarios.reward_tasks.coach import STYLES, SpearDecision, decide
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
 from coachbot.errors import CoachbotError
@@ -38,10 +37,10 @@ from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.scenarios import answers
+from coachbot.scenarios.conversation import Conversation
 from coachbot.scenarios.reward_tasks import questions
 from coachbot.session.events import Event
 from coachbot.scenarios.reward_tasks.questions import QuestionHooks
-from coachbot.session.stream import EventStream
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 
 CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
@@ -62,7 +61,7 @@ class Agent:
         return self.outcome is not None
 
 
-class SpearTaskSession(QuestionHooks, EventStream):
+class SpearTaskSession(QuestionHooks, Conversation):
     """One episode of a SPEAR study scenario with a coach. Subclasses set the class attributes and hooks.
 
     Attributes (class):
@@ -81,12 +80,8 @@ class SpearTaskSession(QuestionHooks, EventStream):
     raw_unit = "cells"
 
     def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, CONDITIONS)
-        self.domain = domain
-        self.seed = int(seed)
-        self.condition = condition
-        self.templates = templates or load_templates("common", "spear", self.dialogue)
+        super().__init__(domain, seed=seed, condition=condition, conditions=CONDITIONS,
+                         templates=templates or load_templates("common", "spear", self.dialogue))
         self.world: BeliefWorld = self.make_world()
         self.predicates: PredicateSet = self.make_predicates()
         # The fourth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
@@ -96,7 +91,6 @@ class SpearTaskSession(QuestionHooks, EventStream):
         self.decision: SpearDecision | None = None
         self.last_update: SpearDecision | None = None
         self.updates: list[SpearDecision] = []
-        self.last_line: str | None = None
         self.trail: list[int] = []
         self.highlight: frozenset[int] = frozenset()
         self.highlight_sign = 0
@@ -176,13 +170,6 @@ class SpearTaskSession(QuestionHooks, EventStream):
         return self.domain.dynamics.slip > 0
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
-                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__}
-
-    def attachments(self) -> dict[str, bytes]:
-        return {"domain.toml": self.domain.source.encode("utf-8")}
-
     @property
     def finished(self) -> bool:
         return self.agent is not None and self.agent.finished
@@ -289,32 +276,21 @@ class SpearTaskSession(QuestionHooks, EventStream):
     # ----------------------------------------------------------------- conversation
     def _answer(self, text: str) -> None:
         intent = self.parser.parse(text)
-        name = intent.name
+        if intent.name in questions.HANDLED:
+            questions.answer(self, intent)
+        elif not self._common(intent.name):
+            self._didnt_catch()
+
+    def _where(self) -> None:
+        assert self.agent is not None
+        key, fields = self.where_line(self.agent)
+        self._say(key, intent="where_are_you", **fields)
+
+    def _end_by_quit(self) -> None:
         agent = self.agent
         assert agent is not None
-        if name in questions.HANDLED:
-            questions.answer(self, intent)
-        elif name == "why":
-            self._why()
-        elif name == "where_are_you":
-            key, fields = self.where_line(agent)
-            self._say(key, intent="where_are_you", **fields)
-        elif name == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif name == "help":
-            self._say("help", intent="help", suggestions=self.suggestions(), keys=self._line("keys"))
-        elif name == "quit":
-            if not agent.finished:
-                self.agent = replace(agent, outcome="quit")
-                self._emit("episode_end", {"outcome": "quit", "steps": agent.steps, "return": agent.total})
-            self._say("goodbye", intent="quit")
-        elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
-        else:
-            self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
+        self.agent = replace(agent, outcome="quit")
+        self._emit("episode_end", {"outcome": "quit", "steps": agent.steps, "return": agent.total})
 
     def _why(self, intent: str = "why") -> None:
         if self.silent:  # the control condition: what it would have said stays in the log only
@@ -372,36 +348,11 @@ class SpearTaskSession(QuestionHooks, EventStream):
         """"1 step", "4 steps"."""
         return self._line("spear_steps_one") if n == 1 else self._line("spear_steps", n=n)
 
-    def _line(self, key: str, **fields: Any) -> str:
-        """A fixed phrase from the dialogue files (first variant; no randomness spent)."""
-        return self.templates.fixed(key, **fields)
-
-    def fixed(self, key: str, **fields: Any) -> str:
-        """A fixed phrase, filled with the capitalising formatter (it goes inside a varied line)."""
-        return answers.fixed(self, key, **fields)
-
     def _join(self, items: list[str]) -> str:
         """"a", "a and b", "a, b and c"."""
         if len(items) <= 1:
             return "".join(items)
         return ", ".join(items[:-1]) + " " + self._line("spear_and") + " " + items[-1]
 
-    def _say(self, key: str, *, intent: str | None = None, highlight=(), remember: bool = True,
-             **fields: Any) -> Utterance:
-        if key == "session_over" and self.silent:  # "why?" answers nothing here
-            key = "session_over_observing"
-        return self._utter(self.templates.render(key, self._rng_talk, **fields), intent=intent, highlight=highlight,
-                           remember=remember)
-
-    def _utter(self, utterance: Utterance, *, intent: str | None = None, highlight=(),
-               remember: bool = True) -> Utterance:
-        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
-        if intent is not None:
-            data["intent"] = intent
-        if highlight:
-            data["highlight"] = [list(c) for c in highlight]
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = utterance.text
-        return utterance
-
+    def say_key(self, key: str) -> str:
+        return "session_over_observing" if key == "session_over" and self.silent else key  # "why?" answers nothing here

@@ -25,7 +25,6 @@ from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
@@ -49,9 +48,9 @@ from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
 from coachbot.scenarios.search_games import map_questions
 from coachbot.scenarios.search_games import questions
+from coachbot.scenarios.conversation import Conversation
 from coachbot.session.events import Event
 from coachbot.scenarios.search_games.questions import pct as _pct
-from coachbot.session.stream import EventStream
 from coachbot.sim.search_domain import SearchDomain
 
 Cell = tuple[int, int]
@@ -98,7 +97,7 @@ def _apart(a: float, b: float, digits: int) -> tuple[str, str] | None:
     return None
 
 
-class SearchGameSession(EventStream):
+class SearchGameSession(Conversation):
     """One search game with a coach. See the module docstring."""
 
     scenario = "search"
@@ -111,13 +110,8 @@ class SearchGameSession(EventStream):
 
     def __init__(self, domain: SearchDomain, *, seed: int, condition: str | None = None,
                  templates: Templates | None = None, timing: str | None = None):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        condition = condition or self.CONDITIONS[0]
-        self._check_condition(condition, self.CONDITIONS)
-        self.domain = domain
-        self.seed = int(seed)
-        self.condition = condition
-        self.templates = templates or load_templates("common", "spear", "search")
+        super().__init__(domain, seed=seed, condition=condition or self.CONDITIONS[0], conditions=self.CONDITIONS,
+                         templates=templates or load_templates("common", "spear", "search"))
         self.parser = questions.parser_for(self.scenario)
         self.goal = domain.planner.goal_action
         voi = domain.voi
@@ -144,7 +138,6 @@ class SearchGameSession(EventStream):
         self.pending: str | None = None  # the move the coach asked the human to confirm (yes / no)
         self.outcome: str | None = None
         self.score = 0.0
-        self.last_line: str | None = None
 
     # ----------------------------------------------------------------- set-up
     def _new_world(self) -> SearchWorld:
@@ -163,13 +156,8 @@ class SearchGameSession(EventStream):
                            segments=segments, detonate_on_leave=SCENARIOS[self.scenario].detonates)
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.name,
-                "seed": str(self.seed), "condition": self.condition, "timing": self.voi.timing,
-                "coachbot_version": __version__}
-
-    def attachments(self) -> dict[str, bytes]:
-        return {"domain.toml": self.domain.source.encode("utf-8")}
+    def extra_metadata(self) -> dict[str, str]:
+        return {"timing": self.voi.timing}
 
     @property
     def finished(self) -> bool:
@@ -240,36 +228,27 @@ class SearchGameSession(EventStream):
             self.pending = pending  # a question in between keeps the coach's yes/no question open
         if name in questions.HANDLED:
             (questions if self.shows_suggestion else map_questions).answer(self, intent)
-        elif name == "why" and self.shows_suggestion:
-            self._why()
-        elif name == "why":
+        elif name == "why" and not self.shows_suggestion:
             map_questions.why(self)
-        elif name == "where_are_you":
-            self._where()
-        elif name == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif name == "help":
-            keys = self._line("search_keys" if self.shows_suggestion else "search_keys_map")
-            self._say("help", intent="help", suggestions=self._suggestions(), keys=keys)
-        elif name == "quit":
-            if not self.finished:
-                self.outcome = "quit"
-                self._end_event()
-            self._say("goodbye", intent="quit")
         elif name in ("yes", "no") and pending is not None and not self.finished:
             if name == "yes":
                 self._try_move(pending, confirmed=True)
             else:
                 self._say("confirm_stay", intent="no", **self._spoken(self.world.human))
-        elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
+        elif self._common(name):
+            pass
         elif looks_like_move(text):
             self._say("unknown_move" if self.shows_suggestion else "unknown_move_map", intent="unknown", goal=self.goal)
         else:
-            self._say("didnt_catch", intent="unknown", suggestions=self._suggestions())
+            self._didnt_catch()
+
+    def help_line(self) -> tuple[str, dict[str, Any]]:
+        keys = self.fixed("search_keys" if self.shows_suggestion else "search_keys_map")
+        return "help", {"suggestions": self.suggestions(), "keys": keys}
+
+    def _end_by_quit(self) -> None:
+        self.outcome = "quit"
+        self._end_event()
 
     def _try_move(self, direction: str, confirmed: bool = False) -> None:
         w = self.world
@@ -554,21 +533,9 @@ class SearchGameSession(EventStream):
         near = np.flatnonzero(m.hops(start) == 2)
         return self._spoken(int(near[0]) if len(near) else start)
 
-    def _suggestions(self) -> str:
+    def suggestions(self) -> str:
         """What can be asked, with a real square of this map in the example."""
         return self._line("search_suggestions", goal=self.goal, **self.example_square())
-
-    def _line(self, key: str, **fields: Any) -> str:
-        return self.templates.fixed(key, **fields)
-
-    def _say(self, key: str, *, intent: str | None = None, remember: bool = True, **fields: Any) -> None:
-        u = self.templates.render(key, self._rng_talk, **fields)
-        data: dict[str, Any] = {"text": u.text, "template": u.template}
-        if intent is not None:
-            data["intent"] = intent
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = u.text
 
 
 

@@ -20,7 +20,6 @@ from typing import Any
 
 import numpy as np
 
-from coachbot import __version__
 from coachbot.dialogue.intents import normalise, parse
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
@@ -38,8 +37,8 @@ from coachbot.parsec.loop import (
 )
 from coachbot.parsec.search import NO, UNSURE
 from coachbot.scenarios.tabletop import questions
+from coachbot.scenarios.conversation import Conversation
 from coachbot.session.events import Event
-from coachbot.session.stream import EventStream
 from coachbot.scenarios.tabletop.words import (
     action,
     fixed,
@@ -78,7 +77,7 @@ def _num(x: float) -> str:
     return f"{round(x, 1):g}"
 
 
-class TabletopSession(EventStream):
+class TabletopSession(Conversation):
     """One repair session on a tabletop task. See the module docstring."""
 
     scenario = "tabletop"
@@ -86,12 +85,8 @@ class TabletopSession(EventStream):
 
     def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
                  templates: Templates | None = None):
-        super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, CONDITIONS)
-        self.domain = domain
-        self.seed = int(seed)
-        self.condition = condition
-        self.templates = templates or load_templates("common", "tabletop")
+        super().__init__(domain, seed=seed, condition=condition, conditions=CONDITIONS,
+                         templates=templates or load_templates("common", "tabletop"))
         self._rng_tree, self._rng_talk = np.random.default_rng(self.seed).spawn(2)
         self.repair = prepare(domain)
         self.oracle = self.repair.oracle()
@@ -105,16 +100,14 @@ class TabletopSession(EventStream):
         self.asked = 0
         self.answered: dict[str, str] = {}  # node id -> "yes" / "no" / "unsure", for "why not ...?"
         self._parser = None  # the full intent parser (tabletop_questions.parser_for)
-        self.last_line: str | None = None
 
     # ----------------------------------------------------------------- driver interface
-    def metadata(self) -> dict[str, str]:
-        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain.task,
-                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__,
-                "wordnet": "yes" if self.repair.wordnet else "no"}
+    @property
+    def domain_name(self) -> str:
+        return self.domain.task
 
-    def attachments(self) -> dict[str, bytes]:
-        return {"domain.toml": self.domain.source.encode("utf-8")}
+    def extra_metadata(self) -> dict[str, str]:
+        return {"wordnet": "yes" if self.repair.wordnet else "no"}
 
     @property
     def finished(self) -> bool:
@@ -370,23 +363,13 @@ class TabletopSession(EventStream):
         return str(reply) if reply is not None else ""
 
     def _control(self, intent: str) -> None:
-        if intent == "help":
-            self._say("help_tabletop", intent="help", keys=self.templates.fixed("keys"))
-        elif intent == "repeat":
-            if self.last_line is None:
-                self._say("repeat_nothing", intent="repeat")
-            else:
-                self._say("repeat", intent="repeat", remember=False, text=self.last_line)
-        elif intent == "why":
-            self._why()
-        elif intent == "where_are_you":
-            self._where()
-        elif intent in ("yes", "no") and self.phase != "done":
-            self._say("yes_no_nothing", intent=intent)
-        elif self.phase == "done":
+        if self.phase == "done" and intent not in ("help", "repeat", "why", "where_are_you"):
             self._say("session_over")
-        else:
-            self._say("didnt_catch", intent="unknown", suggestions=self.templates.fixed("suggestions"))
+        elif not self._common(intent):
+            self._didnt_catch()
+
+    def help_line(self) -> tuple[str, dict[str, Any]]:
+        return "help_tabletop", {"keys": self.fixed("keys")}
 
     def _why(self) -> None:
         item = self.pending
@@ -455,13 +438,4 @@ class TabletopSession(EventStream):
 
     def _describe(self, c) -> str:
         return c.describe(self.domain.vocabulary.units())
-
-    def _say(self, key: str, *, intent: str | None = None, remember: bool = True, **fields: Any) -> None:
-        utterance = self.templates.render(key, self._rng_talk, **fields)
-        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
-        if intent is not None:
-            data["intent"] = intent
-        self._emit("coach_utterance", data)
-        if remember:
-            self.last_line = utterance.text
 

@@ -1,0 +1,181 @@
+"""The conversation base every scenario's session stands on: how the coach says a line, the
+intents every scenario answers the same way, and the log's metadata built from the domain.
+
+:class:`Conversation` sits on :class:`~coachbot.session.stream.EventStream` (the turn counter, the
+output buffer, ``step``). A scenario's session calls ``super().__init__(domain, seed=, condition=,
+conditions=, templates=)`` first, then spawns its own random streams, one of which it keeps as
+``_rng_talk`` (the varied lines draw on it and on nothing else).
+
+Shared intents (:meth:`Conversation._common`): "why?" and "where are you?" go to the scenario's
+``_why`` and ``_where``; "repeat" says the last line again; "help" says the scenario's
+:meth:`~Conversation.help_line`; "quit" ends the episode (:meth:`~Conversation._end_by_quit`) and says
+goodbye; a stray "yes" or "no" is met with ``yes_no_nothing``.
+
+What a session offers the answering modules (``scenarios/<family>/*questions.py``) and the front
+ends is public: :meth:`say`, :meth:`fixed`, :meth:`emit`, ``templates``, ``domain``, ``condition``,
+``last_line``.
+"""
+
+from __future__ import annotations
+
+from abc import abstractmethod
+from typing import Any
+
+import numpy as np
+
+from coachbot import __version__
+from coachbot.dialogue.templates import Templates, Utterance
+from coachbot.session.events import Event
+from coachbot.session.stream import EventStream
+
+#: The intents :meth:`Conversation._common` answers.
+COMMON_INTENTS = ("why", "where_are_you", "repeat", "help", "quit", "yes", "no")
+
+
+class Conversation(EventStream):
+    """A session that talks: its lines, the shared intents and the log's metadata.
+
+    Attributes:
+        domain: The loaded domain file (its ``path``, ``name`` and ``source`` go into the log).
+        seed: The session's seed.
+        condition: The study condition, checked against the scenario's own list.
+        templates: The dialogue files' phrasebook.
+        last_line: What the coach said last (for "repeat"), or None.
+        warm_modules: Modules the front end may import ahead of the first turn (heavy models).
+    """
+
+    warm_modules: tuple[str, ...] = ()
+    _rng_talk: np.random.Generator
+
+    def __init__(self, domain: Any, *, seed: int, condition: str, conditions: tuple[str, ...],
+                 templates: Templates) -> None:
+        super().__init__()  # the turn counter, output buffer and turn manager
+        self._check_condition(condition, conditions)
+        self.domain = domain
+        self.seed = int(seed)
+        self.condition = condition
+        self.templates = templates
+        self.last_line: str | None = None
+
+    # ----------------------------------------------------------------- the log
+    @property
+    def domain_name(self) -> str:
+        """The domain's name as the log's metadata gives it."""
+        return self.domain.name
+
+    def extra_metadata(self) -> dict[str, str]:
+        """What this scenario adds to the log's metadata (default: nothing)."""
+        return {}
+
+    def metadata(self) -> dict[str, str]:
+        return {"scenario": self.scenario, "domain": self.domain.path, "domain_name": self.domain_name,
+                "seed": str(self.seed), "condition": self.condition, "coachbot_version": __version__,
+                **self.extra_metadata()}
+
+    def source_appendix(self) -> str:
+        """Text appended to the attached domain file so that the log replays on its own (default: none)."""
+        return ""
+
+    def attachments(self) -> dict[str, bytes]:
+        return {"domain.toml": (self.domain.source + self.source_appendix()).encode("utf-8")}
+
+    # ----------------------------------------------------------------- saying things
+    def emit(self, kind: str, data: dict[str, Any]) -> None:
+        """Append an event to this turn's output."""
+        self._emit(kind, data)
+
+    def fixed(self, key: str, **fields: Any) -> str:
+        """A fixed phrase from the dialogue files: the first variant, no randomness spent (it goes
+        inside a varied line)."""
+        return self.templates.fixed(key, **fields)
+
+    def say_key(self, key: str) -> str:
+        """The key actually said for ``key`` (a scenario may swap a line in a condition)."""
+        return key
+
+    def say(self, key: str, *, intent: str | None = None, highlight: Any = (), remember: bool = True,
+            **fields: Any) -> Utterance:
+        """Say a varied line of ``key`` (drawn with ``_rng_talk``)."""
+        utterance = self.templates.render(self.say_key(key), self._rng_talk, **fields)
+        return self.utter(utterance, intent=intent, highlight=highlight, remember=remember)
+
+    def utter(self, utterance: Utterance, *, intent: str | None = None, highlight: Any = (),
+              remember: bool = True) -> Utterance:
+        """Emit ``utterance`` as a coach line; ``intent`` marks it as an answer, ``highlight`` the cells it
+        names (a set is written sorted); remembered for "repeat" unless ``remember`` is false."""
+        data: dict[str, Any] = {"text": utterance.text, "template": utterance.template}
+        if intent is not None:
+            data["intent"] = intent
+        if highlight:
+            cells = sorted(highlight) if isinstance(highlight, (set, frozenset)) else highlight
+            data["highlight"] = [list(c) for c in cells]
+        self._emit("coach_utterance", data)
+        if remember:
+            self.last_line = utterance.text
+        return utterance
+
+    # The scenarios' own code calls these names.
+    _say = say
+    _utter = utter
+    _line = fixed
+
+    # ----------------------------------------------------------------- the shared intents
+    def help_line(self) -> tuple[str, dict[str, Any]]:
+        """The key and fields of the answer to "help" (default: ``help`` with the suggestions and keys)."""
+        return "help", {"suggestions": self.suggestions(), "keys": self.fixed("keys")}
+
+    def suggestions(self) -> str:
+        """What can be asked here (default: the ``suggestions`` phrase)."""
+        return self.fixed("suggestions")
+
+    def _why(self) -> None:
+        raise NotImplementedError
+
+    def _where(self) -> None:
+        raise NotImplementedError
+
+    def _end_by_quit(self) -> None:
+        """End the running episode because the person quit (its ``episode_end``)."""
+        raise NotImplementedError
+
+    def _quit(self) -> None:
+        if not self.finished:
+            self._end_by_quit()
+        self._say("goodbye", intent="quit")
+
+    def _repeat(self) -> None:
+        if self.last_line is None:
+            self._say("repeat_nothing", intent="repeat")
+        else:
+            self._say("repeat", intent="repeat", remember=False, text=self.last_line)
+
+    def _didnt_catch(self) -> None:
+        self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
+
+    def _common(self, name: str) -> bool:
+        """Answer one of :data:`COMMON_INTENTS`; False for any other intent."""
+        if name == "why":
+            self._why()
+        elif name == "where_are_you":
+            self._where()
+        elif name == "repeat":
+            self._repeat()
+        elif name == "help":
+            key, fields = self.help_line()
+            self._say(key, intent="help", **fields)
+        elif name == "quit":
+            self._quit()
+        elif name in ("yes", "no"):
+            self._say("yes_no_nothing", intent=name)
+        else:
+            return False
+        return True
+
+    @property
+    @abstractmethod
+    def finished(self) -> bool:
+        """The episode is over."""
+
+    @abstractmethod
+    def start(self) -> list[Event]:
+        """Begin the session: its first events."""
