@@ -64,4 +64,4 @@ def cover_numbers(update, targets: list[int], others: list[int]) -> dict[str, An
 
 def record(s, intent: str, slots: dict[str, str], **numbers: Any) -> None:
     """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
-    s._emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})
+    s.emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})

@@ -7,7 +7,7 @@ conditions=, templates=)`` first, then spawns its own random streams, one of whi
 ``_rng_talk`` (the varied lines draw on it and on nothing else).
 
 Shared intents (:meth:`Conversation._common`): "why?" and "where are you?" go to the scenario's
-``_why`` and ``_where``; "repeat" says the last line again; "help" says the scenario's
+``why`` and ``where``; "repeat" says the last line again; "help" says the scenario's
 :meth:`~Conversation.help_line`; "quit" ends the episode (:meth:`~Conversation._end_by_quit`) and says
 goodbye; a stray "yes" or "no" is met with ``yes_no_nothing``.
 
@@ -114,10 +114,6 @@ class Conversation(EventStream):
             self.last_line = utterance.text
         return utterance
 
-    # The scenarios' own code calls these names.
-    _say = say
-    _utter = utter
-    _line = fixed
 
     # ----------------------------------------------------------------- the shared intents
     def help_line(self) -> tuple[str, dict[str, Any]]:
@@ -128,10 +124,10 @@ class Conversation(EventStream):
         """What can be asked here (default: the ``suggestions`` phrase)."""
         return self.fixed("suggestions")
 
-    def _why(self) -> None:
+    def why(self) -> None:
         raise NotImplementedError
 
-    def _where(self) -> None:
+    def where(self) -> None:
         raise NotImplementedError
 
     def _end_by_quit(self) -> None:
@@ -141,32 +137,32 @@ class Conversation(EventStream):
     def _quit(self) -> None:
         if not self.finished:
             self._end_by_quit()
-        self._say("goodbye", intent="quit")
+        self.say("goodbye", intent="quit")
 
     def _repeat(self) -> None:
         if self.last_line is None:
-            self._say("repeat_nothing", intent="repeat")
+            self.say("repeat_nothing", intent="repeat")
         else:
-            self._say("repeat", intent="repeat", remember=False, text=self.last_line)
+            self.say("repeat", intent="repeat", remember=False, text=self.last_line)
 
     def _didnt_catch(self) -> None:
-        self._say("didnt_catch", intent="unknown", suggestions=self.suggestions())
+        self.say("didnt_catch", intent="unknown", suggestions=self.suggestions())
 
     def _common(self, name: str) -> bool:
         """Answer one of :data:`COMMON_INTENTS`; False for any other intent."""
         if name == "why":
-            self._why()
+            self.why()
         elif name == "where_are_you":
-            self._where()
+            self.where()
         elif name == "repeat":
             self._repeat()
         elif name == "help":
             key, fields = self.help_line()
-            self._say(key, intent="help", **fields)
+            self.say(key, intent="help", **fields)
         elif name == "quit":
             self._quit()
         elif name in ("yes", "no"):
-            self._say("yes_no_nothing", intent=name)
+            self.say("yes_no_nothing", intent=name)
         else:
             return False
         return True

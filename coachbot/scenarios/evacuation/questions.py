@@ -47,10 +47,10 @@ def answer(s: "EvacuationSession", intent: Intent) -> None:
         _why_didnt(s)
         return
     if s.evacuee is None or s.finished:
-        s._say("session_over", intent=name)
+        s.say("session_over", intent=name)
         return
     if s.condition == "silent" and name in ("why_not", "what_if", "why_didnt_you"):
-        s._say("observing_contrast", intent=name)  # the control condition compares nothing aloud
+        s.say("observing_contrast", intent=name)  # the control condition compares nothing aloud
         return
     if _no_such_exit(s, intent, _target(s, slots)):
         return
@@ -109,14 +109,14 @@ def _no_such_exit(s, intent: Intent, target: tuple[str, Any] | None) -> bool:
     if m is None:
         return False
     _record(s, intent.name, intent.slots, unknown=m.group(0))
-    s._say("no_such_exit", intent=intent.name, name=m.group(0), exits=_join(s, [e.phrase for e in s.building.exits]))
+    s.say("no_such_exit", intent=intent.name, name=m.group(0), exits=_join(s, [e.phrase for e in s.building.exits]))
     return True
 
 
 def _contrast(s, name: str, slots: dict[str, str]) -> None:
     target = _target(s, slots)
     if target is None:
-        s._say("alt_unknown", intent=name, known=_known(s))
+        s.say("alt_unknown", intent=name, known=_known(s))
         return
     kind, what = target
     w, here = s.world, s.evacuee.position
@@ -128,7 +128,7 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
         phases, label = alt.via_cells(w, [what]), _cell_label(s, what)
     else:
         phases, label = alt.via_direction(w, what), _fixed(s, "alt_label_direction", direction=what)
-    rng = s._rng_ask  # its own stream: asking never changes the episode
+    rng = s.rng_ask  # its own stream: asking never changes the episode
     other = alt.simulate(w, phases, here, rng)
     rec = alt.simulate(w, alt.recommendation(w), here, rng)
     clear, numbers = _clear_of_fire(s, what, other) if kind == "region" else ("", {})
@@ -144,7 +144,7 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
         key = "what_if"
     else:
         key = "why_not_same" if other.expected_return >= rec.expected_return - 0.5 else "why_not_worse"
-    s._say(key, intent=name, **fields)
+    s.say(key, intent=name, **fields)
 
 
 def _clear_of_fire(s, region, r: alt.RouteStats) -> tuple[str, dict[str, Any]]:
@@ -167,7 +167,7 @@ def _route(s, key: str, r: alt.RouteStats, **fields: Any) -> str:
     if risky:
         end = ""
     elif r.fire_cell is not None:
-        end = _fixed(s, "alt_end_fire", place=s._place(r.fire_cell))
+        end = _fixed(s, "alt_end_fire", place=s.place(r.fire_cell))
     elif exit_ is not None:
         end = _fixed(s, "alt_end_exit", exit=exit_.phrase)
     else:
@@ -180,9 +180,9 @@ def _route(s, key: str, r: alt.RouteStats, **fields: Any) -> str:
 def _why_didnt(s) -> None:
     warning = s.last_warning
     if warning is not None and warning.update is not None:
-        s._say("why_didnt_warned", intent="why_didnt_you", dnf=warning.update.dnf)
+        s.say("why_didnt_warned", intent="why_didnt_you", dnf=warning.update.dnf)
         return
-    s._why(intent="why_didnt_you")
+    s.why(intent="why_didnt_you")
 
 
 # ---------------------------------------------------------------------- policy queries
@@ -198,7 +198,7 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
     policy, fires = _policy(s)
     target = _target(s, slots)
     if target is None:
-        s._say("when_do_you_what", intent="when_do_you", exit=s.building.exits[0].phrase)
+        s.say("when_do_you_what", intent="when_do_you", exit=s.building.exits[0].phrase)
         return
     kind, what = target
     if kind == "direction":
@@ -212,10 +212,10 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
         fields = dict(place=place)
         prefix = "when_do_you_exit" if kind == "exit" else "when_do_you_route"
     if not yes:
-        s._say(prefix + "_never", intent="when_do_you", **fields)
+        s.say(prefix + "_never", intent="when_do_you", **fields)
         return
     if not no:
-        s._say(prefix + "_always", intent="when_do_you", **fields)
+        s.say(prefix + "_always", intent="when_do_you", **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most states qualify.
     except_ = len(yes) > len(no)
@@ -224,7 +224,7 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
     _record(s, "when_do_you", slots, target=[kind, _target_id(kind, what)], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "desc_over_except" if except_ else "desc_over")
-    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
@@ -233,21 +233,21 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
     policy, fires = _policy(s)
     target = _target(s, slots)
     if target is None or target[0] == "direction":
-        s._say("wdydw_what", intent="what_do_you_do_when", region=_first_region(s))
+        s.say("wdydw_what", intent="what_do_you_do_when", region=_first_region(s))
         return
     kind, what = target
     if kind == "exit":
-        s._say("wdydw_exit", intent="what_do_you_do_when", exit=what.phrase)
+        s.say("wdydw_exit", intent="what_do_you_do_when", exit=what.phrase)
         return
     cells = what.cells if kind == "region" else [what]
     place = what.phrase if kind == "region" else _cell_label(s, what)
     by_action = pq.actions_in(w, policy, cells, fires)
     if not by_action:
-        s._say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
         return
     actions = list(by_action)
     if len(actions) == 1:
-        s._say("wdydw_one", intent="what_do_you_do_when", place=place, action=actions[0])
+        s.say("wdydw_one", intent="what_do_you_do_when", place=place, action=actions[0])
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
@@ -256,7 +256,7 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
             actions={a: len(st) for a, st in by_action.items()}, **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "action_count", action=a, n=len(by_action[a])) for a in actions[1:]])
     key = "wdydw_mostly" if update.dnf == place else "wdydw"  # the cover is the place itself: don't say it twice
-    s._say(key, intent="what_do_you_do_when", place=place, action=actions[0], dnf=_dnf(s, update), n=len(top),
+    s.say(key, intent="what_do_you_do_when", place=place, action=actions[0], dnf=_dnf(s, update), n=len(top),
            m=len(top) + len(rest), others=others, over=_over(s, update, rest))
 
 

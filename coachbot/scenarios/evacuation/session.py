@@ -68,7 +68,7 @@ class EvacuationSession(Conversation):
         self.exit_words = exit_predicates(building, self.world.grid)
         # The fifth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
         rngs = np.random.default_rng(self.seed).spawn(5)
-        self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = rngs
+        self._rng_explore, self._rng_world, self._rng_talk, self._rng_coach, self.rng_ask = rngs
         self.exploration: Exploration | None = None
         self.evacuee: EvacueeState | None = None
         self.estimate: Belief | None = None  # the coach's estimate of the evacuee's belief
@@ -98,7 +98,7 @@ class EvacuationSession(Conversation):
                                    "fallback": self.exploration.fallback})
         # The coach watched the exploration: its estimate is what the evacuee could have seen.
         self.estimate = Belief(frozenset(self.exploration.exits))
-        self._say("intro_silent" if self.condition == "silent" else "intro", n_exits=len(self.exploration.exits))
+        self.say("intro_silent" if self.condition == "silent" else "intro", n_exits=len(self.exploration.exits))
         self._coach_decides()
         return self._flush()
 
@@ -116,7 +116,7 @@ class EvacuationSession(Conversation):
         ev = self.evacuee
         assert ev is not None
         if ev.finished:
-            self._say("session_over")
+            self.say("session_over")
             return
         grid = self.world.grid
         state = grid.state_of(ev.position)
@@ -152,11 +152,11 @@ class EvacuationSession(Conversation):
         score, steps = f"{ev.total:g}", answers.steps(self, ev.steps)
         if ev.outcome == "exit":
             exit_ = self.world.exit_at(ev.position)
-            self._say("escaped", exit=exit_.phrase if exit_ else "an exit", steps=steps, score=score)
+            self.say("escaped", exit=exit_.phrase if exit_ else "an exit", steps=steps, score=score)
         elif ev.outcome == "fire":
-            self._say("burned", place=self._place(ev.position), steps=steps, score=score)
+            self.say("burned", place=self.place(ev.position), steps=steps, score=score)
         else:
-            self._say("timed_out", steps=steps, score=score)
+            self.say("timed_out", steps=steps, score=score)
 
     # ----------------------------------------------------------------- coach
     def _coach_decides(self) -> None:
@@ -175,7 +175,7 @@ class EvacuationSession(Conversation):
         cells = frozenset(decision.claimed) - {ev.position}  # they can see their own cell is not burning
         self.highlight = cells
         said = utterance(decision, self.templates, self._rng_talk, baseline=self.condition == "baseline")
-        self._utter(said, highlight=cells)
+        self.utter(said, highlight=cells)
         # The simulated evacuee hears the update and re-plans; the coach updates its estimate the same way.
         self.evacuee = replace(ev, belief=ev.belief.with_fires(cells).with_exits(decision.exits))
         self.estimate = estimate.with_fires(cells).with_exits(decision.exits)
@@ -200,14 +200,14 @@ class EvacuationSession(Conversation):
 
         return questions.suggestions(self)
 
-    def _where(self) -> None:
+    def where(self) -> None:
         ev = self.evacuee
         assert ev is not None
         exit_ = self.world.exit_at(ev.position)
         if exit_ is not None:
-            self._say("where_out", intent="where_are_you", exit=exit_.phrase, steps=answers.steps(self, ev.steps))
+            self.say("where_out", intent="where_are_you", exit=exit_.phrase, steps=answers.steps(self, ev.steps))
             return
-        self._say("where", intent="where_are_you", place=self._place(ev.position), row=ev.position[0] + 1,
+        self.say("where", intent="where_are_you", place=self.place(ev.position), row=ev.position[0] + 1,
                   col=ev.position[1] + 1, steps=answers.steps(self, ev.steps))  # spoken from 1, as in every scenario
 
     def _end_by_quit(self) -> None:
@@ -216,15 +216,15 @@ class EvacuationSession(Conversation):
         self.evacuee = replace(ev, outcome="quit")
         self._emit("episode_end", {"outcome": "quit", "steps": ev.steps, "return": ev.total})
 
-    def _why(self, intent: str = "why") -> None:
+    def why(self, intent: str = "why") -> None:
         if self.condition == "silent":  # the control condition: what it would have said stays in the log only
-            self._say("why_observing", intent=intent)
+            self.say("why_observing", intent=intent)
             return
         warning = self.last_warning
         if warning is not None:
             n = warning.numbers
             exit_ = next((e for e in self.building.exits if e.id == n.get("safe_exit")), None)
-            shown = self._join([self.building.exit_by_id(e).phrase for e in warning.exits])
+            shown = self.join([self.building.exit_by_id(e).phrase for e in warning.exits])
             if warning.update is None:
                 key = "why_update_exit"
             elif n["fire_step"] is None:  # stochastic: the most likely route is safe, but too many are not
@@ -240,20 +240,20 @@ class EvacuationSession(Conversation):
                 plan_return=f"{n['plan_return']:g}", after_return=f"{n['after_return']:g}",
                 safe_exit=exit_.phrase if exit_ else "another exit", safe_steps=answers.steps(self, n["safe_steps"]),
                 safe_return=f"{n['safe_return']:g}", claimed=n["claimed"], targets=answers.count(self, "cells", n["targets"]))
-            self._utter(Utterance(said.text + self._why_checked(warning, shown), said.template), intent=intent)
+            self.utter(Utterance(said.text + self._why_checked(warning, shown), said.template), intent=intent)
             return
         decision = self.decision
         if decision is not None and decision.reason == "no_improvement":
             tried = decision.numbers["guard"]
-            self._say("why_quiet_guard", intent=intent, plan_return=f"{decision.numbers['before_return']:g}",
+            self.say("why_quiet_guard", intent=intent, plan_return=f"{decision.numbers['before_return']:g}",
                       tried=answers.count(self, "updates", len(tried)),
                       best_after=f"{max(t['after_return'] for t in tried):g}")
             return
         if decision is None or decision.reason != "plan_safe":
-            self._say("why_quiet_lost", intent=intent)
+            self.say("why_quiet_lost", intent=intent)
             return
         exit_ = self.world.exit_at(decision.plan[-1])
-        self._say("why_quiet", intent=intent, exit=exit_.phrase if exit_ else "an exit",
+        self.say("why_quiet", intent=intent, exit=exit_.phrase if exit_ else "an exit",
                   steps=answers.steps(self, decision.numbers["plan_steps"]), plan_return=f"{decision.numbers['plan_return']:g}")
 
     def _why_checked(self, warning: Decision, shown: str) -> str:
@@ -267,19 +267,19 @@ class EvacuationSession(Conversation):
             else:
                 key = "why_guard_fallback_short" if not any(t.get("reaches_goal") for t in rejected) \
                     else "why_guard_fallback_mixed"
-            extra += self._line(key, n=answers.count(self, "shorter", len(rejected)),
+            extra += self.fixed(key, n=answers.count(self, "shorter", len(rejected)),
                                 it="it" if len(rejected) == 1 else "they",
                                 best=f"{max(t['after_return'] for t in rejected):g}")
         if warning.exits and warning.update is not None:
-            extra += self._line("why_also_exit" if n.get("exit_needed") else "why_also_better_exit", exits=shown)
+            extra += self.fixed("why_also_exit" if n.get("exit_needed") else "why_also_better_exit", exits=shown)
         return extra
 
     # ----------------------------------------------------------------- helpers
-    def _place(self, cell: Cell) -> str:
+    def place(self, cell: Cell) -> str:
         region = self.building.region_of(cell)
-        return region.phrase if region is not None else self._line("unnamed_place")
+        return region.phrase if region is not None else self.fixed("unnamed_place")
 
-    def _join(self, items: list[str]) -> str:
+    def join(self, items: list[str]) -> str:
         return answers.join(self, items)
 
     def say_key(self, key: str) -> str:

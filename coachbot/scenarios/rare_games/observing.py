@@ -2,7 +2,7 @@
 
 In ``control`` and ``none`` the coach keeps its reasoning to itself: every question about its
 reasons gets "I'm only observing" (``<prefix>why_<condition>``), and intros, help and "it's over"
-promise only what it does there. A session ``s`` here has ``condition``, ``templates`` and ``_say``.
+promise only what it does there. A session ``s`` here has ``condition``, ``templates`` and ``say``.
 """
 
 from __future__ import annotations
@@ -28,5 +28,5 @@ def observing(s, intent: str, prefix: str = "") -> bool:
     """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
     if s.condition == "justification":
         return False
-    s._say(f"{prefix}why_{s.condition}", intent=intent)
+    s.say(f"{prefix}why_{s.condition}", intent=intent)
     return True

@@ -107,7 +107,7 @@ class SudokuSession(Conversation):
         self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
         self.decisions = 0  # staged blocks the coach decided about
         self.doomed_seen = 0  # of them, blocks that would have made the board unfinishable
-        self._completions = None  # (board, its completions), for "what if" (see sudoku_questions)
+        self.completions = None  # (board, its completions), for "what if" (see sudoku_questions)
         self.interruptions = 0
         self._ended = False
 
@@ -130,13 +130,13 @@ class SudokuSession(Conversation):
         self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
                                        "condition": self.condition, "mode": self.mode})
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.player.comprehension))})
-        self._say(self._key("intro_watch"), board=self.domain.name)
+        self.say(self.key_for("intro_watch"), board=self.domain.name)
         self._emit_belief()
         return self._flush()
 
     def _on_tick(self) -> None:
         if self.finished:
-            self._say(self._key("session_over"))
+            self.say(self.key_for("session_over"))
         elif self.mode == "watch":
             self._beat_watch()
         else:
@@ -168,12 +168,12 @@ class SudokuSession(Conversation):
                 colour = game.staged
                 if heeds:
                     self._return_block()
-                    self._say("sim_returns", colour=self._colour(colour))
+                    self.say("sim_returns", colour=self.colour_words(colour))
                 else:
-                    self._say("sim_ignores", colour=self._colour(colour))
-                    self._place()
+                    self.say("sim_ignores", colour=self.colour_words(colour))
+                    self.place()
             else:
-                self._place()
+                self.place()
         self._robot_phase()
 
     def _beat_play(self, move: SudokuMove, *, quiet: bool = False) -> None:
@@ -182,18 +182,18 @@ class SudokuSession(Conversation):
         if move.kind == "stage":
             self._stage(move.colour)
             if self.pending is None:
-                self._say("staged", colour=self._colour(move.colour), cell=self._cell(game.human_cell))
+                self.say("staged", colour=self.colour_words(move.colour), cell=self.cell_words(game.human_cell))
         elif move.kind == "stage_place":
             self._stage(move.colour)
             if self.pending is None:
-                self._place(reply=True)
+                self.place(reply=True)
         elif move.kind == "place":
-            self._place(reply=True)
+            self.place(reply=True)
         elif move.kind == "return":
             colour = self._return_block()
-            self._say("returned", colour=self._colour(colour))
+            self.say("returned", colour=self.colour_words(colour))
         elif not quiet:
-            self._say("waited")
+            self.say("waited")
         self._robot_phase()
 
     def _stage(self, colour: int) -> None:
@@ -201,7 +201,7 @@ class SudokuSession(Conversation):
         index = game.human_cell
         assert index is not None
         game.stage(colour)
-        self._emit("observation", {"what": "staged", "colour": self._colour(colour), "cell": list(cell_of(index)),
+        self._emit("observation", {"what": "staged", "colour": self.colour_words(colour), "cell": list(cell_of(index)),
                                    "by": "player" if self.mode == "play" else "simulated_player"})
         self.mind.observe_stage(game.board, index, colour, frozenset(self.excluded))
         self._emit_belief()
@@ -214,7 +214,7 @@ class SudokuSession(Conversation):
         self.pending = None
         return colour
 
-    def _place(self, *, reply: bool = False) -> None:
+    def place(self, *, reply: bool = False) -> None:
         game = self.game
         placed = game.place()
         self.pending = None
@@ -226,10 +226,10 @@ class SudokuSession(Conversation):
         elif reply:
             nxt = game.human_cell
             if nxt is None:
-                self._say("placed", colour=self._colour(placed.colour), cell=self._cell(placed.index))
+                self.say("placed", colour=self.colour_words(placed.colour), cell=self.cell_words(placed.index))
             else:
-                self._say("placed_next", colour=self._colour(placed.colour), cell=self._cell(placed.index),
-                          next=self._cell(nxt))
+                self.say("placed_next", colour=self.colour_words(placed.colour), cell=self.cell_words(placed.index),
+                          next=self.cell_words(nxt))
         self._check_end()
 
     def _robot_phase(self) -> None:
@@ -254,11 +254,11 @@ class SudokuSession(Conversation):
                                    "moves": game.human_placed, "interruptions": self.interruptions,
                                    "returns": game.returns})
         if game.outcome == "solved":
-            self._say("solved", beats=game.beat)
+            self.say("solved", beats=game.beat)
         elif game.outcome == "unsolvable":
-            self._say("halt")
+            self.say("halt")
         else:
-            self._say("timed_out", beats=game.beat, empty=game.board.count(EMPTY))
+            self.say("timed_out", beats=game.beat, empty=game.board.count(EMPTY))
 
     # ----------------------------------------------------------------- the coach
     def _coach_decides(self) -> None:
@@ -271,7 +271,7 @@ class SudokuSession(Conversation):
         reason = "condition_none" if inter.speak and not speak else inter.reason
         factor = inter.correction.factor
         data: dict[str, Any] = {"speak": speak, "reason": reason,
-                                "numbers": {**inter.numbers(), "doomed": d.doomed, "colour": self._colour(staged),
+                                "numbers": {**inter.numbers(), "doomed": d.doomed, "colour": self.colour_words(staged),
                                             "cell": list(cell_of(index))}}
         if factor is not None:
             data["factor"] = self.domain.factors[factor].factor.id
@@ -285,29 +285,29 @@ class SudokuSession(Conversation):
         self.decisions += 1
         self.doomed_seen += bool(d.doomed)
         self.last_decision = {"decision": d, "speak": speak, "reason": reason, "posterior": posterior,
-                              "colour": self._colour(staged), "cell": index}
+                              "colour": self.colour_words(staged), "cell": index}
         if not speak:
             return
         self.interruptions += 1
         self.pending = self.last_warning = d
         self.warning_rule = rule
         self.last_said = "warning"
-        colour = self._colour(staged)
+        colour = self.colour_words(staged)
         highlight = [cell_of(index)]
         if self.condition == "control":
-            self._say("warn_control", colour=colour, highlight=highlight)
+            self.say("warn_control", colour=colour, highlight=highlight)
             return
         f = self.domain.factors[factor]
-        reason_text = self._reason(d.breakage, watcher=False)  # said to the player, whoever plays
+        reason_text = self.reason(d.breakage, watcher=False)  # said to the player, whoever plays
         if self.domain.phrasing == "algorithm1":
-            self._say("algorithm1", highlight=highlight, action=phrase(self.templates, "action_place", colour=colour,
-                                                                        cell=self._cell(index)),
-                      state=self._cell(index), reward=f.factor.name)
+            self.say("algorithm1", highlight=highlight, action=phrase(self.templates, "action_place", colour=colour,
+                                                                        cell=self.cell_words(index)),
+                      state=self.cell_words(index), reward=f.factor.name)
         else:
             key = _WARN_KEY[f.kind]
             if key == "warn_victory" and d.breakage is not None and d.breakage.kind in ("row", "adjacent"):
                 key = "warn_victory_direct"  # not "fits for now": it breaks a rule at once
-            self._say(key, highlight=highlight, colour=colour, reason=reason_text, phrase=f.factor.phrase)
+            self.say(key, highlight=highlight, colour=colour, reason=reason_text, phrase=f.factor.phrase)
         self.mind.explained(factor)
         self._emit_belief()
 
@@ -328,7 +328,7 @@ class SudokuSession(Conversation):
         hs = np.arange(len(posterior))
         return factor, float(posterior[(hs >> factor & 1) == 0].sum())
 
-    def _reason(self, b: Breakage | None, *, watcher: bool | None = None) -> str:
+    def reason(self, b: Breakage | None, *, watcher: bool | None = None) -> str:
         """Why the board breaks, in words. ``watcher``: said to someone watching the simulated player
         (its rows are "the player's"); by default, whenever the session is in watch mode."""
         t = self.templates
@@ -336,16 +336,16 @@ class SudokuSession(Conversation):
         if b is None:
             return phrase(t, "reason_deep")
         if b.kind == "row":
-            return phrase(t, "reason_row", row=self._row(b.other[0], watcher), colour=self._colour(b.colour),
-                          other=self._cell(b.other))
+            return phrase(t, "reason_row", row=self._row(b.other[0], watcher), colour=self.colour_words(b.colour),
+                          other=self.cell_words(b.other))
         if b.kind == "adjacent":
-            return phrase(t, "reason_adjacent", colour=self._colour(b.colour), other=self._cell(b.other))
+            return phrase(t, "reason_adjacent", colour=self.colour_words(b.colour), other=self.cell_words(b.other))
         if b.kind == "no_room":
-            return phrase(t, "reason_no_room", row=self._row(b.row, watcher), need=self._colour(b.need))
+            return phrase(t, "reason_no_room", row=self._row(b.row, watcher), need=self.colour_words(b.need))
         if b.kind == "stuck_cell" and b.repeat is not None:
-            return phrase(t, "reason_stuck_repeat", row=self._row(b.row, watcher), repeat=self._colour(b.repeat))
+            return phrase(t, "reason_stuck_repeat", row=self._row(b.row, watcher), repeat=self.colour_words(b.repeat))
         if b.kind == "stuck_cell":
-            return phrase(t, "reason_stuck", target=self._cell(b.target))
+            return phrase(t, "reason_stuck", target=self.cell_words(b.target))
         return phrase(t, "reason_deep")
 
     def _emit_belief(self) -> None:
@@ -355,14 +355,14 @@ class SudokuSession(Conversation):
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
             if not observing(self, "guess"):
-                self._say("guess_reply", intent="guess", guess=self._guess())
+                self.say("guess_reply", intent="guess", guess=self.guess())
             return
         move = parse_sudoku_move(text, self.domain.colours, self.domain.letters)
         if isinstance(move, MoveError):
             if move.reason == "no_colour":
-                self._say("which_colour", intent="move", colours=self._colours())
+                self.say("which_colour", intent="move", colours=self.colours_words())
             else:
-                self._say("unknown_colour", intent="move", word=move.word, colours=self._colours(),
+                self.say("unknown_colour", intent="move", word=move.word, colours=self.colours_words(),
                           n=len(self.domain.colours))
             return
         if move is not None:
@@ -380,7 +380,7 @@ class SudokuSession(Conversation):
             self._didnt_catch()
 
     def suggestions(self) -> str:
-        return self.fixed(self._key("suggestions"))
+        return self.fixed(self.key_for("suggestions"))
 
     def _end_by_quit(self) -> None:
         self.game.outcome = "quit"
@@ -392,7 +392,7 @@ class SudokuSession(Conversation):
     def _typed_move(self, move: SudokuMove) -> None:
         game = self.game
         if self.finished:
-            self._say(self._key("game_over"), intent="move", outcome=phrase(self.templates, f"outcome_{game.outcome}"))
+            self.say(self.key_for("game_over"), intent="move", outcome=phrase(self.templates, f"outcome_{game.outcome}"))
             return
         if self.mode == "watch":
             self.mode = "play"
@@ -401,80 +401,80 @@ class SudokuSession(Conversation):
             self.mind = SudokuMind(self.domain, self.solver, backend=self.mind.filter.backend)
             self.excluded.clear()
             self.last_warning, self.warning_rule, self.last_said, self.last_decision = None, None, "none", None
-            nxt = self._cell(game.human_cell) if game.human_cell is not None else phrase(self.templates, "row_6")
+            nxt = self.cell_words(game.human_cell) if game.human_cell is not None else phrase(self.templates, "row_6")
             if game.staged is not None:  # the simulated player's block goes back; it is not a move of yours
                 colour = game.staged
                 game.staged, self.pending = None, None
-                self._say("took_over_returned", intent="move", colour=self._colour(colour), cell=nxt)
+                self.say("took_over_returned", intent="move", colour=self.colour_words(colour), cell=nxt)
             else:
-                self._say("took_over", intent="move", cell=nxt)
+                self.say("took_over", intent="move", cell=nxt)
             self._emit_belief()
         index = game.human_cell
         if move.kind != "wait" and index is None:
-            self._say("rows_full", intent="move")
+            self.say("rows_full", intent="move")
             return
         if move.cell is not None and index is not None and move.cell != cell_of(index):
-            self._say("wrong_cell", intent="move", cell=self._cell(index))
+            self.say("wrong_cell", intent="move", cell=self.cell_words(index))
             return
         if move.kind in ("stage", "stage_place") and game.staged is not None:
-            self._say("already_staged", intent="move", colour=self._colour(game.staged))
+            self.say("already_staged", intent="move", colour=self.colour_words(game.staged))
             return
         if move.kind in ("place", "return") and game.staged is None:
-            self._say("no_staged", intent="move", colours=self._colours())
+            self.say("no_staged", intent="move", colours=self.colours_words())
             return
         self._beat_play(move)
 
-    def _why(self) -> None:
+    def why(self) -> None:
         if self.last_said == "halt" and self.halt is not None:
-            self._say("why_halt", intent="why", reason=self._reason(self.halt))
+            self.say("why_halt", intent="why", reason=self.reason(self.halt))
             return
         w = self.last_warning
         if self.last_said == "warning" and w is not None and self.warning_rule is not None:
             inter = w.intervention
             factor, p_missing = self.warning_rule
-            self._say(self._watch_key("why_warning"), intent="why",
+            self.say(self.watch_key("why_warning"), intent="why",
                       factor=self.domain.factors[factor].factor.name, p_missing=percent(p_missing),
-                      reason=self._reason(w.breakage), failure=f"{self.domain.costs.failure:g}",
+                      reason=self.reason(w.breakage), failure=f"{self.domain.costs.failure:g}",
                       cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
             return
         questions.why_silent(self)
 
-    def _guess(self) -> str:
+    def guess(self) -> str:
         return guess_line(self.templates, self.mind.space, self.mind.posterior(), self.mind.filter.moves,
                           watch=self.mode == "watch")
 
-    def _where(self) -> None:
+    def where(self) -> None:
         game = self.game
         placed = sum(1 for v in game.board if v != EMPTY)
         empty = game.board.count(EMPTY)
         if self.finished:
-            self._say("where_over", intent="where_are_you", outcome=phrase(self.templates, f"outcome_{game.outcome}"),
+            self.say("where_over", intent="where_are_you", outcome=phrase(self.templates, f"outcome_{game.outcome}"),
                       placed=placed, empty=empty)
             return
-        robot = (phrase(self.templates, "where_robot", cell=self._cell(game.robot_cell)) if game.robot_cell is not None
+        robot = (phrase(self.templates, "where_robot", cell=self.cell_words(game.robot_cell)) if game.robot_cell is not None
                  else phrase(self.templates, "where_robot_done"))
         if game.human_cell is None:
-            self._say(self._watch_key("where_done"), intent="where_are_you", robot=robot, empty=empty)
+            self.say(self.watch_key("where_done"), intent="where_are_you", robot=robot, empty=empty)
         else:
-            self._say(self._watch_key("where"), intent="where_are_you", cell=self._cell(game.human_cell), robot=robot,
+            self.say(self.watch_key("where"), intent="where_are_you", cell=self.cell_words(game.human_cell), robot=robot,
                       placed=placed, empty=empty)
 
     # ----------------------------------------------------------------- helpers
-    def _key(self, key: str) -> str:
+    def key_for(self, key: str) -> str:
         """Intros, help and "the game is over" promise only what the coach does in this condition."""
         return condition_key(self, key)
 
-    def _watch_key(self, key: str) -> str:
+    def watch_key(self, key: str) -> str:
         """``key_watch`` while you watch the simulated player (its rows, not yours), when there is one."""
         return f"{key}_watch" if self.mode == "watch" and self.templates.has(f"{key}_watch") else key
 
-    def _colour(self, c: int) -> str:
+    def colour_words(self, c: int) -> str:
         return self.domain.colours[c]
 
-    def _colours(self) -> str:
+    def colours_words(self) -> str:
         return ", ".join(self.domain.colours)
 
-    def _cell(self, index_or_cell) -> str:
+    def cell_words(self, index_or_cell) -> str:
         r, c = cell_of(index_or_cell) if isinstance(index_or_cell, int) else index_or_cell
         return phrase(self.templates, "cell", row=r + 1, col=c + 1)
 
@@ -485,7 +485,7 @@ class SudokuSession(Conversation):
         return phrase(self.templates, watch if watcher and self.templates.has(watch) else key)
 
     def _emit_step(self, p: Placement) -> None:
-        self._emit("world_step", {"position": list(p.cell), "action": f"place {self._colour(p.colour)}",
+        self._emit("world_step", {"position": list(p.cell), "action": f"place {self.colour_words(p.colour)}",
                                   "reward": 0.0, "step": self.game.beat, "by": p.by})
 
 

@@ -67,38 +67,38 @@ def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) ->
     if didnt and s.last_warning is not None and s.warning_rule is not None and (ld is None or ld["speak"]):
         w = s.last_warning
         factor, p_missing = s.warning_rule
-        s._say(s._watch_key("sd_why_didnt_warned"), intent=intent, factor=s.domain.factors[factor].factor.name,
-               p_missing=percent(p_missing), reason=s._reason(w.breakage),
+        s.say(s.watch_key("sd_why_didnt_warned"), intent=intent, factor=s.domain.factors[factor].factor.name,
+               p_missing=percent(p_missing), reason=s.reason(w.breakage),
                benefit=f"{w.intervention.benefit:.0f}", cost=f"{w.intervention.cost:g}")
         return
     if ld is None:
-        s._say("why_quiet_nothing", intent=intent, guess=s._guess())  # nothing staged yet (by this player)
+        s.say("why_quiet_nothing", intent=intent, guess=s.guess())  # nothing staged yet (by this player)
         return
     d, reason = ld["decision"], ld["reason"]
     inter = d.intervention
     c = inter.correction
-    fields: dict[str, Any] = {"colour": ld["colour"], "cell": s._cell(ld["cell"]), "benefit": f"{inter.benefit:.0f}",
+    fields: dict[str, Any] = {"colour": ld["colour"], "cell": s.cell_words(ld["cell"]), "benefit": f"{inter.benefit:.0f}",
                                   "cost": f"{inter.cost:g}", "failure": f"{s.domain.costs.failure:g}",
-                                  "p": percent(float(ld["posterior"][c.estimate])), "guess": s._guess()}
+                                  "p": percent(float(ld["posterior"][c.estimate])), "guess": s.guess()}
     if c.factor is not None:
         fields["factor"] = s.domain.factors[c.factor].factor.name
     if reason == "estimate_fine" and d.doomed:
         reason = "estimate_fine_doomed"  # the block dooms the board, but a correction would not help h*
     key = f"sd_silent_{reason}"
-    s._say(key if s.templates.has(key) else "sd_silent_benefit_below_cost", intent=intent, **fields)
+    s.say(key if s.templates.has(key) else "sd_silent_benefit_below_cost", intent=intent, **fields)
 
 
 # ---------------------------------------------------------------------- contrasts
 def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
     fraction = _FRACTION.search(text)
     if fraction:  # "2.5" would otherwise be read as the colour 2
-        s._say("sd_not_whole", intent=name, number=fraction.group(0), n=len(s.domain.colours), size=SIZE)
+        s.say("sd_not_whole", intent=name, number=fraction.group(0), n=len(s.domain.colours), size=SIZE)
         return
     cell = None
     if "cell" in slots:  # a cell off the board first: "row 0" is the mistake, whatever the colour
         r, c = (int(v) - 1 for v in slots["cell"].split(","))
         if not (0 <= r < SIZE and 0 <= c < SIZE):
-            s._say("sd_bad_cell", intent=name, row=r + 1, col=c + 1, size=SIZE)
+            s.say("sd_bad_cell", intent=name, row=r + 1, col=c + 1, size=SIZE)
             return
         cell = (r, c)
     ident = slots.get("colour") or (slots.get("alternative") if slots.get("kind") == "colour" else None)
@@ -106,9 +106,9 @@ def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
     if ident is None or ident not in colours:
         number = _stray_number(text)
         if number is not None:
-            s._say("sd_no_such_colour", intent=name, number=number, n=len(colours), colours=s._colours())
+            s.say("sd_no_such_colour", intent=name, number=number, n=len(colours), colours=s.colours_words())
         else:
-            s._say("sd_alt_unknown", intent=name, colours=s._colours(), n=len(colours))
+            s.say("sd_alt_unknown", intent=name, colours=s.colours_words(), n=len(colours))
         return
     colour = colours.index(ident)
     if cell is not None:
@@ -116,26 +116,26 @@ def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
     elif s.game.human_cell is not None:
         index = s.game.human_cell
     else:
-        s._say("sd_which_cell", intent=name, colour=s._colour(colour))
+        s.say("sd_which_cell", intent=name, colour=s.colour_words(colour))
         return
     board = s.game.board
     if board[index] != EMPTY:
-        s._say("sd_occupied", intent=name, cell=s._cell(index), colour=s._colour(board[index]))
+        s.say("sd_occupied", intent=name, cell=s.cell_words(index), colour=s.colour_words(board[index]))
         return
     check = check_placement(board, index, colour, before=_before(s, board))
     safe = safe_colours(board, index)
-    _record(s, name, slots, check=check.to_data(), safe=[s._colour(x) for x in safe],
+    _record(s, name, slots, check=check.to_data(), safe=[s.colour_words(x) for x in safe],
             empty_after=board.count(EMPTY) - 1)
-    fields: dict[str, Any] = {"colour": s._colour(colour), "cell": s._cell(index), "safe": _colour_list(s, safe),
+    fields: dict[str, Any] = {"colour": s.colour_words(colour), "cell": s.cell_words(index), "safe": _colour_list(s, safe),
                                   "before": _count(s, check.before), "after": _count(s, check.after),
                                   "empty": board.count(EMPTY) - 1}
     if check.breaks:
         kind, _other = check.breaks[0]
         fields["rule"] = _rule_name(s, kind)
-        fields["reason"] = s._reason(check.breakage)
+        fields["reason"] = s.reason(check.breakage)
         outcome = "breaks"
     elif check.after.count == 0 and check.after.exact:
-        fields["reason"] = s._reason(check.breakage)
+        fields["reason"] = s.reason(check.breakage)
         outcome = "doomed"
     else:
         fields["share"] = percent(check.after.count / check.before.count) if check.before.count else "0"
@@ -143,9 +143,9 @@ def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
     prefix = "sd_what_if" if name == "what_if" else "sd_why_not"
     if (outcome == "fine" and prefix == "sd_why_not" and s.game.staged not in (None, colour)
             and index == s.game.human_cell):
-        fields["staged"] = s._colour(s.game.staged)
+        fields["staged"] = s.colour_words(s.game.staged)
         outcome = "fine_staged"
-    s._say(s._watch_key(f"{prefix}_{outcome}"), intent=name, highlight=[divmod(index, SIZE)], **fields)
+    s.say(s.watch_key(f"{prefix}_{outcome}"), intent=name, highlight=[divmod(index, SIZE)], **fields)
 
 
 _FRACTION = re.compile(r"[-+]?\d+[.,]\d+")
@@ -162,10 +162,10 @@ def _stray_number(text: str) -> str | None:
 
 def _before(s, board) -> Completions:
     # Counting the completions of the current board is the slow part; it changes only with the board.
-    cached = s._completions
+    cached = s.completions
     if cached is None or cached[0] != board:
-        s._completions = (board, count_completions(board))
-    return s._completions[1]
+        s.completions = (board, count_completions(board))
+    return s.completions[1]
 
 
 def _count(s, c: Completions) -> str:
@@ -175,7 +175,7 @@ def _count(s, c: Completions) -> str:
 def _colour_list(s, colours) -> str:
     if not colours:
         return _fixed(s, "sd_no_colour")
-    return join_names(s.templates, [s._colour(c) for c in colours])
+    return join_names(s.templates, [s.colour_words(c) for c in colours])
 
 
 # ---------------------------------------------------------------------- the coach's own policy
@@ -183,7 +183,7 @@ def _policy(s, name: str) -> None:
     staged = s.decisions
     _record(s, name, {}, decisions=staged, interruptions=s.interruptions, doomed_seen=s.doomed_seen,
             cost=s.domain.costs.interrupt, failure=s.domain.costs.failure, condition=s.condition)
-    s._say("sd_policy", intent=name, cost=f"{s.domain.costs.interrupt:g}", failure=f"{s.domain.costs.failure:g}",
+    s.say("sd_policy", intent=name, cost=f"{s.domain.costs.interrupt:g}", failure=f"{s.domain.costs.failure:g}",
            staged=staged, doomed=s.doomed_seen, interruptions=s.interruptions)
 
 

@@ -55,7 +55,7 @@ class TwoRewardsSession(Conversation):
         self.compliance: Compliance = domain.compliance or load_compliance()
         # The fourth generator samples "what if" rollouts on a slippery grid, so questions never
         # change what the agent or the world do next.
-        self._rng_agent, self._rng_world, self._rng_talk, self._rng_questions = np.random.default_rng(self.seed).spawn(4)
+        self._rng_agent, self._rng_world, self._rng_talk, self.rng_questions = np.random.default_rng(self.seed).spawn(4)
         self.mind = GridMind(domain, backend=backend)
         # Modules a front end may import in the background before the first move needs them.
         self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
@@ -95,18 +95,18 @@ class TwoRewardsSession(Conversation):
         self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
                                        "condition": self.condition, "mode": self.mode})
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.comprehension))})
-        self._say(self._key("grid_intro_watch"), start=self._cell(self.position))
+        self.say(self.key_for("grid_intro_watch"), start=self.cell_words(self.position))
         self._emit("comprehension", self.mind.summary())
         return self._flush()
 
     def _on_tick(self) -> None:
         if self.finished:
-            self._say(self._key("grid_session_over"))
+            self.say(self.key_for("grid_session_over"))
         elif self.mode == "watch":
             self._agent_step()
         elif not self.prompted:  # a clock ticking while you think: say it once, not every tick
             self.prompted = True
-            self._say("grid_your_move")
+            self.say("grid_your_move")
 
     def _on_say(self, text: str) -> None:
         self._answer(text)
@@ -126,11 +126,11 @@ class TwoRewardsSession(Conversation):
             self._emit("observation", {"what": "reaction", "heeds": heeds, "learned": learned})
             self.pending = None
             if heeds and not learned and self.last_action not in (None, "stay"):
-                self._say("grid_sim_turns")
+                self.say("grid_sim_turns")
                 self._move(_REVERSE[self.last_action])
                 return
             if not heeds:
-                self._say("grid_sim_ignores")
+                self.say("grid_sim_ignores")
         lp = self.mind.hyps.log_policies(np.array([self.comprehension]))[0, self.grid.state_of(self.position)]
         p = np.exp(lp)
         action = ACTION_NAMES[int(self._rng_agent.choice(len(p), p=p / p.sum()))]
@@ -158,11 +158,11 @@ class TwoRewardsSession(Conversation):
                                   "step": self.steps, "by": "player" if self.mode == "play" else "simulated_player"})
         if reply:
             if cell == before and action != "stay":
-                self._say("grid_bumped", intent="move", direction=self._dir(action), cell=self._cell(before))
+                self.say("grid_bumped", intent="move", direction=self.dir_words(action), cell=self.cell_words(before))
             elif action == "stay":
-                self._say("grid_stayed", intent="move", cell=self._cell(cell))
+                self.say("grid_stayed", intent="move", cell=self.cell_words(cell))
             else:
-                self._say("grid_moved", intent="move", direction=self._dir(action), cell=self._cell(cell))
+                self.say("grid_moved", intent="move", direction=self.dir_words(action), cell=self.cell_words(cell))
         self.mind.observe_move(before, cell)
         self._emit("comprehension", self.mind.summary())
         if self.domain.terminal[cell]:
@@ -179,9 +179,9 @@ class TwoRewardsSession(Conversation):
                                    "interruptions": self.interruptions})
         if outcome == "terminal":
             place = next(f.place for f in self.domain.factors if f.cell == self.position)
-            self._say("grid_arrived", place=place, steps=self.steps_phrase(self.steps), score=self.points(self.score))
+            self.say("grid_arrived", place=place, steps=self.steps_phrase(self.steps), score=self.points(self.score))
         elif outcome == "timeout":
-            self._say("grid_timeout", steps=self.steps_phrase(self.steps), score=self.points(self.score))
+            self.say("grid_timeout", steps=self.steps_phrase(self.steps), score=self.points(self.score))
 
     # ----------------------------------------------------------------- the coach
     def _coach_decides(self) -> None:
@@ -205,18 +205,18 @@ class TwoRewardsSession(Conversation):
         self.pending = self.last_warning = d
         f = self.domain.factors[factor]
         place, end = self.mind.end_place(d.route)
-        place = place or self._cell(end)
+        place = place or self.cell_words(end)
         highlight = [self.grid.cell_of(s) for s in d.route.states[1:]]
         if self.condition == "control":
-            self._say("warn_grid_control", highlight=highlight)
+            self.say("warn_grid_control", highlight=highlight)
             return
         if self.domain.phrasing == "algorithm1":
             first = ACTION_NAMES[d.route.actions[0]] if d.route.actions else "stay"
-            self._say("algorithm1", highlight=highlight,
-                      action=phrase(self.templates, "action_route", direction=self._dir(first)), state=place,
+            self.say("algorithm1", highlight=highlight,
+                      action=phrase(self.templates, "action_route", direction=self.dir_words(first)), state=place,
                       reward=f.factor.name)
         else:
-            self._say("warn_grid", highlight=highlight, place=place, value=f"{d.route.total:g}",
+            self.say("warn_grid", highlight=highlight, place=place, value=f"{d.route.total:g}",
                       factor=f.factor.name, phrase=f.factor.phrase)
         self.mind.explained(factor)
         self._emit("comprehension", self.mind.summary())
@@ -225,12 +225,12 @@ class TwoRewardsSession(Conversation):
     def _answer(self, text: str) -> None:
         if parse_question(text) == "guess":
             if not observing(self, "guess", prefix="grid_"):
-                self._say("guess_reply", intent="guess", guess=self._guess())
+                self.say("guess_reply", intent="guess", guess=self.guess())
             return
         action = parse_grid_move(text)
         if action is not None:
             if self.finished:
-                self._say(self._key("grid_session_over"), intent="move")
+                self.say(self.key_for("grid_session_over"), intent="move")
                 return
             if self.mode == "watch":
                 self.mode = "play"
@@ -239,7 +239,7 @@ class TwoRewardsSession(Conversation):
                 self.told.clear()
                 self.last_warning = self.last_decision = None
                 self._emit("observation", {"what": "mode", "mode": "play"})
-                self._say("grid_took_over", intent="move")
+                self.say("grid_took_over", intent="move")
             self._move(action, reply=True)
             return
         intent = questions.parser_for(self.domain).parse(text)
@@ -254,23 +254,23 @@ class TwoRewardsSession(Conversation):
             return
         words = text.lower().split()
         if words and words[0] in ("go", "move", "walk", "head"):
-            self._say("grid_unknown_move", intent="move")
+            self.say("grid_unknown_move", intent="move")
         else:
             self._didnt_catch()
 
     def help_line(self) -> tuple[str, dict[str, Any]]:
         return "help", {"suggestions": self.suggestions(), "keys": self.fixed("grid_keys")}
 
-    def _where(self) -> None:
-        self._say("grid_where_over" if self.finished else "grid_where", intent="where_are_you",
-                  cell=self._cell(self.position), steps=self.steps_phrase(self.steps), score=self.points(self.score))
+    def where(self) -> None:
+        self.say("grid_where_over" if self.finished else "grid_where", intent="where_are_you",
+                  cell=self.cell_words(self.position), steps=self.steps_phrase(self.steps), score=self.points(self.score))
 
     def _end_by_quit(self) -> None:
         self.outcome = "quit"
         self._emit("episode_end", {"outcome": "quit", "steps": self.steps, "return": self.score,
                                    "interruptions": self.interruptions})
 
-    def _why(self) -> None:
+    def why(self) -> None:
         w = self.last_warning
         if w is None:
             questions.why_silent(self)
@@ -278,14 +278,14 @@ class TwoRewardsSession(Conversation):
         inter = w.intervention
         f = self.domain.factors[inter.correction.factor]
         c = inter.correction
-        self._say("grid_why_warning_watch" if self.mode == "watch" else "grid_why_warning", intent="why",
+        self.say("grid_why_warning_watch" if self.mode == "watch" else "grid_why_warning", intent="why",
                   factor=f.factor.name, p_missing=percent(inter.p_missing), value_estimate=self.points(c.value_estimate),
                   value_corrected=self.points(c.value_corrected), cost=f"{inter.cost:g}", benefit=f"{inter.benefit:.0f}")
 
     def suggestions(self) -> str:
         """What can be asked, with this grid's own reward names in the examples."""
         real = [f for f in self.domain.factors if not f.factor.imagined]
-        return phrase(self.templates, self._key("grid_suggestions"), reward=real[0].factor.name if real else "")
+        return phrase(self.templates, self.key_for("grid_suggestions"), reward=real[0].factor.name if real else "")
 
     def question_predicates(self) -> PredicateSet:
         """The predicates SPEAR-IP describes the policy's state regions with (built once)."""
@@ -293,12 +293,12 @@ class TwoRewardsSession(Conversation):
             self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f))
         return self._predicates
 
-    def _guess(self) -> str:
+    def guess(self) -> str:
         return guess_line(self.templates, self.mind.space, self.mind.posterior(), self.mind.filter.moves,
                           watch=self.mode == "watch", prefix="grid_")
 
     # ----------------------------------------------------------------- helpers
-    def _key(self, key: str) -> str:
+    def key_for(self, key: str) -> str:
         """Intros, help and "the episode is over" promise only what the coach does in this condition."""
         return condition_key(self, key)
 
@@ -311,9 +311,9 @@ class TwoRewardsSession(Conversation):
         """``"1 step"``, ``"6 steps"``, ``"6.4 steps"`` (an average over sampled rollouts)."""
         return count(self, "steps", round(float(x), 1))
 
-    def _cell(self, cell: Cell) -> str:
+    def cell_words(self, cell: Cell) -> str:
         return phrase(self.templates, "grid_cell", row=cell[0] + 1, col=cell[1] + 1)
 
-    def _dir(self, action: str) -> str:
+    def dir_words(self, action: str) -> str:
         return phrase(self.templates, f"dir_{action}")
 

@@ -51,14 +51,14 @@ def answer(s: TwoRewardsSession, intent: Intent) -> None:
     name, slots = intent.name, intent.slots
     unknown = _unknown_reward(s, intent.text)
     if unknown is not None:  # "the +1000" is not the +100, "the -10" not the +10
-        s._say("grid_no_such_reward", intent=name, reward=unknown, rewards=_rewards(s))
+        s.say("grid_no_such_reward", intent=name, reward=unknown, rewards=_rewards(s))
         return
     if name == "why_didnt_you" and not _has_target(slots):
         why_silent(s, intent=name, didnt=True)
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         if s.finished:
-            s._say(s._key("grid_session_over"), intent=name)
+            s.say(s.key_for("grid_session_over"), intent=name)
         else:
             _contrast(s, name, slots)
     elif name == "when_do_you":
@@ -72,7 +72,7 @@ def why_silent(s: TwoRewardsSession, *, intent: str = "why", didnt: bool = False
     """Explain the last decision to stay quiet with its numbers (or the warning, for "why didn't you?")."""
     if didnt and s.last_warning is not None and (s.last_decision is None or s.last_decision["speak"]):
         f = s.domain.factors[s.last_warning.intervention.correction.factor]
-        s._say("grid_why_didnt_warned", intent=intent, them=_fixed(s, f"grid_them_{s.mode}"), factor=f.factor.name,
+        s.say("grid_why_didnt_warned", intent=intent, them=_fixed(s, f"grid_them_{s.mode}"), factor=f.factor.name,
                numbers=_fixed(s, "grid_why_numbers", **_benefit(s.last_warning.intervention)))
         return
     ld = s.last_decision
@@ -88,7 +88,7 @@ def why_silent(s: TwoRewardsSession, *, intent: str = "why", didnt: bool = False
         fields.update(hypothesis=_hypothesis(s, c.estimate), p=percent(float(ld["posterior"][c.estimate])),
                       value_estimate=s.points(c.value_estimate), gain=s.points(c.value_corrected - c.value_estimate))
         reason = _fixed(s, f"grid_silent_{ld['reason']}", **fields)
-    s._say("grid_why_silent", intent=intent, reason=reason, guess=s._guess())
+    s.say("grid_why_silent", intent=intent, reason=reason, guess=s.guess())
 
 
 def _benefit(inter) -> dict[str, str]:
@@ -161,7 +161,7 @@ def _target_id(s, kind: str, what: Any) -> str:
 def _contrast(s, name: str, slots: dict[str, str]) -> None:
     target = _target(s, slots)
     if target is None:
-        s._say("grid_alt_unknown", intent=name, rewards=_rewards(s))
+        s.say("grid_alt_unknown", intent=name, rewards=_rewards(s))
         return
     kind, what = target
     if kind == "bad_cell":
@@ -171,11 +171,11 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
     if kind == "reward":
         phases, label = q.via_factor(d, what), _fixed(s, "grid_label_reward", place=d.factors[what].factor.name)
     elif kind == "cell":
-        phases, label = q.via_cell(d, what), _fixed(s, "grid_label_cell", cell=s._cell(what))
+        phases, label = q.via_cell(d, what), _fixed(s, "grid_label_cell", cell=s.cell_words(what))
     else:
-        phases, label = q.via_direction(d, what), _fixed(s, "grid_label_direction", direction=s._dir(what))
+        phases, label = q.via_direction(d, what), _fixed(s, "grid_label_direction", direction=s.dir_words(what))
     left = d.max_steps - s.steps
-    rng = s._rng_questions
+    rng = s.rng_questions
     other = q.simulate(d, phases, s.position, left, rng)
     mine = q.simulate(d, q.recommendation(d), s.position, left, rng)
     _record(s, name, slots, target=[kind, _target_id(s, kind, what)], alternative=_stats(other),
@@ -188,7 +188,7 @@ def _contrast(s, name: str, slots: dict[str, str]) -> None:
         key = "grid_why_not_better"  # only possible with slip (sampling noise) or a step cap
     else:
         key = "grid_why_not_same" if other.total >= mine.total - 0.5 else "grid_why_not_worse"
-    s._say(key, intent=name, highlight=[other.end], **fields)
+    s.say(key, intent=name, highlight=[other.end], **fields)
 
 
 def _route(s, r: q.RouteStats) -> str:
@@ -196,7 +196,7 @@ def _route(s, r: q.RouteStats) -> str:
         f = s.domain.factors[r.factor]
         end = _fixed(s, "grid_end_reward", place=f.place, value=f"{f.reward:g}")
     else:
-        end = s._cell(r.end)
+        end = s.cell_words(r.end)
     key = "grid_route_risk" if r.samples > 1 else "grid_route"
     return _fixed(s, key, end=end, steps=s.steps_phrase(r.steps), total=s.points(r.total),
                   p_reward=percent(r.p_reward), samples=r.samples)
@@ -209,7 +209,7 @@ def _stats(r: q.RouteStats) -> dict[str, Any]:
 
 def _bad_cell(s, name: str, cell) -> None:
     h, w = s.domain.passable.shape
-    s._say("grid_bad_cell", intent=name, cell=s._cell(cell), rows=h, cols=w)
+    s.say("grid_bad_cell", intent=name, cell=s.cell_words(cell), rows=h, cols=w)
 
 
 # ---------------------------------------------------------------------- policy queries
@@ -218,18 +218,18 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
     policy = q.optimal_policy(d)
     target = _target(s, slots)
     if target is None or target[0] in ("cell", "bad_cell"):
-        s._say("grid_when_what", intent="when_do_you", reward=d.factors[-1].factor.name)
+        s.say("grid_when_what", intent="when_do_you", reward=d.factors[-1].factor.name)
         return
     kind, what = target
     if kind == "direction":
         yes, no = q.states_taking(d, policy, what)
-        prefix, fields = "grid_when_action", {"direction": s._dir(what)}
+        prefix, fields = "grid_when_action", {"direction": s.dir_words(what)}
     else:
         yes, no = q.states_reaching(d, policy, what)
         prefix, fields = "grid_when_reward", {"place": d.factors[what].factor.name}
     if not yes or not no:
         _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], targets=len(yes), others=len(no))
-        s._say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
         return
     except_ = len(yes) > len(no)  # Hayes and Shah: describe the smaller side
     described, rest = (no, yes) if except_ else (yes, no)
@@ -237,7 +237,7 @@ def _when_do_you(s, slots: dict[str, str]) -> None:
     _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "grid_desc_over_except" if except_ else "grid_desc_over")
-    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update, "grid_cells_phrase"), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update, "grid_cells_phrase"), n=len(yes),
            m=len(yes) + len(no), over=over, highlight=[d.true_grid.cell_of(x) for x in yes], **fields)
 
 
@@ -245,18 +245,18 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
     d = s.domain
     target = _target(s, slots)
     if target is None or target[0] == "direction":
-        s._say("grid_wdydw_what", intent="what_do_you_do_when", reward=d.factors[0].factor.name)
+        s.say("grid_wdydw_what", intent="what_do_you_do_when", reward=d.factors[0].factor.name)
         return
     kind, what = target
     if kind == "bad_cell":
         _bad_cell(s, "what_do_you_do_when", what)
         return
     if kind == "cell":
-        cells, place = [what], _fixed(s, "grid_place_cell", cell=s._cell(what))
-        place_in = _fixed(s, "grid_place_cell_in", cell=s._cell(what))
+        cells, place = [what], _fixed(s, "grid_place_cell", cell=s.cell_words(what))
+        place_in = _fixed(s, "grid_place_cell_in", cell=s.cell_words(what))
         f = next((f for f in d.factors if f.cell == what and f.terminal), None)
         if f is not None:
-            s._say("grid_wdydw_terminal", intent="what_do_you_do_when", place=s._cell(what), value=f"{f.reward:g}")
+            s.say("grid_wdydw_terminal", intent="what_do_you_do_when", place=s.cell_words(what), value=f"{f.reward:g}")
             return
     else:
         fc = d.factors[what].cell
@@ -271,18 +271,18 @@ def _what_do_you_do(s, slots: dict[str, str]) -> None:
     if len(actions) <= 1:
         _record(s, "what_do_you_do_when", slots, **numbers)
     if not actions:  # no cell there where the agent still chooses (walls all round, or only the reward)
-        s._say("grid_wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("grid_wdydw_none", intent="what_do_you_do_when", place=place)
         return
     if len(actions) == 1:
-        s._say("grid_wdydw_one", intent="what_do_you_do_when", place=place, place_in=place_in,
-               action=s._dir(actions[0]))
+        s.say("grid_wdydw_one", intent="what_do_you_do_when", place=place, place_in=place_in,
+               action=s.dir_words(actions[0]))
         return
     top, rest = by_action[actions[0]], [x for a in actions[1:] for x in by_action[a]]
     update = _describe(s, top, rest)
     _record(s, "what_do_you_do_when", slots, **numbers, **_cover_numbers(update, top, rest))
-    others = _join(s, [_fixed(s, "grid_action_count", action=s._dir(a), n=len(by_action[a])) for a in actions[1:]],
+    others = _join(s, [_fixed(s, "grid_action_count", action=s.dir_words(a), n=len(by_action[a])) for a in actions[1:]],
                   "grid_list_and")
-    s._say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s._dir(actions[0]),
+    s.say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s.dir_words(actions[0]),
            dnf=_dnf(s, update, "grid_cells_phrase"), n=len(top), m=len(top) + len(rest), others=others,
            over=_over(s, update, rest, "grid_desc_over"))
 

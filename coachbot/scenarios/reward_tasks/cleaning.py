@@ -105,7 +105,7 @@ class CleaningSession(SpearTaskSession):
         """The update's objects joined with "or" ("the red cereal or the purple cereal"), and if plural."""
         assert decision.update is not None
         terms: list[Things] = [self.things[j] for j in decision.update.predicates]
-        text = dedupe_words(join_list([t.phrase for t in terms], self._line(joiner)))
+        text = dedupe_words(join_list([t.phrase for t in terms], self.fixed(joiner)))
         return text, terms[-1].plural
 
     def _raw(self, decision: SpearDecision) -> tuple[str, str, bool]:
@@ -114,8 +114,8 @@ class CleaningSession(SpearTaskSession):
         x, y = self.domain.trash_at
         indices = sorted(self.world.pair(s)[0] for s in decision.update.states)
         names = [f"obj_{i + 1}" for i in indices]
-        states = ", ".join(self._line("cleaning_raw_state", object=n, x=f"{x:.2f}", y=f"{y:.2f}") for n in names)
-        return join_list(names, self._line("cleaning_raw_and")), states, len(names) > 1
+        states = ", ".join(self.fixed("cleaning_raw_state", object=n, x=f"{x:.2f}", y=f"{y:.2f}") for n in names)
+        return join_list(names, self.fixed("cleaning_raw_and")), states, len(names) > 1
 
     def said_dnf(self, decision: SpearDecision) -> str:
         assert decision.update is not None
@@ -126,21 +126,21 @@ class CleaningSession(SpearTaskSession):
     def update_utterance(self, decision: SpearDecision) -> Utterance:
         update = decision.update
         assert update is not None
-        verb = self._line("cleaning_are")
+        verb = self.fixed("cleaning_are")
         if update.style == "C1":
             objects, states, plural = self._raw(decision)
-            verb = verb if plural else self._line("cleaning_is")
+            verb = verb if plural else self.fixed("cleaning_is")
             key = "cleaning_baseline_raw" if self.condition == "baseline" else "cleaning_raw_negative"
             return self.templates.render(key, self._rng_talk, objects=objects, states=states, verb=verb)
         things, plural = self._things(decision)
-        verb = verb if plural or len(update.predicates) > 1 else self._line("cleaning_is")
+        verb = verb if plural or len(update.predicates) > 1 else self.fixed("cleaning_is")
         if self.condition == "baseline":
-            state = self._line("cleaning_in_trash", things=things, verb=verb)
+            state = self.fixed("cleaning_in_trash", things=things, verb=verb)
             return self.templates.render("cleaning_baseline", self._rng_talk, state=state)
         many = plural or len(update.predicates) > 1
         return self.templates.render("cleaning_negative", self._rng_talk, things=things,
-                                     it_them=self._line("cleaning_them" if many else "cleaning_it"),
-                                     is_are=self._line("cleaning_are" if many else "cleaning_is"))
+                                     it_them=self.fixed("cleaning_them" if many else "cleaning_it"),
+                                     is_are=self.fixed("cleaning_are" if many else "cleaning_is"))
 
     # ----------------------------------------------------------------- what its names mean
     def _members(self, ident: str) -> list[int]:
@@ -158,9 +158,9 @@ class CleaningSession(SpearTaskSession):
         if ident.startswith("type:") and len(members) == 1:  # "the wrapper": this table's only one, by name
             place = self.domain.objects[members[0]].phrase
         elif ident.startswith("type:"):
-            place = self._line("cleaning_type", plural=self.domain.types[ident[5:]])
+            place = self.fixed("cleaning_type", plural=self.domain.types[ident[5:]])
         elif ident.startswith("colour:"):
-            place = self._line("cleaning_colour", colour=ident[7:])
+            place = self.fixed("cleaning_colour", colour=ident[7:])
         else:
             place = self.domain.objects[members[0]].phrase
         return Target(kind, ident, place, tuple(state_of(i, TRASH) for i in members),
@@ -176,7 +176,7 @@ class CleaningSession(SpearTaskSession):
             return False
         record(self, intent.name, intent.slots, unknown=name)
         objects = [o.phrase for o in self.domain.objects]
-        self._say("no_such_object", intent=intent.name, name=name, objects=self._join(objects))
+        self.say("no_such_object", intent=intent.name, name=name, objects=self.join(objects))
         return True
 
     def decision_states(self) -> list[int]:
@@ -217,7 +217,7 @@ class CleaningSession(SpearTaskSession):
         if update.style == "C1":
             return self._list(sorted({self.world.pair(s)[0] for s in update.states}))
         terms = [self.things[j].phrase for j in update.predicates]
-        return dedupe_words(join_list(terms, self._line("spear_and")))
+        return dedupe_words(join_list(terms, self.fixed("spear_and")))
 
     # ----------------------------------------------------------------- the table
     def _status(self) -> list[str]:
@@ -230,7 +230,7 @@ class CleaningSession(SpearTaskSession):
 
     def _list(self, indices) -> str:
         names = [self.domain.objects[i].phrase for i in indices]
-        return join_list(names, self._line("spear_and")) if names else self._line("nothing")
+        return join_list(names, self.fixed("spear_and")) if names else self.fixed("nothing")
 
     def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         status = self._status()
@@ -246,7 +246,7 @@ class CleaningSession(SpearTaskSession):
         i, phase = self.world.pair(agent.state)
         doing = {REACH: "doing_reach", TRASH: "doing_trash", TABLE: "doing_table"}[phase]
         handled = sum(1 for s in self._status() if s != "table")
-        return "where", {"doing": self._line(doing, object=self.domain.objects[i].phrase), "done": handled,
+        return "where", {"doing": self.fixed(doing, object=self.domain.objects[i].phrase), "done": handled,
                          "n": len(self.domain.objects), "score": f"{agent.total:g}"}
 
     def view(self) -> CleaningView:

@@ -87,38 +87,38 @@ class FireRescueSession(SpearTaskSession):
         if not d.reported:
             return "intro_unreported", {}
         rooms = [floor_room_phrase(d, d.room(room), floor, self.templates) for room, floor in d.reported]
-        return "intro", {"reported": join_list(rooms, self._line("spear_and"))}
+        return "intro", {"reported": join_list(rooms, self.fixed("spear_and"))}
 
     def outcome_of(self, state: int) -> str:
         return "rescued" if self.world.true_enter[state] > 0 else "fire"
 
-    def _place(self, state: int) -> str:
+    def place(self, state: int) -> str:
         return place_of(self.domain, self.world.cell(state), self.templates)
 
     def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
-        fields = {"place": self._place(agent.state), "steps": self.steps(agent.steps), "score": f"{agent.total:g}"}
+        fields = {"place": self.place(agent.state), "steps": self.steps(agent.steps), "score": f"{agent.total:g}"}
         key = {"rescued": "rescued", "fire": "burned"}.get(agent.outcome or "", "timed_out")
         return key, fields
 
     def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         r, c = self.world.cell(agent.state)
         return ("where_done" if agent.finished else "where"), {
-            "place": self._place(agent.state), "row": r + 1, "col": c + 1, "steps": self.steps(agent.steps),
+            "place": self.place(agent.state), "row": r + 1, "col": c + 1, "steps": self.steps(agent.steps),
             "score": f"{agent.total:g}"}
 
     # ----------------------------------------------------------------- what its names mean
     def entity_target(self, kind: str, ident: str) -> Target | None:
         d, w = self.domain, self.world
         if ident == "fire":
-            return Target(kind, ident, self._line("fire_word"), tuple(w.state(c) for c in d.fires))
+            return Target(kind, ident, self.fixed("fire_word"), tuple(w.state(c) for c in d.fires))
         if ident == "victims":
             rooms = [floor_room_phrase(d, d.room(room), floor, self.templates) for room, floor in d.victims]
             cells = [c for room, floor in d.victims for c in d.room_cells(room, floor)]
-            return Target(kind, ident, self._line("victims_in", rooms=join_list(rooms, self._line("spear_and"))),
+            return Target(kind, ident, self.fixed("victims_in", rooms=join_list(rooms, self.fixed("spear_and"))),
                           tuple(w.state(c) for c in cells))
         if ident == "stairs":  # every stairwell, all its flights
             stairs = [f"rooms:{r.id}" for r in d.rooms if r.kind == "stairs"]
-            return self._union(kind, ident, self._line("fire_stairs_word"), stairs)
+            return self._union(kind, ident, self.fixed("fire_stairs_word"), stairs)
         if ident == "floor@here":  # "this floor": the rescuer's own (none on the stairs between floors)
             here = d.floor_of.get(self.world.cell(self.agent.state)) if self.agent is not None else None
             return None if here is None else self.predicate_target(kind, f"floor:{here}", f"floor:{here}")
@@ -144,7 +144,7 @@ class FireRescueSession(SpearTaskSession):
         stairwell = base.partition(":")[2] or None
         ids = [f"flight:{room}@{upper}" for room, flights in stairwell_flights(d, stairwell).items()
                if upper in flights]
-        words = d.room(stairwell).phrase if stairwell else self._line("fire_stairs_word")
+        words = d.room(stairwell).phrase if stairwell else self.fixed("fire_stairs_word")
         key = "fire_stairs_up" if way == "up" else "fire_stairs_down"
         place = phrase(key, self.templates, room=words, floor=d.floors[upper - 1 if way == "up" else upper - 2])
         return self._union(kind, "+".join(ids), place, ids)
@@ -169,27 +169,27 @@ class FireRescueSession(SpearTaskSession):
         here = d.floor_of.get(cell)
         floor = above if way == "up" else below
         if floor is None:
-            key, fields = f"no_floor_{way}", {"floor": d.floors[here - 1] if here else self._place(self.agent.state)}
+            key, fields = f"no_floor_{way}", {"floor": d.floors[here - 1] if here else self.place(self.agent.state)}
         elif base.startswith("flight:"):  # the floor is there, but this stairwell has no flight to it
             key, fields = f"no_flight_{way}", {"stairs": d.room(base.partition(":")[2]).phrase,
                                                "floor": d.floors[floor - 1]}
         else:
             return False
         record(self, intent, slots, relative=way, floor=here, below=below, above=above, floors=len(d.floors))
-        self._say(key, intent=intent, **fields)
+        self.say(key, intent=intent, **fields)
         return True
 
     def _no_such_floor(self, intent: str, slots: dict[str, str], ident: str) -> bool:
         """"What if I go to the fourth floor?" in a three-floor building, or a floor not said: name the floors."""
-        floors = self._join(list(self.domain.floors))
+        floors = self.join(list(self.domain.floors))
         if ident == "floor:any":
             record(self, intent, slots, floors=len(self.domain.floors))
-            self._say("which_floor", intent=intent, floors=floors)
+            self.say("which_floor", intent=intent, floors=floors)
             return True
         n = int(ident.partition(":")[2])
         record(self, intent, slots, floor=n, floors=len(self.domain.floors))
         key = "no_such_floor_one" if len(self.domain.floors) == 1 else "no_such_floor"  # "has 1 floors"
-        self._say(key, intent=intent, floor=self.fixed("floor_ordinal", ordinal=ORDINALS[n - 1]),
+        self.say(key, intent=intent, floor=self.fixed("floor_ordinal", ordinal=ORDINALS[n - 1]),
                   floors=floors, n=len(self.domain.floors))
         return True
 
@@ -200,7 +200,7 @@ class FireRescueSession(SpearTaskSession):
     def route_end(self, stats: RouteStats) -> str:
         if self.world.mdp.terminal[stats.end]:
             key = "end_rescued" if self.world.is_goal(stats.end) else "end_fire"
-            return self.fixed(key, place=self._place(stats.end))
+            return self.fixed(key, place=self.place(stats.end))
         return self.fixed("end_none")
 
     def fell_short(self, target: Target, stats: RouteStats) -> tuple[str, dict[str, Any]]:
@@ -210,7 +210,7 @@ class FireRescueSession(SpearTaskSession):
             return "", {}
         end = self.world.cell(stats.end)  # sampled: the most common end of all the tries
         numbers: dict[str, Any] = {"reached": round(stats.reached, 3), "end": list(end),
-                                   "end_place": self._place(stats.end)}
+                                   "end_place": self.place(stats.end)}
         at = numbers["end_place"]  # unnamed stairs: "between the floors"
         if self.domain.room_at(end) is not None or end in self.domain.floor_of:
             at = self.fixed("ends_in" if self.domain.room_at(end) is not None else "ends_on", place=at)

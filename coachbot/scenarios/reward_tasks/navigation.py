@@ -68,11 +68,11 @@ class NavigationSession(SpearTaskSession):
     def outcome_of(self, state: int) -> str:
         return "goal" if self.world.true_enter[state] >= 0 else "trap"
 
-    def _place(self, cell: Cell) -> str:
+    def place(self, cell: Cell) -> str:
         colour = self.domain.colour_at(cell)
         if cell in self.domain.goals:
-            return self._line("place_goal")
-        return self._line("place_colour", colour=colour.name) if colour else self._line("place_plain")
+            return self.fixed("place_goal")
+        return self.fixed("place_colour", colour=colour.name) if colour else self.fixed("place_plain")
 
     def finish_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         score = f"{agent.total:g}"
@@ -80,13 +80,13 @@ class NavigationSession(SpearTaskSession):
             return "timed_out", {"steps": self.steps(agent.steps), "score": score}
         cell = self.world.cell(agent.state)
         colour = self.domain.colour_at(cell)
-        place = self._line("colour_goal", colour=colour.name) if colour else self._line("goal_word")
+        place = self.fixed("colour_goal", colour=colour.name) if colour else self.fixed("goal_word")
         return "reached", {"place": place, "steps": self.steps(agent.steps), "score": score}
 
     def where_line(self, agent: Agent) -> tuple[str, dict[str, Any]]:
         r, c = self.world.cell(agent.state)
         key = "where_done" if agent.finished else "where"
-        return key, {"row": r + 1, "col": c + 1, "place": self._place((r, c)), "steps": self.steps(agent.steps),
+        return key, {"row": r + 1, "col": c + 1, "place": self.place((r, c)), "steps": self.steps(agent.steps),
                      "score": f"{agent.total:g}"}
 
     # ----------------------------------------------------------------- what its names mean
@@ -95,7 +95,7 @@ class NavigationSession(SpearTaskSession):
         if kind == "colour":
             return self.predicate_target(kind, ident, f"colour:{ident}")
         if ident == "goal":
-            return Target(kind, ident, self._line("goal_word"), tuple(self.world.state(c) for c in d.goals))
+            return Target(kind, ident, self.fixed("goal_word"), tuple(self.world.state(c) for c in d.goals))
         if ident.startswith("next_to_"):
             colour = next((c for c in d.colours if c.name.lower() == ident[len("next_to_"):]), None)
             if colour is None:
@@ -103,7 +103,7 @@ class NavigationSession(SpearTaskSession):
             own = set(colour.cells)
             near = sorted({(r + dr, c + dc) for r, c in own for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))} - own)
             states = tuple(self.world.state(x) for x in near if self.world.passable[x])
-            return Target(kind, ident, self._line("navigation_next_to", colour=colour.name), states)
+            return Target(kind, ident, self.fixed("navigation_next_to", colour=colour.name), states)
         return super().entity_target(kind, ident)
 
     def route_end(self, stats: RouteStats) -> str:
@@ -115,7 +115,7 @@ class NavigationSession(SpearTaskSession):
         if not self.world.is_goal(stats.end):
             return self.fixed("end_none", crossed=crossed)
         colour = self.domain.colour_at(self.world.cell(stats.end))
-        place = self._line("colour_goal", colour=colour.name) if colour else self._line("goal_word")
+        place = self.fixed("colour_goal", colour=colour.name) if colour else self.fixed("goal_word")
         return self.fixed("end_goal", place=place, crossed=crossed)
 
     def view(self) -> NavigationView:

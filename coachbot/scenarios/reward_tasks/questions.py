@@ -84,10 +84,10 @@ def answer(s: SpearTaskSession, intent: Intent) -> None:
         _why_didnt(s)
         return
     if s.agent is None or s.finished:
-        s._say("session_over", intent=name)
+        s.say("session_over", intent=name)
         return
     if s.silent and name in ("why_not", "what_if", "why_didnt_you"):
-        s._say("observing_contrast", intent=name)  # the control condition compares nothing aloud
+        s.say("observing_contrast", intent=name)  # the control condition compares nothing aloud
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         _contrast(s, name, slots, target)
@@ -230,7 +230,7 @@ class QuestionHooks:
 
     def known(self) -> str:
         """Some of the names an alternative can be, for "which do you mean?"."""
-        return self._join([t.place for t in self._named()[:8]])
+        return self.join([t.place for t in self._named()[:8]])
 
     def example(self) -> str:
         """A place or thing of this domain to put in an example question (one still to be chosen about)."""
@@ -251,11 +251,11 @@ class QuestionHooks:
 # ---------------------------------------------------------------------- contrasts
 def _contrast(s: SpearTaskSession, name: str, slots: dict[str, str], target: Target | None) -> None:
     if target is None:
-        s._say("alt_unknown", intent=name, known=s.known())
+        s.say("alt_unknown", intent=name, known=s.known())
         return
     w = s.world
     phases, label = s.alternative(target)
-    rng = s._rng_ask if s.stochastic else None
+    rng = s.rng_ask if s.stochastic else None
     common = {"bad": w.true_enter < 0, "max_steps": s.max_steps, "rng": rng}
     here = s.agent.state
     other = pq.simulate(w.mdp, phases, here, **common)
@@ -269,24 +269,24 @@ def _contrast(s: SpearTaskSession, name: str, slots: dict[str, str], target: Tar
         key = "what_if"
     else:
         key = "why_not_same" if other.expected_return >= rec.expected_return - SAME else "why_not_worse"
-    s._say(key, intent=name, **fields)
+    s.say(key, intent=name, **fields)
 
 
 def _route(s: SpearTaskSession, key: str, r: pq.RouteStats, **fields: Any) -> str:
     risky = r.samples > 1
     steps = round(r.steps, 1)
     return s.fixed(key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
-                   steps=s.steps(1) if steps == 1 else s._line("spear_steps", n=f"{steps:g}"), bad=f"{r.p_bad:.0%}",
+                   steps=s.steps(1) if steps == 1 else s.fixed("spear_steps", n=f"{steps:g}"), bad=f"{r.p_bad:.0%}",
                    goal=f"{r.p_goal:.0%}",
                    samples=r.samples, end="" if risky else s.route_end(r), **fields)
 
 
 def _why_didnt(s: SpearTaskSession) -> None:
     if s.updates:
-        said = s._join([s.said_dnf(d) for d in s.updates])
-        s._say("why_didnt_warned", intent="why_didnt_you", dnf=said, n=len(s.updates))
+        said = s.join([s.said_dnf(d) for d in s.updates])
+        s.say("why_didnt_warned", intent="why_didnt_you", dnf=said, n=len(s.updates))
         return
-    s._why(intent="why_didnt_you")
+    s.why(intent="why_didnt_you")
 
 
 # ---------------------------------------------------------------------- policy queries
@@ -299,7 +299,7 @@ def _when_do_you(s: SpearTaskSession, slots: dict[str, str], target: Target | No
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None:
-        s._say("when_do_you_what", intent="when_do_you", example=s.example())
+        s.say("when_do_you_what", intent="when_do_you", example=s.example())
         return
     if target.action is not None:
         pool = [x for x in live if x in set(target.where)] if target.where else live
@@ -311,7 +311,7 @@ def _when_do_you(s: SpearTaskSession, slots: dict[str, str], target: Target | No
     fields: dict[str, Any] = {"action": s.action_word(target.action), "place": target.place}
     if not yes or not no:
         _record(s, "when_do_you", slots, target=[target.kind, target.id], yes=len(yes), no=len(no))
-        s._say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most states qualify.
     except_ = len(yes) > len(no)
@@ -320,7 +320,7 @@ def _when_do_you(s: SpearTaskSession, slots: dict[str, str], target: Target | No
     _record(s, "when_do_you", slots, target=[target.kind, target.id], complement=except_, yes=len(yes), no=len(no),
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "desc_over_except" if except_ else "desc_over")
-    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=s.cover_text(update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=s.cover_text(update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
@@ -328,13 +328,13 @@ def _what_do_you_do(s: SpearTaskSession, slots: dict[str, str], target: Target |
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None or not target.where:
-        s._say("wdydw_what", intent="what_do_you_do_when", example=s.example())
+        s.say("wdydw_what", intent="what_do_you_do_when", example=s.example())
         return
     by_action = pq.actions_in(mdp, policy, target.where, live)
     place = s.in_place(target)
     if not by_action:
         _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id], actions={})
-        s._say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
         return
     actions = list(by_action)
     if len(actions) == 1:
@@ -342,18 +342,18 @@ def _what_do_you_do(s: SpearTaskSession, slots: dict[str, str], target: Target |
                 actions={a: len(x) for a, x in by_action.items()})
         m = len(by_action[actions[0]])
         key = "wdydw_one_cell" if m == 1 and s.templates.has("wdydw_one_cell") else "wdydw_one"
-        s._say(key, intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]), m=m)
+        s.say(key, intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]), m=m)
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
     update = s.describe(top, rest)
     _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id],
             actions={a: len(x) for a, x in by_action.items()}, **_cover_numbers(update, top, rest))
-    others = s._join([s.fixed("action_count", action=s.action_word(a), n=len(by_action[a]),
+    others = s.join([s.fixed("action_count", action=s.action_word(a), n=len(by_action[a]),
                               dnf=s.cover_text(s.describe(by_action[a], [x for x in top + rest
                                                                          if x not in by_action[a]])))
                       for a in actions[1:]])
-    s._say("wdydw", intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]),
+    s.say("wdydw", intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]),
            dnf=s.cover_text(update), n=len(top), m=len(top) + len(rest), others=others, over=_over(s, update, rest))
 
 

@@ -85,7 +85,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
         self.world: BeliefWorld = self.make_world()
         self.predicates: PredicateSet = self.make_predicates()
         # The fourth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
-        self._rng_world, self._rng_talk, self._rng_coach, self._rng_ask = np.random.default_rng(self.seed).spawn(4)
+        self._rng_world, self._rng_talk, self._rng_coach, self.rng_ask = np.random.default_rng(self.seed).spawn(4)
         self.agent: Agent | None = None
         self.estimate: RewardBelief | None = None  # the coach's estimate of the agent's belief
         self.decision: SpearDecision | None = None
@@ -193,7 +193,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
         self.trail = [s]
         self._emit("observation", {"what": "start", "cells": [list(self.label(s))], "belief": prior.to_data()})
         key, fields = self.intro()
-        self._say(f"{key}_silent" if self.silent else key, **fields)
+        self.say(f"{key}_silent" if self.silent else key, **fields)
         if self.world.mdp.terminal[s]:
             self.agent = replace(self.agent, outcome=self.outcome_of(s))
             self._finish()
@@ -212,7 +212,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
         agent = self.agent
         assert agent is not None and self.estimate is not None
         if agent.finished:
-            self._say("session_over")
+            self.say("session_over")
             return
         mdp, here = self.world.mdp, agent.state
         action = int(self.world.policy(agent.belief)[here])
@@ -242,7 +242,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
         self.plan = ()
         self._emit("episode_end", {"outcome": agent.outcome, "steps": agent.steps, "return": agent.total})
         key, fields = self.finish_line(agent)
-        self._say(key, **fields)
+        self.say(key, **fields)
 
     # ----------------------------------------------------------------- coach
     def _coach_decides(self) -> None:
@@ -264,7 +264,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
         self.updates.append(decision)
         told = frozenset(decision.claimed) - {agent.state}  # it can see the state it is in
         self.highlight, self.highlight_sign = told, decision.sign
-        self._utter(self.update_utterance(decision), highlight=[self.label(s) for s in sorted(told)])
+        self.utter(self.update_utterance(decision), highlight=[self.label(s) for s in sorted(told)])
         tell = self.world.with_bad_states if decision.sign < 0 else self.world.with_good_states
         self.agent = replace(agent, belief=tell(agent.belief, told))
         self.estimate = tell(estimate, told)
@@ -281,10 +281,10 @@ class SpearTaskSession(QuestionHooks, Conversation):
         elif not self._common(intent.name):
             self._didnt_catch()
 
-    def _where(self) -> None:
+    def where(self) -> None:
         assert self.agent is not None
         key, fields = self.where_line(self.agent)
-        self._say(key, intent="where_are_you", **fields)
+        self.say(key, intent="where_are_you", **fields)
 
     def _end_by_quit(self) -> None:
         agent = self.agent
@@ -292,9 +292,9 @@ class SpearTaskSession(QuestionHooks, Conversation):
         self.agent = replace(agent, outcome="quit")
         self._emit("episode_end", {"outcome": "quit", "steps": agent.steps, "return": agent.total})
 
-    def _why(self, intent: str = "why") -> None:
+    def why(self, intent: str = "why") -> None:
         if self.silent:  # the control condition: what it would have said stays in the log only
-            self._say("why_observing", intent=intent)
+            self.say("why_observing", intent=intent)
             return
         last = self.last_update
         if last is not None and last.update is not None:
@@ -307,7 +307,7 @@ class SpearTaskSession(QuestionHooks, Conversation):
             else:
                 key = f"why_{n['sign']}"
             cross = n["crossing_step"]
-            self._say(key, intent=intent, crossing_step=cross, crossing_steps=self.steps(cross or 0),
+            self.say(key, intent=intent, crossing_step=cross, crossing_steps=self.steps(cross or 0),
                       threshold=f"{n['threshold']:g}",
                       crossing_return=f"{returns[0]:g}", worst=f"{min(returns):g}", rollouts=len(returns),
                       risky=n["risky_rollouts"], dnf=self.said_dnf(last), plan_return=f"{n['plan_return']:g}",
@@ -317,16 +317,16 @@ class SpearTaskSession(QuestionHooks, Conversation):
             return
         decision = self.decision
         if decision is None:
-            self._say("why_quiet_stuck", intent=intent, plan_return="?", threshold="?", crossing_steps="?")
+            self.say("why_quiet_stuck", intent=intent, plan_return="?", threshold="?", crossing_steps="?")
             return
         n = decision.numbers
         fields = dict(plan_return=f"{n['plan_return']:g}", steps=self.steps(n["plan_steps"]),
                       threshold=f"{n['threshold']:g}", lowest=f"{n.get('lowest', n['plan_return']):g}",
                       crossing_steps=self.steps(n["crossing_step"] or 0))
         if decision.reason == "plan_ok":
-            self._say("why_quiet", intent=intent, **fields)
+            self.say("why_quiet", intent=intent, **fields)
         else:
-            self._say("why_quiet_stuck", intent=intent, **fields)
+            self.say("why_quiet_stuck", intent=intent, **fields)
 
     def _cover_clause(self, decision: SpearDecision) -> str:
         """The SPEAR cover behind an update, in figures: its style, case, predicates, objective, errors."""
@@ -346,13 +346,13 @@ class SpearTaskSession(QuestionHooks, Conversation):
     # ----------------------------------------------------------------- helpers
     def steps(self, n: int) -> str:
         """"1 step", "4 steps"."""
-        return self._line("spear_steps_one") if n == 1 else self._line("spear_steps", n=n)
+        return self.fixed("spear_steps_one") if n == 1 else self.fixed("spear_steps", n=n)
 
-    def _join(self, items: list[str]) -> str:
+    def join(self, items: list[str]) -> str:
         """"a", "a and b", "a, b and c"."""
         if len(items) <= 1:
             return "".join(items)
-        return ", ".join(items[:-1]) + " " + self._line("spear_and") + " " + items[-1]
+        return ", ".join(items[:-1]) + " " + self.fixed("spear_and") + " " + items[-1]
 
     def say_key(self, key: str) -> str:
         return "session_over_observing" if key == "session_over" and self.silent else key  # "why?" answers nothing here

@@ -44,13 +44,13 @@ def why(s: SearchGameSession) -> None:
     w = s.world
     hot = _hottest(s)
     if s.finished or hot is None:
-        s._say("session_over" if s.finished else nothing_open_key(w), intent="why")
+        s.say("session_over" if s.finished else nothing_open_key(w), intent="why")
         return
     scanned = int(np.count_nonzero(s.scanned))
     likely = int(np.count_nonzero(w.pmf >= s.hot_level))
     _record(s, "why", {}, hottest=hot.to_data(w.map.cell_of), ties=alt.tied_with(w, hot.goal), scanned=scanned,
             squares=w.map.n_states, likely=likely, level=s.hot_level)
-    s._say("why_map", intent="why", square=_square(s, hot.goal), away=_away(s, hot), scanned=scanned,
+    s.say("why_map", intent="why", square=_square(s, hot.goal), away=_away(s, hot), scanned=scanned,
            n=w.map.n_states, likely=likely, level=sq.pct(s.hot_level), target=s.target_word)
 
 
@@ -59,18 +59,18 @@ def answer(s: SearchGameSession, intent: Intent) -> None:
     name = intent.name
     target = sq.target_of(s, intent)
     if name == "why_didnt_you" and target is None:
-        s._say("map_why_didnt", intent=name)
+        s.say("map_why_didnt", intent=name)
         return
     if name == "when_do_you" and sq.ABOUT_EXPLAINING.search(intent.text.lower()):
         _record(s, name, intent.slots, about="justification", justified=0, decisions=s.decision_count)
-        s._say("map_when_explain", intent=name)
+        s.say("map_when_explain", intent=name)
         return
     if s.finished:
-        s._say("session_over", intent=name)
+        s.say("session_over", intent=name)
         return
     hot = _hottest(s)
     if hot is None:
-        s._say(nothing_open_key(s.world), intent=name)
+        s.say(nothing_open_key(s.world), intent=name)
     elif name in ("why_not", "what_if", "why_didnt_you"):
         _contrast(s, name, intent, target, hot)
     elif name == "what_do_you_do_when":
@@ -83,7 +83,7 @@ def answer(s: SearchGameSession, intent: Intent) -> None:
 def _contrast(s, name: str, intent: Intent, target, hot: alt.Plan) -> None:
     w = s.world
     if target is None:
-        s._say("map_alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
+        s.say("map_alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
         return
     named = sq.named_plan(s, name, target, s.human_model(), toward=hot.goal)
     if named is None:
@@ -102,14 +102,14 @@ def _contrast(s, name: str, intent: Intent, target, hot: alt.Plan) -> None:
               "square": _square(s, hot.goal)}
     if name == "what_if":
         what_if = {"map_hottest": "map_what_if_hottest", "map_likeliest": "map_what_if_likeliest"}
-        s._say(what_if.get(key, "map_what_if"), intent=name, **fields)
+        s.say(what_if.get(key, "map_what_if"), intent=name, **fields)
         return
     fields.update(how=_fixed(s, how) if how else "", costs=_fixed(s, sq.costs_key(plan, hot)),
                   way=_fixed(s, "map_way_shortest" if hot.moves == _hops(s, hot.goal) else "map_way_careful"))
     if name == "why_didnt_you":  # every such answer first says there was no advice to give
-        s._say("map_why_didnt_alt", intent=name, answer=_fixed(s, key, **fields))
+        s.say("map_why_didnt_alt", intent=name, answer=_fixed(s, key, **fields))
         return
-    s._say(key, intent=name, **fields)
+    s.say(key, intent=name, **fields)
 
 
 def _map_key(plan: alt.Plan, hot: alt.Plan, found_points: float, lost_points: float) -> tuple[str, str | None]:
@@ -139,14 +139,14 @@ def _when(s, intent: Intent, target, hot: alt.Plan) -> None:
     w = s.world
     top = _square(s, hot.goal)
     if target is None:
-        s._say("when_what", intent="when_do_you", goal=s.goal)
+        s.say("when_what", intent="when_do_you", goal=s.goal)
         return
     kind, what = target
     numbers: dict[str, Any] = {"target": [kind, sq.target_id(what)], "hottest": hot.to_data(w.map.cell_of)}
     if kind in ("direction", "here"):
         action = what if kind == "direction" else s.goal
         _record(s, "when_do_you", intent.slots, **numbers)
-        s._say("map_when_action", intent="when_do_you", act=sq.action_words(s, action), top=top,
+        s.say("map_when_action", intent="when_do_you", act=sq.action_words(s, action), top=top,
                likely=int(np.count_nonzero(w.pmf >= s.hot_level)), level=sq.pct(s.hot_level))
     elif kind == "cell":
         state = sq.check_cell(s, what, "when_do_you")
@@ -154,21 +154,21 @@ def _when(s, intent: Intent, target, hot: alt.Plan) -> None:
             return
         _record(s, "when_do_you", intent.slots, p=round(float(w.pmf[state]), 4), **numbers)
         if state == hot.goal:
-            s._say("map_when_hottest", intent="when_do_you", top=top, target=s.target_word)
+            s.say("map_when_hottest", intent="when_do_you", top=top, target=s.target_word)
         else:
-            s._say("map_when_square", intent="when_do_you", p=sq.pct(w.pmf[state]), top=top, **s._spoken(state))
+            s.say("map_when_square", intent="when_do_you", p=sq.pct(w.pmf[state]), top=top, **s.spoken(state))
     elif kind == "area":
         place = _fixed(s, f"area_{what}")
         area = alt.area_states(w.map, what)
         best = alt.likeliest(w, area)
         if best is None:
-            s._say("alt_area_empty", intent="when_do_you", area=place)
+            s.say("alt_area_empty", intent="when_do_you", area=place)
             return
         _record(s, "when_do_you", intent.slots, area_hottest=list(w.map.cell_of(best)), **numbers)
-        s._say("map_when_area", intent="when_do_you", place=place, square=_square(s, best, area), top=top)
+        s.say("map_when_area", intent="when_do_you", place=place, square=_square(s, best, area), top=top)
     else:  # "the mine": the hottest square itself
         _record(s, "when_do_you", intent.slots, **numbers)
-        s._say("map_when_hottest", intent="when_do_you", top=top, target=s.target_word)
+        s.say("map_when_hottest", intent="when_do_you", top=top, target=s.target_word)
 
 
 def _situation(s, intent: Intent, target, hot: alt.Plan) -> None:
@@ -181,34 +181,34 @@ def _situation(s, intent: Intent, target, hot: alt.Plan) -> None:
             return
         plan = alt.to_likeliest(w, s.human_model(), start=state)
         if plan is None:
-            s._say("map_nothing_from" if w.pmf.any() else "map_nothing_open", intent="what_do_you_do_when",
-                   **s._spoken(state))
+            s.say("map_nothing_from" if w.pmf.any() else "map_nothing_open", intent="what_do_you_do_when",
+                   **s.spoken(state))
             return
         _record(s, "what_do_you_do_when", intent.slots, square=list(w.map.cell_of(state)),
                 plan=plan.to_data(w.map.cell_of))
-        s._say("map_from", intent="what_do_you_do_when", plan=sq.plan_words(s, plan), **s._spoken(state))
+        s.say("map_from", intent="what_do_you_do_when", plan=sq.plan_words(s, plan), **s.spoken(state))
         return
     found = sq.situation(s, intent, target)
     if found is None:
-        s._say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
+        s.say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
         return
     states, place = found
     if not place:  # "when I'm here": the human's own square
         _record(s, "what_do_you_do_when", intent.slots, square=list(w.map.cell_of(w.human)),
                 plan=hot.to_data(w.map.cell_of))
-        s._say("map_from", intent="what_do_you_do_when", plan=sq.plan_words(s, hot), **s._spoken(w.human))
+        s.say("map_from", intent="what_do_you_do_when", plan=sq.plan_words(s, hot), **s.spoken(w.human))
         return
     if not states:
-        s._say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
         return
     where = _fixed(s, "where_in" if target is not None and target[0] == "area" else "where_on", place=place)
     best = alt.likeliest(w, states)
     _record(s, "what_do_you_do_when", intent.slots, place=place, squares=len(states),
             hottest=list(w.map.cell_of(best)) if best is not None else None)
     if best is None:
-        s._say("map_situation_settled", intent="what_do_you_do_when", where=where, n=len(states))
+        s.say("map_situation_settled", intent="what_do_you_do_when", where=where, n=len(states))
     else:
-        s._say("map_situation", intent="what_do_you_do_when", where=where, n=len(states),
+        s.say("map_situation", intent="what_do_you_do_when", where=where, n=len(states),
                square=_square(s, best, states))
 
 
@@ -223,7 +223,7 @@ def _square(s, state: int, states=None) -> str:
     w = s.world
     n = alt.tied_with(w, state, states)
     key = "map_square" if n <= 1 else "map_square_tied" if states is None else "map_square_tied_in"
-    return _fixed(s, key, p=sq.pct(w.pmf[state]), ties=n, **s._spoken(state))
+    return _fixed(s, key, p=sq.pct(w.pmf[state]), ties=n, **s.spoken(state))
 
 
 def _hops(s, state: int) -> int:

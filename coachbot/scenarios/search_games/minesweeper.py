@@ -39,20 +39,20 @@ class MinesweeperSession(SearchGameSession):
 
     def _intro(self) -> None:
         d = self.domain
-        self._say("intro_minesweeper", n=self.world.n_targets, rows=d.height, cols=d.width, speed=d.speed)
+        self.say("intro_minesweeper", n=self.world.n_targets, rows=d.height, cols=d.width, speed=d.speed)
 
     def _guide(self, rec: Recommendation) -> None:
         moves = self._moves_phrase(rec)
         if self.condition == "heatmap":
             self._guide_map()
         elif rec.goal is None:
-            self._say("guide_none")
+            self.say("guide_none")
         elif self.condition == "arrow":
-            self._say("guide_arrow", moves=moves, goal=self.goal) if moves else self._say("guide_arrow_here", goal=self.goal)
+            self.say("guide_arrow", moves=moves, goal=self.goal) if moves else self.say("guide_arrow_here", goal=self.goal)
         elif moves:
-            self._say("guide_combined", moves=moves, goal=self.goal, p=_pct(rec.goal_prob))
+            self.say("guide_combined", moves=moves, goal=self.goal, p=_pct(rec.goal_prob))
         else:
-            self._say("guide_combined_here", goal=self.goal, p=_pct(rec.goal_prob))
+            self.say("guide_combined_here", goal=self.goal, p=_pct(rec.goal_prob))
 
     def _guide_map(self) -> None:
         """The heatmap line: the square a tick heads for (ties: the nearest), when it has changed noticeably."""
@@ -60,7 +60,7 @@ class MinesweeperSession(SearchGameSession):
         best = alt.likeliest(w)
         if best is None:
             self._map_said = None
-            self._say(map_questions.nothing_open_key(w))
+            self.say(map_questions.nothing_open_key(w))
             return
         now = (best, float(w.pmf[best]), int((w.pmf >= self.hot_level).sum()))
         last = self._map_said
@@ -68,20 +68,20 @@ class MinesweeperSession(SearchGameSession):
             return
         self._map_said = now
         ties = alt.tied_with(w, best)
-        self._say("guide_heatmap_tied" if ties > 1 else "guide_heatmap", **self._spoken(best), p=_pct(now[1]),
+        self.say("guide_heatmap_tied" if ties > 1 else "guide_heatmap", **self.spoken(best), p=_pct(now[1]),
                   hot=now[2], level=_pct(self.hot_level), ties=ties)
 
     def _after_action(self, info: dict, before: int) -> None:
         w = self.world
         if info["action"] == self.goal:
-            self._say("defused_mine" if info["hit"] else "defused_empty", left=w.goals_left)
+            self.say("defused_mine" if info["hit"] else "defused_empty", left=w.goals_left)
         elif info.get("detonated"):
-            self._say("detonated", **self._spoken(before), points=f"{self.domain.lost_points:g}", left=w.goals_left)
+            self.say("detonated", **self.spoken(before), points=f"{self.domain.lost_points:g}", left=w.goals_left)
 
     def _over(self) -> None:
         w = self.world
         if self.outcome == "cleared":
-            self._say("over_minesweeper", n=w.n_targets, found=w.found, lost=w.lost, moves=self.played,
+            self.say("over_minesweeper", n=w.n_targets, found=w.found, lost=w.lost, moves=self.played,
                       score=f"{self.score:g}")
         else:
-            self._say("over_turns_minesweeper", found=w.found, lost=w.lost, left=w.goals_left, score=f"{self.score:g}")
+            self.say("over_turns_minesweeper", found=w.found, lost=w.lost, left=w.goals_left, score=f"{self.score:g}")

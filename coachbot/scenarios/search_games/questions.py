@@ -51,13 +51,13 @@ def answer(s: SearchGameSession, intent: Intent) -> None:
     name = intent.name
     target = target_of(s, intent)
     if name == "why_didnt_you" and target is None:
-        s._why_justification(intent="why_didnt_you", didnt=True)
+        s.why_justification(intent="why_didnt_you", didnt=True)
         return
     if name == "when_do_you" and ABOUT_EXPLAINING.search(intent.text.lower()):
         _when_explain(s, intent)
         return
     if s.finished or s.rec is None:
-        s._say("session_over", intent=name)
+        s.say("session_over", intent=name)
         return
     if name in ("why_not", "what_if", "why_didnt_you"):
         _contrast(s, name, intent, target)
@@ -96,10 +96,10 @@ def check_cell(s, rc: tuple[int, int], key_intent: str) -> int | None:
     m = s.world.map
     h, w = m.shape
     if not (1 <= r <= h and 1 <= c <= w):
-        s._say("alt_off_map", intent=key_intent, row=r, col=c, rows=h, cols=w)
+        s.say("alt_off_map", intent=key_intent, row=r, col=c, rows=h, cols=w)
         return None
     if not m.passable[r - 1, c - 1]:
-        s._say("alt_wall", intent=key_intent, row=r, col=c)
+        s.say("alt_wall", intent=key_intent, row=r, col=c)
         return None
     return m.state_of((r - 1, c - 1))
 
@@ -108,7 +108,7 @@ def check_cell(s, rc: tuple[int, int], key_intent: str) -> int | None:
 def _contrast(s, name: str, intent: Intent, target) -> None:
     w = s.world
     if target is None:
-        s._say("alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
+        s.say("alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
         return
     mdp = s.human_model()
     mine = alt.recommended(w, mdp, s.rec)
@@ -128,10 +128,10 @@ def _contrast(s, name: str, intent: Intent, target) -> None:
             value_gap_targets=round(gap, 4), same=same)
     fields = dict(label=label, alt=plan_words(s, plan), rec=plan_words(s, mine), target=s.target_word)
     if name == "what_if":
-        s._say("what_if_mine" if same else "what_if", intent=name, **fields)
+        s.say("what_if_mine" if same else "what_if", intent=name, **fields)
         return
     key, how = _why_not_key(plan, mine, gap, same)
-    s._say(key, intent=name, how=_fixed(s, how) if how else "", costs=_fixed(s, costs_key(plan, mine)), **fields)
+    s.say(key, intent=name, how=_fixed(s, how) if how else "", costs=_fixed(s, costs_key(plan, mine)), **fields)
 
 
 def named_plan(s, name: str, target, mdp, toward: int | None = None) -> tuple[alt.Plan, str] | None:
@@ -147,7 +147,7 @@ def named_plan(s, name: str, target, mdp, toward: int | None = None) -> tuple[al
         plan = (alt.step_then(w, mdp, what, s.rec, s.domain.planner.max_path) if toward is None
                 else alt.step_to(w, mdp, what, toward))
         if plan is None:
-            s._say("alt_blocked", intent=name, direction=what, **s._spoken(w.human))
+            s.say("alt_blocked", intent=name, direction=what, **s.spoken(w.human))
             return None
         return plan, _fixed(s, "label_direction", direction=what)
     if kind == "area":
@@ -159,7 +159,7 @@ def named_plan(s, name: str, target, mdp, toward: int | None = None) -> tuple[al
             plan = None if best is None else alt.to_square(w, mdp, best)
         area = _fixed(s, f"area_{what}")
         if plan is None:
-            s._say("alt_area_empty", intent=name, area=area)
+            s.say("alt_area_empty", intent=name, area=area)
             return None
         return plan, _fixed(s, "label_area", area=area)
     if kind == "cell":
@@ -171,15 +171,15 @@ def named_plan(s, name: str, target, mdp, toward: int | None = None) -> tuple[al
     else:
         state = alt.likeliest(w)
     if state is None or float(w.pmf[state]) <= 0.0:
-        s._say("alt_settled", intent=name, goal_past=s.goal_past, **s._spoken(state if state is not None else w.human))
+        s.say("alt_settled", intent=name, goal_past=s.goal_past, **s.spoken(state if state is not None else w.human))
         return None
     plan = alt.to_square(w, mdp, state)
     if plan is None:  # a square walled off from the human
-        s._say("alt_wall", intent=name, **s._spoken(state))
+        s.say("alt_wall", intent=name, **s.spoken(state))
         return None
     label = (_fixed(s, "label_here", goal_ing=_goal_ing(s)) if state == w.human
              else _fixed(s, "label_likeliest", target=s.target_word) if kind == "likeliest"
-             else _fixed(s, "label_cell", goal_ing=_goal_ing(s), **s._spoken(state)))
+             else _fixed(s, "label_cell", goal_ing=_goal_ing(s), **s.spoken(state)))
     return plan, label
 
 
@@ -228,7 +228,7 @@ def plan_words(s, plan: alt.Plan) -> str:
         text = _fixed(s, "plan_here", goal=s.goal, target=s.target_word, p=pct(plan.p_goal))
     else:
         text = _fixed(s, "plan_goal", moves=moves, goal=s.goal, target=s.target_word, p=pct(plan.p_goal),
-                      **s._spoken(plan.goal))
+                      **s.spoken(plan.goal))
     if w.detonate_on_leave:
         points = f"{plan.expected_points(s.domain.found_points, s.domain.lost_points):+.1f}"
         text += (_fixed(s, "plan_risk", risk=pct(plan.p_hazard), points=points) if plan.p_hazard > 0
@@ -255,7 +255,7 @@ def _predicates(s):
 def _when_do_you(s, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
-        s._say("policy_none", intent="when_do_you")
+        s.say("policy_none", intent="when_do_you")
         return
     n = w.map.n_states
     if target is not None and target[0] in ("direction", "here"):
@@ -269,24 +269,24 @@ def _when_do_you(s, intent: Intent, target) -> None:
             state = check_cell(s, what, "when_do_you")
             if state is None:
                 return
-            goals, place = [state], _fixed(s, "pred_square", **s._spoken(state))
+            goals, place = [state], _fixed(s, "pred_square", **s.spoken(state))
         elif kind == "area":
             goals, place = alt.area_states(w.map, what).tolist(), _fixed(s, f"area_{what}")
         else:
             best = alt.likeliest(w)
             if best is None:  # every square settled: no likeliest square left to aim at
-                s._say("when_nothing_open", intent="when_do_you", goal=s.goal)
+                s.say("when_nothing_open", intent="when_do_you", goal=s.goal)
                 return
-            goals, place = [best], _fixed(s, "pred_square", **s._spoken(best))
+            goals, place = [best], _fixed(s, "pred_square", **s.spoken(best))
         yes, no = pq.states_aiming(w, policy, goals, s.domain.planner.max_path)
         fields = dict(place=place, goal=s.goal, act=_fixed(s, "action_goal", goal=s.goal))
         prefix, over_key = "when_aim", "desc_over_except"
     else:
-        s._say("when_what", intent="when_do_you", goal=s.goal)
+        s.say("when_what", intent="when_do_you", goal=s.goal)
         return
     if not yes or not no:
         _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], yes=len(yes), no=len(no))
-        s._say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most squares qualify.
     except_ = len(yes) > len(no)
@@ -295,7 +295,7 @@ def _when_do_you(s, intent: Intent, target) -> None:
     _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, over_key if except_ else "desc_over", act=fields["act"])
-    s._say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
@@ -333,7 +333,7 @@ def situation(s, intent: Intent, target) -> tuple[list[int], str] | None:
 def _what_do_you_do(s, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
-        s._say("policy_none", intent="what_do_you_do_when")
+        s.say("policy_none", intent="what_do_you_do_when")
         return
     if target is not None and target[0] == "cell":
         state = check_cell(s, target[1], "what_do_you_do_when")
@@ -343,7 +343,7 @@ def _what_do_you_do(s, intent: Intent, target) -> None:
     else:
         found = situation(s, intent, target)
         if found is None:
-            s._say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
+            s.say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
             return
         states, place = found
     where = _fixed(s, "where_in" if target is not None and target[0] == "area" else "where_on", place=place)
@@ -351,13 +351,13 @@ def _what_do_you_do(s, intent: Intent, target) -> None:
         _from_square(s, intent, states[0])
         return
     if not states:
-        s._say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
         return
     by_action = pq.actions_in(policy, states, _names(s))
     actions = list(by_action)
     if len(actions) == 1:
         _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()})
-        s._say("wdydw_one", intent="what_do_you_do_when", where=where, n=len(states), act=action_words(s, actions[0]))
+        s.say("wdydw_one", intent="what_do_you_do_when", where=where, n=len(states), act=action_words(s, actions[0]))
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
@@ -365,7 +365,7 @@ def _what_do_you_do(s, intent: Intent, target) -> None:
     _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()},
             **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "action_count", act=action_words(s, a), n=len(by_action[a])) for a in actions[1:]])
-    s._say("wdydw", intent="what_do_you_do_when", where=where, act=action_words(s, actions[0]), dnf=_dnf(s, update),
+    s.say("wdydw", intent="what_do_you_do_when", where=where, act=action_words(s, actions[0]), dnf=_dnf(s, update),
            n=len(top), m=len(states), others=others, over=_over(s, update, rest))
 
 
@@ -376,7 +376,7 @@ def _from_square(s, intent: Intent, state: int) -> None:
     mdp = s.human_model()
     plan = alt.score(w, mdp, tuple(states), states[-1] if reached else None)
     _record(s, "what_do_you_do_when", intent, square=list(w.map.cell_of(state)), plan=plan.to_data(w.map.cell_of))
-    s._say("wdydw_from", intent="what_do_you_do_when", plan=plan_words(s, plan), **s._spoken(state))
+    s.say("wdydw_from", intent="what_do_you_do_when", plan=plan_words(s, plan), **s.spoken(state))
 
 
 def _when_explain(s, intent: Intent) -> None:
@@ -387,13 +387,13 @@ def _when_explain(s, intent: Intent) -> None:
             decisions=n, voi_above_cost=v)
     mode = s.justification_mode()
     if mode == "none":
-        s._say("when_justify_never", intent="when_do_you", v=v, n=n, C=f"{rule['cost']:g}")
+        s.say("when_justify_never", intent="when_do_you", v=v, n=n, C=f"{rule['cost']:g}")
     elif s.voi.timing == "always":
-        s._say("when_justify_always", intent="when_do_you", k=k, n=n)
+        s.say("when_justify_always", intent="when_do_you", k=k, n=n)
     elif s.voi.timing == "every":
-        s._say("when_justify_every", intent="when_do_you", every=s.voi.every, k=k, n=n)
+        s.say("when_justify_every", intent="when_do_you", every=s.voi.every, k=k, n=n)
     else:
-        s._say("when_justify_voi", intent="when_do_you", alpha=f"{s.voi.alpha:g}", beta=f"{s.voi.beta:g}",
+        s.say("when_justify_voi", intent="when_do_you", alpha=f"{s.voi.alpha:g}", beta=f"{s.voi.beta:g}",
                gamma=f"{s.voi.gamma:g}", kappa=f"{s.voi.kappa:g}", C=f"{rule['cost']:g}", d=f"{rule['d_alone']:g}",
                t=f"{rule['t_alone']:g}", t1=f"{rule['t_at_d1']:.2f}", k=k, n=n)
 
@@ -401,7 +401,7 @@ def _when_explain(s, intent: Intent) -> None:
 # ---------------------------------------------------------------------- the record and the words
 def _record(s, intent: str, said: Intent, **numbers: Any) -> None:
     """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
-    s._emit("question", {"intent": intent, "slots": dict(said.slots), "numbers": numbers})
+    s.emit("question", {"intent": intent, "slots": dict(said.slots), "numbers": numbers})
 
 
 def _goal_ing(s) -> str:

@@ -191,14 +191,14 @@ class SearchGameSession(Conversation):
     def _follow(self) -> None:
         """A tick or "follow": the suggested step, or in a map-only condition the map reader's step."""
         if self.finished:
-            self._say("session_over")
+            self.say("session_over")
             return
         if self.shows_suggestion:
             action = self.rec.next_action if self.rec is not None else None
         else:
             action = alt.map_step(self.world, self.human_model(), self.goal, self.hot_level)
         if action is None:
-            self._say("nothing_to_follow" if self.shows_suggestion else map_questions.nothing_open_key(self.world))
+            self.say("nothing_to_follow" if self.shows_suggestion else map_questions.nothing_open_key(self.world))
             return
         self._act(action)
 
@@ -211,12 +211,12 @@ class SearchGameSession(Conversation):
         move = parse_move(text)
         if move is not None:
             if self.finished:
-                self._say("session_over")
+                self.say("session_over")
             elif move.kind == "follow":
                 self._follow()
             elif move.kind == "goal":
                 if self.world.map.cell_of(self.world.human) in self.settled:
-                    self._say("already_settled", goal_past=self.goal_past)
+                    self.say("already_settled", goal_past=self.goal_past)
                 else:
                     self._act(self.goal)
             else:
@@ -234,11 +234,11 @@ class SearchGameSession(Conversation):
             if name == "yes":
                 self._try_move(pending, confirmed=True)
             else:
-                self._say("confirm_stay", intent="no", **self._spoken(self.world.human))
+                self.say("confirm_stay", intent="no", **self.spoken(self.world.human))
         elif self._common(name):
             pass
         elif looks_like_move(text):
-            self._say("unknown_move" if self.shows_suggestion else "unknown_move_map", intent="unknown", goal=self.goal)
+            self.say("unknown_move" if self.shows_suggestion else "unknown_move_map", intent="unknown", goal=self.goal)
         else:
             self._didnt_catch()
 
@@ -258,7 +258,7 @@ class SearchGameSession(Conversation):
             dr, dc = {"north": (-1, 0), "south": (1, 0), "east": (0, 1), "west": (0, -1)}[direction]
             h, wd = w.map.shape
             edge = not (0 <= r + dr < h and 0 <= c + dc < wd)
-            self._say("bump_edge" if edge else "bump_wall", direction=direction, **self._spoken(w.human))
+            self.say("bump_edge" if edge else "bump_wall", direction=direction, **self.spoken(w.human))
             return
         p = float(w.pmf[w.human])
         if not confirmed and w.detonate_on_leave and p >= self.hot_level:
@@ -266,7 +266,7 @@ class SearchGameSession(Conversation):
             self.pending = direction
             self._emit("question", {"intent": "confirm_leave", "slots": {"direction": direction},
                                     "numbers": {"p_mine": round(p, 4), "level": self.hot_level}})
-            self._say("confirm_leave", p=_pct(p), direction=direction, **self._spoken(w.human))
+            self.say("confirm_leave", p=_pct(p), direction=direction, **self.spoken(w.human))
             return
         self._act(direction)
 
@@ -412,20 +412,20 @@ class SearchGameSession(Conversation):
         if j.kind == "global_policy":
             apart = _apart(n["new"], n["old"], 1)
             if apart is None:
-                self._say("justify_global_policy_even", new=f"{n['new']:.1f}", D=d, **words)
+                self.say("justify_global_policy_even", new=f"{n['new']:.1f}", D=d, **words)
             else:
-                self._say("justify_global_policy", new=apart[0], old=apart[1], **words)
+                self.say("justify_global_policy", new=apart[0], old=apart[1], **words)
         elif j.kind == "local_policy":
             if n["new"] is None:
-                self._say("justify_local_policy_new_never", old=f"{n['old'] or 0:.0f}", **words)
+                self.say("justify_local_policy_new_never", old=f"{n['old'] or 0:.0f}", **words)
             elif n["old"] is None:
-                self._say("justify_local_policy_old_never", new=f"{n['new']:.0f}", **words)
+                self.say("justify_local_policy_old_never", new=f"{n['new']:.0f}", **words)
             elif (apart := _apart(n["new"], n["old"], 0)) is None:
-                self._say("justify_local_policy_even", new=f"{n['new']:.0f}", D=d, **words)
+                self.say("justify_local_policy_even", new=f"{n['new']:.0f}", D=d, **words)
             else:
-                self._say("justify_local_policy", new=apart[0], old=apart[1], **words)
+                self.say("justify_local_policy", new=apart[0], old=apart[1], **words)
         else:
-            self._say(f"justify_{j.kind}", old_then=_pct(n["old_then"]), old_now=_pct(n["old_now"]),
+            self.say(f"justify_{j.kind}", old_then=_pct(n["old_then"]), old_now=_pct(n["old_now"]),
                       new_then=_pct(n["new_then"]), new_now=_pct(n["new_now"]), **words)
 
     def _guide(self, rec: Recommendation) -> None:
@@ -445,50 +445,50 @@ class SearchGameSession(Conversation):
         return ", ".join(parts)
 
     # ----------------------------------------------------------------- questions
-    def _why(self) -> None:
+    def why(self) -> None:
         rec = self.rec
         if rec is not None and rec.goal is not None and not self.finished:
             # Arrow guidance shows no chances: the one given here is said as the coach's own reason.
-            self._say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal,
-                      **self._spoken(rec.goal), p=_pct(rec.goal_prob), target=self.target_word)
+            self.say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal,
+                      **self.spoken(rec.goal), p=_pct(rec.goal_prob), target=self.target_word)
         elif not self.finished:
-            self._say("why_recommend_none", intent="why")
-        self._why_justification()
+            self.say("why_recommend_none", intent="why")
+        self.why_justification()
 
-    def _why_justification(self, intent: str = "why", didnt: bool = False) -> None:
+    def why_justification(self, intent: str = "why", didnt: bool = False) -> None:
         """Why the last change of suggestion was (or was not) justified, from the decision's V(J), C(J)."""
         a = self.assessment
         if a is None:
-            self._say("why_start", intent=intent)
+            self.say("why_start", intent=intent)
             return
         nums = dict(V=f"{a.v:.2f}", C=f"{a.cost:.2f}", D=f"{a.d:.2f}", T=f"{a.t:.2f}")
         mode = self.justification_mode()
         schedule = {"always": "every turn", "every": f"every {self.voi.every} turns", "voi": "by value of information"}
         if mode == "none":
-            self._say("why_condition_none", intent=intent, **nums)
+            self.say("why_condition_none", intent=intent, **nums)
         elif a.justify and self.justification_turn >= 0 and self.justification is not None:
             kind = self.justification.kind.replace("_", " ")
             if didnt:
-                self._say("why_didnt_already", intent=intent, kind=kind, **nums)
+                self.say("why_didnt_already", intent=intent, kind=kind, **nums)
             elif self.kind_reason == "condition":
-                self._say("why_justified_fixed", intent=intent, kind=kind, **nums)
+                self.say("why_justified_fixed", intent=intent, kind=kind, **nums)
             elif a.strategy != "voi":
-                self._say("why_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
+                self.say("why_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
             else:
                 ratio = self.competence_ratio
                 level = "high" if self.justification.kind in POLICY_TYPES else "low"
-                self._say("why_justified", intent=intent, kind=kind, level=level,
+                self.say("why_justified", intent=intent, kind=kind, level=level,
                           competence="unbounded" if not math.isfinite(ratio) else f"{ratio:.1f}", **nums)
         elif a.strategy == "voi":
             # T = 0: the new path is the one the human already expected; there was no change to explain.
-            self._say("why_not_justified_same" if a.t == 0 else "why_not_justified", intent=intent, **nums)
+            self.say("why_not_justified_same" if a.t == 0 else "why_not_justified", intent=intent, **nums)
         else:
-            self._say("why_not_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
+            self.say("why_not_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
 
-    def _where(self) -> None:
+    def where(self) -> None:
         w = self.world
         lost_part = f", {w.lost} detonated" if SCENARIOS[self.scenario].detonates else ""
-        self._say("where_search", intent="where_are_you", **self._spoken(w.human), turn=self.played, turns=self.domain.max_turns,
+        self.say("where_search", intent="where_are_you", **self.spoken(w.human), turn=self.played, turns=self.domain.max_turns,
                   found=w.found, lost_part=lost_part)
 
     def _intro(self) -> None:
@@ -520,7 +520,7 @@ class SearchGameSession(Conversation):
         self._emit("pmf", {"values": [round(float(p), 4) for p in self.world.pmf],
                            "entropy": round(mean_entropy(self.world.pmf), 4)})
 
-    def _spoken(self, state: int) -> dict[str, int]:
+    def spoken(self, state: int) -> dict[str, int]:
         """``row``/``col`` fields for a sentence: counted from 1, as every other scenario says cells
         (events and the view keep the 0-based cell)."""
         r, c = self.world.map.cell_of(state)
@@ -531,11 +531,11 @@ class SearchGameSession(Conversation):
         m = self.world.map
         start = m.state_of(self.domain.human_start)
         near = np.flatnonzero(m.hops(start) == 2)
-        return self._spoken(int(near[0]) if len(near) else start)
+        return self.spoken(int(near[0]) if len(near) else start)
 
     def suggestions(self) -> str:
         """What can be asked, with a real square of this map in the example."""
-        return self._line("search_suggestions", goal=self.goal, **self.example_square())
+        return self.fixed("search_suggestions", goal=self.goal, **self.example_square())
 
 
 

@@ -27,22 +27,22 @@ class TreasureSession(SearchGameSession):
 
     def _intro(self) -> None:
         d = self.domain
-        self._say("intro_treasure", n=self.world.n_targets, turns=d.max_turns, drones=d.drones)
+        self.say("intro_treasure", n=self.world.n_targets, turns=d.max_turns, drones=d.drones)
 
     def _guide(self, rec: Recommendation) -> None:
         moves = self._moves_phrase(rec)
         if rec.goal is None:
-            self._say("guide_none")
+            self.say("guide_none")
         elif moves:
-            self._say("guide_path", moves=moves, p=_pct(rec.goal_prob))
+            self.say("guide_path", moves=moves, p=_pct(rec.goal_prob))
         else:
-            self._say("guide_path_here", p=_pct(rec.goal_prob))
+            self.say("guide_path_here", p=_pct(rec.goal_prob))
 
     def _after_action(self, info: dict, before: int) -> None:
         if info["action"] == self.goal:
-            self._say("dug_treasure" if info["hit"] else "dug_nothing", found=self.world.found)
+            self.say("dug_treasure" if info["hit"] else "dug_nothing", found=self.world.found)
 
     def _over(self) -> None:
         w = self.world
         key = "over_cleared_treasure" if self.outcome == "cleared" else "over_treasure"
-        self._say(key, n=w.n_targets, found=w.found, moves=self.played)
+        self.say(key, n=w.n_targets, found=w.found, moves=self.played)

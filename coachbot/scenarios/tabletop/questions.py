@@ -40,9 +40,9 @@ HANDLED = QUESTION_INTENTS
 
 def parser_for(s: TabletopSession) -> Parser:
     """The full intent parser for the session's task (its things), built once per session."""
-    if s._parser is None:
-        s._parser = Parser(tabletop_vocabulary(s.domain))
-    return s._parser
+    if s.intent_parser is None:
+        s.intent_parser = Parser(tabletop_vocabulary(s.domain))
+    return s.intent_parser
 
 
 def handles(s: TabletopSession, intent: Intent) -> bool:
@@ -68,7 +68,7 @@ def answer(s: TabletopSession, intent: Intent) -> None:
         names = joined(sorted({thing(d, v.name) for v in d.vocabulary.values if not v.lifted}))
         can = joined([fixed(s.templates, f"tt_fn_{f.name}") if s.templates.has(f"tt_fn_{f.name}") else f.name
                       for f in d.vocabulary.functions])
-        s._say("tt_alt_unknown", intent=intent.name, things=names, can=can)
+        s.say("tt_alt_unknown", intent=intent.name, things=names, can=can)
         _remind(s)
         return
     found = find_constraint(s, intent.text)
@@ -128,7 +128,7 @@ def _not_expressible(s, name: str, found: dict[str, Any]) -> None:
     takes = [_takes(s, f) for f in (found["functions"] or [f.name for f in d.vocabulary.functions])]
     closest = found["closest"]
     _record(s, name, found, expressible=False)
-    s._say("tt_not_expressible", intent=name, things=things, takes=joined(takes),
+    s.say("tt_not_expressible", intent=name, things=things, takes=joined(takes),
            closest=action(s.templates, d, closest.constraint) if closest else fixed(s.templates, "tt_nothing"))
 
 
@@ -144,24 +144,24 @@ def _why_not(s, name: str, found: dict[str, Any]) -> None:
     fields: dict[str, Any] = {"alt": alt}
     if isinstance(s.pending, AskValue) and s.pending.constraint.signature == leaf.id:
         _record(s, name, found, expressible=True, answered=s.answered.get(leaf.id), needs="number")
-        s._say("tt_why_not_number", intent=name, **fields)  # confirmed, but not added without its number
+        s.say("tt_why_not_number", intent=name, **fields)  # confirmed, but not added without its number
         return
     if leaf.id in s.answered:
         _record(s, name, found, expressible=True, answered=s.answered[leaf.id])
         said = s.answered[leaf.id]
         key = "tt_why_not_rejected" if said == "no" else ("tt_why_not_unsure" if said == "unsure" else "tt_why_not_added")
-        s._say(key, intent=name, **fields)
+        s.say(key, intent=name, **fields)
         return
     if s.ranking is None:
         _record(s, name, found, expressible=True)
-        s._say("tt_why_not_no_explanation", intent=name, **fields)
+        s.say("tt_why_not_no_explanation", intent=name, **fields)
         return
     mine = _current_node(s)
     alt_score = s.ranking.scores.get(leaf.id, 0.0)
     fields["alt_score"] = f"{alt_score:.2f}"
     if mine is None:
         _record(s, name, found, expressible=True, alt_score=alt_score)
-        s._say("tt_why_not_score", intent=name, **fields)
+        s.say("tt_why_not_score", intent=name, **fields)
         return
     my_score = s.ranking.scores.get(mine.id, 0.0)
     fields.update(mine=_node_phrase(s, mine), my_score=f"{my_score:.2f}")
@@ -170,19 +170,19 @@ def _why_not(s, name: str, found: dict[str, Any]) -> None:
     _record(s, name, found, expressible=True, alt_score=alt_score, current=mine.id, current_score=my_score,
             could_change_plan=changes)
     if mine.id == leaf.id:
-        s._say("tt_why_not_this", intent=name, **fields)
+        s.say("tt_why_not_this", intent=name, **fields)
     elif mine.kind != "constraint" and leaf.id in s.repair.tree.below.get(mine.id, frozenset()):
-        s._say("tt_why_not_asking", intent=name, **fields)
+        s.say("tt_why_not_asking", intent=name, **fields)
     elif s.condition == "tree":
-        s._say("tt_why_not_tree_order", intent=name, **fields)
+        s.say("tt_why_not_tree_order", intent=name, **fields)
     elif round(alt_score, 2) < round(my_score, 2):
-        s._say("tt_why_not_lower", intent=name, **fields)
+        s.say("tt_why_not_lower", intent=name, **fields)
     elif round(alt_score, 2) > round(my_score, 2):
-        s._say("tt_why_not_higher", intent=name, **fields)
+        s.say("tt_why_not_higher", intent=name, **fields)
     elif changes is False:
-        s._say("tt_why_not_no_effect", intent=name, **fields)
+        s.say("tt_why_not_no_effect", intent=name, **fields)
     else:
-        s._say("tt_why_not_tie", intent=name, **fields)
+        s.say("tt_why_not_tie", intent=name, **fields)
 
 
 def _what_if(s, text: str, found: dict[str, Any]) -> None:
@@ -194,7 +194,7 @@ def _what_if(s, text: str, found: dict[str, Any]) -> None:
             n = parse_quantity(text, t.unit)
             if n is None:
                 _record(s, "what_if", found, expressible=True, needs=t.name)
-                s._say("tt_what_if_number", intent="what_if", alt=action(s.templates, d, c), unit=t.unit)
+                s.say("tt_what_if_number", intent="what_if", alt=action(s.templates, d, c), unit=t.unit)
                 return
             c = c.grounded(i, n)
     current = tuple(s.run.constraints) if s.run is not None else ()
@@ -202,18 +202,18 @@ def _what_if(s, text: str, found: dict[str, Any]) -> None:
         current = tuple(s.result.constraints)
     constraints = current if c in current else (*current, c)
     outcome = s.repair.task.check(constraints)
-    _record(s, "what_if", found, expressible=True, constraints=[s._describe(x) for x in constraints],
+    _record(s, "what_if", found, expressible=True, constraints=[s.describe(x) for x in constraints],
             planned=outcome.planned, success=outcome.success, steps=len(outcome.poses),
             failure=None if outcome.failure is None else {"kind": outcome.failure.kind, "step": outcome.failure.step,
                                                           "numbers": outcome.failure.numbers})
     fields = {"alt": action(s.templates, d, c), "steps": len(outcome.poses)}
     if not outcome.planned:
-        s._say("tt_what_if_unplanned", intent="what_if", **fields)
+        s.say("tt_what_if_unplanned", intent="what_if", **fields)
     elif outcome.success:
-        s._say("tt_what_if_ok", intent="what_if", **fields)
+        s.say("tt_what_if_ok", intent="what_if", **fields)
     else:
         key, ff = outcome_line(d, outcome)
-        s._say("tt_what_if_fails", intent="what_if", failure=fixed(s.templates, key, **ff), **fields)
+        s.say("tt_what_if_fails", intent="what_if", failure=fixed(s.templates, key, **ff), **fields)
 
 
 def _procedure(s, name: str) -> None:
@@ -221,7 +221,7 @@ def _procedure(s, name: str) -> None:
     added = len(s.result.constraints) if s.result is not None else len(s.run.constraints) if s.run else 0
     _record(s, name, {"leaf": None, "things": [], "functions": []}, questions=asked, constraints=added,
             round=s.run.round if s.run else 0, condition=s.condition)
-    s._say("tt_procedure_tree" if s.condition == "tree" else "tt_procedure", intent=name, questions=asked,
+    s.say("tt_procedure_tree" if s.condition == "tree" else "tt_procedure", intent=name, questions=asked,
            constraints=added)
 
 
@@ -246,13 +246,13 @@ def _node_phrase(s, node: Node) -> str:
 def _remind(s) -> None:
     """After an answer, the open question is still open: say so (once, briefly)."""
     if isinstance(s.pending, (Confirm, AskValue)):
-        s._say("tt_still_asking", remember=False)
+        s.say("tt_still_asking", remember=False)
 
 
 def _record(s, intent: str, found: dict[str, Any], **numbers: Any) -> None:
     """Log the figures an answer is phrased from (event ``question``)."""
     leaf = found.get("leaf")
-    s._emit("question", {"intent": intent, "slots": {"things": found.get("things", []),
+    s.emit("question", {"intent": intent, "slots": {"things": found.get("things", []),
                                                      "functions": found.get("functions", [])},
                          "numbers": {"constraint": leaf.id if leaf else None,
                                      "score": round(found.get("score", 0.0), 4), **numbers}})

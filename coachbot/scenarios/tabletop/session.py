@@ -99,7 +99,7 @@ class TabletopSession(Conversation):
         self.result: ParsecResult | None = None
         self.asked = 0
         self.answered: dict[str, str] = {}  # node id -> "yes" / "no" / "unsure", for "why not ...?"
-        self._parser = None  # the full intent parser (tabletop_questions.parser_for)
+        self.intent_parser = None  # the full intent parser (tabletop_questions.parser_for)
 
     # ----------------------------------------------------------------- driver interface
     @property
@@ -126,9 +126,9 @@ class TabletopSession(Conversation):
         self._emit("session_started", {"scenario": self.scenario, "domain": d.task, "seed": self.seed,
                                        "condition": self.condition})
         key = f"intro_{d.task}"
-        self._say(key if self.templates.has(key) else "intro", task=d.task)
+        self.say(key if self.templates.has(key) else "intro", task=d.task)
         if not self.repair.wordnet:
-            self._say("no_wordnet")
+            self.say("no_wordnet")
         self.loop = parsec(self.repair.tree.shuffled(self._rng_tree), d.vocabulary, self.repair.task.check,
                            self.repair.processor, method=self.condition, epsilon=d.epsilon, max_rounds=d.max_rounds,
                            useless=self.repair.task.useless)
@@ -146,7 +146,7 @@ class TabletopSession(Conversation):
         outcome: Outcome | None = run.outcome if run is not None else None
         return TabletopView(self.domain, outcome.poses if outcome else (), outcome.distances if outcome else (),
                             self.frame, run.round if run else 0, outcome.failure if outcome else None,
-                            self.phase != "watching", tuple(self._describe(c) for c in (run.constraints if run else ())),
+                            self.phase != "watching", tuple(self.describe(c) for c in (run.constraints if run else ())),
                             self.phase)
 
     # ----------------------------------------------------------------- the PARSEC generator
@@ -176,7 +176,7 @@ class TabletopSession(Conversation):
     def _start_run(self, run: Run) -> None:
         self.run, self.frame, self.phase = run, 0, "watching"
         o = run.outcome
-        self._emit("parsec_run", {"round": run.round, "constraints": [self._describe(c) for c in run.constraints],
+        self._emit("parsec_run", {"round": run.round, "constraints": [self.describe(c) for c in run.constraints],
                                   **o.to_data()})
         if not o.planned or len(o.poses) <= 1:
             self._run_done()
@@ -195,7 +195,7 @@ class TabletopSession(Conversation):
         assert self.run is not None
         key, fields = outcome_line(self.domain, self.run.outcome)
         if self.run.outcome.planned:
-            self._say(key, **fields)
+            self.say(key, **fields)
         self.phase = "between"
         self._advance(None)
 
@@ -209,29 +209,29 @@ class TabletopSession(Conversation):
             "top": [[n, round(s, 4)] for n, s in item.top],
             "could_change_plan": None if item.useful is None else sorted(item.useful)})
         if not item.uses_explanation:
-            self._say("tree_order")
+            self.say("tree_order")
         elif item.guessing:
-            self._say("guessing")
+            self.say("guessing")
 
     def _note(self, note: Note) -> None:
         c = note.data.get("constraint")
         if note.kind == "added":
-            self._emit("parsec_constraint", {"constraint": self._describe(c), "signature": c.signature,
+            self._emit("parsec_constraint", {"constraint": self.describe(c), "signature": c.signature,
                                              "numbers": [[p, n] for p, n in c.numbers]})
-            self._say("added", action=action(self.templates, self.domain, c))
+            self.say("added", action=action(self.templates, self.domain, c))
         elif note.kind == "infeasible" and not c.numbers:
-            self._say("infeasible")  # a lifted value is asked again instead, saying why
+            self.say("infeasible")  # a lifted value is asked again instead, saying why
         elif note.kind == "withdrawn":
-            self._say("withdrawn", action=action(self.templates, self.domain, c))
+            self.say("withdrawn", action=action(self.templates, self.domain, c))
         elif note.kind == "exhausted":
-            self._say("exhausted")
+            self.say("exhausted")
         elif note.kind == "gave_up":
-            self._say("gave_up", rounds=note.data["rounds"])
+            self.say("gave_up", rounds=note.data["rounds"])
 
     def _ask(self, item: Any) -> None:
         if isinstance(item, Explain):
             self._emit("parsec_question", {"kind": "explain", "round": item.round, "number": self.asked})
-            self._say("what_went_wrong" if item.round == 1 else "still_wrong")
+            self.say("what_went_wrong" if item.round == 1 else "still_wrong")
             return
         self.asked += 1
         if isinstance(item, Confirm):
@@ -239,34 +239,34 @@ class TabletopSession(Conversation):
                                            "score": None if item.score is None else round(item.score, 4),
                                            "again": item.again})
             key, fields = question(self.templates, self.domain, item.node, item.again)
-            self._say(key, **fields)
+            self.say(key, **fields)
             return
         assert isinstance(item, AskValue)
         t = item.type
         self._emit("parsec_question", {"kind": "value", "number": self.asked, "node": item.constraint.signature,
                                        "position": item.position, "problem": item.problem})
         if item.problem == "out_of_range":
-            self._say("value_out_of_range", said=item.said, value=_num(item.parsed), unit=t.unit,
+            self.say("value_out_of_range", said=item.said, value=_num(item.parsed), unit=t.unit,
                       low=_num(t.minimum), high=_num(t.maximum))
         elif item.problem == "infeasible":
-            self._say("value_infeasible", value=_num(item.parsed), unit=t.unit)
+            self.say("value_infeasible", value=_num(item.parsed), unit=t.unit)
         elif item.problem in ("unparsed", "dont_know"):
-            self._say(f"value_{item.problem}")
+            self.say(f"value_{item.problem}")
         key, fields = value_question(self.domain, item.constraint, item.position)
-        self._say(key, **fields)
+        self.say(key, **fields)
 
     def _finish(self, result: ParsecResult) -> None:
         self.result, self.phase, self.pending = result, "done", None
         self._emit("repair_end", {"outcome": _END[result.reason], "questions": result.questions,
                                   "value_questions": result.value_questions, "rounds": result.rounds,
-                                  "constraints": [self._describe(c) for c in result.constraints]})
+                                  "constraints": [self.describe(c) for c in result.constraints]})
         if result.reason == "repaired":
             actions = joined([action(self.templates, self.domain, c) for c in result.constraints])
             n = result.questions
-            self._say("repaired", actions=actions,
+            self.say("repaired", actions=actions,
                       questions=fixed(self.templates, "n_questions_one" if n == 1 else "n_questions", n=n))
         elif result.reason == "already_fine":
-            self._say("already_fine")
+            self.say("already_fine")
 
     # ----------------------------------------------------------------- user turns
     def _tick(self) -> None:
@@ -281,7 +281,7 @@ class TabletopSession(Conversation):
                                                                         text=text).text})
             self._answer(text, by="simulated")
         else:
-            self._say("session_over")
+            self.say("session_over")
 
     def _hear(self, text: str) -> None:
         full = questions.parser_for(self).parse(text)
@@ -297,11 +297,11 @@ class TabletopSession(Conversation):
             if isinstance(self.pending, (Confirm, AskValue)) and _BARE_WHY_NOT.fullmatch(text.lower()):
                 self._control("why")  # "why not?" after a question: why this question
             else:
-                self._say("question_unclear", intent=full.name)  # never taken as an explanation or answer
+                self.say("question_unclear", intent=full.name)  # never taken as an explanation or answer
             return
         if isinstance(self.pending, Explain) and intent in ("yes", "no") \
                 and not self.repair.processor.process(text).informative:
-            self._say("explain_in_words")  # "yes" is no explanation: do not start guessing on it
+            self.say("explain_in_words")  # "yes" is no explanation: do not start guessing on it
             return
         if self.phase == "asking":
             item = self.pending
@@ -318,18 +318,18 @@ class TabletopSession(Conversation):
         if self.phase == "watching" and intent not in ("help", "repeat", "why", "where_are_you"):
             if not self.repair.processor.process(text).informative:
                 # nothing to go on ("whyy", "yes"): the run keeps playing at its own pace
-                self._control(intent) if intent in ("yes", "no") else self._say("watching_unclear")
+                self._control(intent) if intent in ("yes", "no") else self.say("watching_unclear")
                 return
-            self._say("watching")
+            self.say("watching")
             while self.phase == "watching":
                 self._tick()
             # Someone who describes the failure before the run ends ("you spilled it!") has answered
             # the question the run ends with: take it, rather than ask them to type it again.
             if isinstance(self.pending, Explain):
-                self._say("taking_early_explanation", text=text)
+                self.say("taking_early_explanation", text=text)
                 self._answer(text, by="user")
             else:  # the run went fine (or the repair is over): say so rather than drop what was said
-                self._say("early_unused", text=text)
+                self.say("early_unused", text=text)
             return
         self._control(intent)
 
@@ -342,7 +342,7 @@ class TabletopSession(Conversation):
         if isinstance(item, Confirm):
             answer = yes_no(text)
             if answer is None:
-                self._say("answer_yes_no")
+                self.say("answer_yes_no")
                 return
         elif is_unsure(text):
             answer = UNSURE
@@ -354,7 +354,7 @@ class TabletopSession(Conversation):
         if isinstance(item, Confirm):
             self.answered[item.node.id] = str(answer)
         if isinstance(item, Confirm) and answer == UNSURE:
-            self._say("unsure_leaf" if item.node.is_leaf else "unsure_node")
+            self.say("unsure_leaf" if item.node.is_leaf else "unsure_node")
         self.pending = None
         self._advance(answer)
 
@@ -364,25 +364,25 @@ class TabletopSession(Conversation):
 
     def _control(self, intent: str) -> None:
         if self.phase == "done" and intent not in ("help", "repeat", "why", "where_are_you"):
-            self._say("session_over")
+            self.say("session_over")
         elif not self._common(intent):
             self._didnt_catch()
 
     def help_line(self) -> tuple[str, dict[str, Any]]:
         return "help_tabletop", {"keys": self.fixed("keys")}
 
-    def _why(self) -> None:
+    def why(self) -> None:
         item = self.pending
         if self.phase == "done":
-            self._say("why_done", intent="why")
+            self.say("why_done", intent="why")
         elif self.phase == "watching" or item is None:
-            self._say("why_watching", intent="why")
+            self.say("why_watching", intent="why")
         elif isinstance(item, Explain):
-            self._say("why_explain", intent="why")
+            self.say("why_explain", intent="why")
         elif self.condition == "tree":
-            self._say("why_tree", intent="why")
+            self.say("why_tree", intent="why")
         elif self.ranking is None or self.ranking.guessing:
-            self._say("why_guessing", intent="why")
+            self.say("why_guessing", intent="why")
         else:
             node_id = item.node.id if isinstance(item, Confirm) else item.constraint.signature
             node = self.repair.tree.nodes[node_id]
@@ -390,7 +390,7 @@ class TabletopSession(Conversation):
             hits = [(k, ev.values[k]) for k in node.keys() if ev.values[k].value > 0]
             score = self.ranking.scores.get(node_id, 0.0)
             if not hits:
-                self._say("why_low_score", intent="why", score=f"{score:.2f}")
+                self.say("why_low_score", intent="why", score=f"{score:.2f}")
                 return
             # a leaf's function word ("level" for upright) counts too (PARSEC's function entries)
             fn = node.constraint.function if node.constraint is not None else None
@@ -399,9 +399,9 @@ class TabletopSession(Conversation):
                 hits.append((f"function:{fn}", said))
             words = joined([f"“{m.word}”" for _, m in hits])
             things = joined([self._entry_phrase(k) for k, _ in hits])
-            self._say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
+            self.say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
 
-    def _where(self) -> None:
+    def where(self) -> None:
         """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""
         run = self.run
         cup = ""
@@ -417,8 +417,8 @@ class TabletopSession(Conversation):
         self._emit("question", {"intent": "where_are_you", "slots": {},
                                 "numbers": {"round": run.round if run else 0, "questions": self.asked,
                                             "frame": self.frame, "phase": self.phase,
-                                            "constraints": [self._describe(c) for c in constraints]}})
-        self._say("where_repair", intent="where_are_you", run=run.round + 1 if run else 0, questions=self.asked,
+                                            "constraints": [self.describe(c) for c in constraints]}})
+        self.say("where_repair", intent="where_are_you", run=run.round + 1 if run else 0, questions=self.asked,
                   trying=trying, step=step, cup=cup)
 
     def _quit(self) -> None:
@@ -426,7 +426,7 @@ class TabletopSession(Conversation):
             self.phase, self.pending = "done", None
             self._emit("repair_end", {"outcome": "quit", "questions": self.asked, "value_questions": 0,
                                       "rounds": self.run.round if self.run else 0, "constraints": []})
-        self._say("quit_repair", intent="quit")
+        self.say("quit_repair", intent="quit")
 
     # ----------------------------------------------------------------- helpers
     def _entry_phrase(self, key: str) -> str:
@@ -436,6 +436,6 @@ class TabletopSession(Conversation):
         vocab = self.domain.vocabulary
         return vocab.type(name).phrase if kind == "type" else thing(self.domain, name)
 
-    def _describe(self, c) -> str:
+    def describe(self, c) -> str:
         return c.describe(self.domain.vocabulary.units())
 
