@@ -8,34 +8,42 @@ session ``s`` here is any session with ``templates`` and ``_emit``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable, Protocol
 
 
-def fixed(s, key: str, **fields: Any) -> str:
+class Speaker(Protocol):
+    """What the answers here use of a session (any scenario): public members only; each session that
+    uses this module has them all (tests/test_answering_protocol.py)."""
+
+    emit: Callable[..., Any]
+    templates: Any
+
+
+def fixed(s: Speaker, key: str, **fields: Any) -> str:
     """The first variant of ``key``, filled with the capitalising formatter (:meth:`Templates.fixed`)."""
     return s.templates.fixed(key, **fields)
 
 
-def count(s, noun: str, n: int) -> str:
+def count(s: Speaker, noun: str, n: int) -> str:
     """"1 cell", "4 cells", "no cells": ``count_<noun>`` with its ``_one`` / ``_zero`` forms when the
     dialogue files have them (``dialogues/spear.toml``)."""
     key = f"count_{noun}" + ("_zero" if n == 0 else "_one" if n == 1 else "")
     return fixed(s, key if s.templates.has(key) else f"count_{noun}", n=n)
 
 
-def steps(s, n: float) -> str:
+def steps(s: Speaker, n: float) -> str:
     """"1 step", "12 steps", "11.5 steps" (``spear_steps_one`` / ``spear_steps``)."""
     return fixed(s, "spear_steps_one") if n == 1 else fixed(s, "spear_steps", n=f"{n:g}")
 
 
-def join(s, items: list[str], and_key: str = "list_and") -> str:
+def join(s: Speaker, items: list[str], and_key: str = "list_and") -> str:
     """``a``, ``a and b``, ``a, b and c``, with the dialogue file's joiner under ``and_key``."""
     if len(items) <= 1:
         return "".join(items)
     return ", ".join(items[:-1]) + fixed(s, and_key) + items[-1]
 
 
-def over(s, update, others, key: str = "desc_over", **fields: Any) -> str:
+def over(s: Speaker, update, others, key: str = "desc_over", **fields: Any) -> str:
     """How many states a description claims where the policy does something else ("" for none).
 
     A ``key + "_one"`` template, when the dialogue file has one, says the singular.
@@ -48,7 +56,7 @@ def over(s, update, others, key: str = "desc_over", **fields: Any) -> str:
     return fixed(s, key, n=n, **fields)
 
 
-def dnf(s, update, cells_key: str = "cells_phrase") -> str:
+def dnf(s: Speaker, update, cells_key: str = "cells_phrase") -> str:
     """A SPEAR-IP description in words; a bare list of cells (style C1) goes inside ``cells_key``."""
     if update.style != "C1":
         return update.dnf
@@ -62,6 +70,6 @@ def cover_numbers(update, targets: list[int], others: list[int]) -> dict[str, An
             "understatement": update.understatement}
 
 
-def record(s, intent: str, slots: dict[str, str], **numbers: Any) -> None:
+def record(s: Speaker, intent: str, slots: dict[str, str], **numbers: Any) -> None:
     """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
     s.emit("question", {"intent": intent, "slots": dict(slots), "numbers": numbers})

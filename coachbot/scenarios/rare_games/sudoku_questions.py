@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import Any, Callable, Protocol
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
@@ -36,8 +36,30 @@ from coachbot.sim.sudoku.alternatives import (
 )
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
 
-if TYPE_CHECKING:
-    from coachbot.scenarios.rare_games.sudoku import SudokuSession
+
+class Asked(Protocol):
+    """What the answers here use of a session (sudoku): public members only; each session that
+    uses this module has them all (tests/test_answering_protocol.py)."""
+
+    cell_words: Callable[..., Any]
+    colour_words: Callable[..., Any]
+    colours_words: Callable[..., Any]
+    completions: Any
+    condition: Any
+    decisions: Any
+    domain: Any
+    doomed_seen: Any
+    game: Any
+    guess: Callable[..., Any]
+    interruptions: Any
+    last_decision: Any
+    last_warning: Any
+    reason: Callable[..., Any]
+    say: Callable[..., Any]
+    templates: Any
+    warning_rule: Any
+    watch_key: Callable[..., Any]
+
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
 HANDLED = QUESTION_INTENTS
@@ -49,7 +71,7 @@ def parser_for(domain) -> Parser:
     return Parser(sudoku_vocabulary(domain))
 
 
-def answer(s: SudokuSession, intent: Intent) -> None:
+def answer(s: Asked, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     if name in ("when_do_you", "what_do_you_do_when"):
@@ -61,7 +83,7 @@ def answer(s: SudokuSession, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- silences
-def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) -> None:
+def why_silent(s: Asked, *, intent: str = "why", didnt: bool = False) -> None:
     """Explain the last decision to stay quiet with its numbers (the warning, for "why didn't you?")."""
     ld = s.last_decision
     if didnt and s.last_warning is not None and s.warning_rule is not None and (ld is None or ld["speak"]):
@@ -89,7 +111,7 @@ def why_silent(s: SudokuSession, *, intent: str = "why", didnt: bool = False) ->
 
 
 # ---------------------------------------------------------------------- contrasts
-def _contrast(s, name: str, slots: dict[str, str], text: str = "") -> None:
+def _contrast(s: Asked, name: str, slots: dict[str, str], text: str = "") -> None:
     fraction = _FRACTION.search(text)
     if fraction:  # "2.5" would otherwise be read as the colour 2
         s.say("sd_not_whole", intent=name, number=fraction.group(0), n=len(s.domain.colours), size=SIZE)
@@ -160,7 +182,7 @@ def _stray_number(text: str) -> str | None:
     return m.group(0) if m else None
 
 
-def _before(s, board) -> Completions:
+def _before(s: Asked, board) -> Completions:
     # Counting the completions of the current board is the slow part; it changes only with the board.
     cached = s.completions
     if cached is None or cached[0] != board:
@@ -168,18 +190,18 @@ def _before(s, board) -> Completions:
     return s.completions[1]
 
 
-def _count(s, c: Completions) -> str:
+def _count(s: Asked, c: Completions) -> str:
     return f"{c.count:,}" if c.exact else _fixed(s, "sd_more_than", n=f"{c.count:,}")
 
 
-def _colour_list(s, colours) -> str:
+def _colour_list(s: Asked, colours) -> str:
     if not colours:
         return _fixed(s, "sd_no_colour")
     return join_names(s.templates, [s.colour_words(c) for c in colours])
 
 
 # ---------------------------------------------------------------------- the coach's own policy
-def _policy(s, name: str) -> None:
+def _policy(s: Asked, name: str) -> None:
     staged = s.decisions
     _record(s, name, {}, decisions=staged, interruptions=s.interruptions, doomed_seen=s.doomed_seen,
             cost=s.domain.costs.interrupt, failure=s.domain.costs.failure, condition=s.condition)
@@ -188,6 +210,6 @@ def _policy(s, name: str) -> None:
 
 
 # ---------------------------------------------------------------------- helpers
-def _rule_name(s, kind: str) -> str:
+def _rule_name(s: Asked, kind: str) -> str:
     return next((f.factor.name for f in s.domain.factors if f.kind == kind), kind)
 

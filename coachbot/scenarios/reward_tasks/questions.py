@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -29,8 +29,41 @@ from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
 
-if TYPE_CHECKING:
-    from coachbot.scenarios.reward_tasks.session import SpearTaskSession
+
+class Asked(Protocol):
+    """What the answers here use of a session (navigation, fire-rescue and cleaning): public members only; each session that
+    uses this module has them all (tests/test_answering_protocol.py)."""
+
+    action_word: Callable[..., Any]
+    agent: Any
+    alternative: Callable[..., Any]
+    answer_unknown_name: Callable[..., Any]
+    answer_unresolved: Callable[..., Any]
+    cover_text: Callable[..., Any]
+    decision_states: Callable[..., Any]
+    describe: Callable[..., Any]
+    estimate: Any
+    example: Callable[..., Any]
+    fell_short: Callable[..., Any]
+    finished: Any
+    fixed: Callable[..., Any]
+    in_place: Callable[..., Any]
+    join: Callable[..., Any]
+    known: Callable[..., Any]
+    max_steps: Any
+    rng_ask: Any
+    route_end: Callable[..., Any]
+    said_dnf: Callable[..., Any]
+    say: Callable[..., Any]
+    silent: Any
+    steps: Callable[..., Any]
+    stochastic: Any
+    target: Callable[..., Any]
+    templates: Any
+    updates: Any
+    why: Callable[..., Any]
+    world: Any
+
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
 HANDLED = QUESTION_INTENTS
@@ -71,7 +104,7 @@ def parser_for(scenario: str, domain: Any) -> Parser:
     return Parser(vocabulary_for(scenario, domain))
 
 
-def answer(s: SpearTaskSession, intent: Intent) -> None:
+def answer(s: Asked, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     named = any(k in slots for k in ("alternative", "object", "place", "region"))
@@ -249,7 +282,7 @@ class QuestionHooks:
 
 
 # ---------------------------------------------------------------------- contrasts
-def _contrast(s: SpearTaskSession, name: str, slots: dict[str, str], target: Target | None) -> None:
+def _contrast(s: Asked, name: str, slots: dict[str, str], target: Target | None) -> None:
     if target is None:
         s.say("alt_unknown", intent=name, known=s.known())
         return
@@ -272,7 +305,7 @@ def _contrast(s: SpearTaskSession, name: str, slots: dict[str, str], target: Tar
     s.say(key, intent=name, **fields)
 
 
-def _route(s: SpearTaskSession, key: str, r: pq.RouteStats, **fields: Any) -> str:
+def _route(s: Asked, key: str, r: pq.RouteStats, **fields: Any) -> str:
     risky = r.samples > 1
     steps = round(r.steps, 1)
     return s.fixed(key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
@@ -281,7 +314,7 @@ def _route(s: SpearTaskSession, key: str, r: pq.RouteStats, **fields: Any) -> st
                    samples=r.samples, end="" if risky else s.route_end(r), **fields)
 
 
-def _why_didnt(s: SpearTaskSession) -> None:
+def _why_didnt(s: Asked) -> None:
     if s.updates:
         said = s.join([s.said_dnf(d) for d in s.updates])
         s.say("why_didnt_warned", intent="why_didnt_you", dnf=said, n=len(s.updates))
@@ -290,12 +323,12 @@ def _why_didnt(s: SpearTaskSession) -> None:
 
 
 # ---------------------------------------------------------------------- policy queries
-def _policy(s: SpearTaskSession):
+def _policy(s: Asked):
     """The agent's policy as the coach estimates it, and the states where it still chooses."""
     return s.world.policy(s.estimate), s.decision_states()
 
 
-def _when_do_you(s: SpearTaskSession, slots: dict[str, str], target: Target | None) -> None:
+def _when_do_you(s: Asked, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None:
@@ -324,7 +357,7 @@ def _when_do_you(s: SpearTaskSession, slots: dict[str, str], target: Target | No
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _what_do_you_do(s: SpearTaskSession, slots: dict[str, str], target: Target | None) -> None:
+def _what_do_you_do(s: Asked, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None or not target.where:
