@@ -25,30 +25,28 @@ from typing import Any
 
 import numpy as np
 
-from coachbot.dialogue.search_moves import looks_like_move, parse_move
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.errors import CoachbotError
 from coachbot.registry import SCENARIOS
 from coachbot.explain.justify import (
-    POLICY_TYPES,
     TYPES,
     Competence,
     Justification,
-    build,
-    choose,
 )
-from coachbot.explain.voi import Assessment, VOIParams, assess
+from coachbot.explain.voi import Assessment, VOIParams
 from coachbot.planning.mdp import TabularMDP
 from coachbot.search import alternatives as alt
 from coachbot.search.belief import mean_entropy, uniform_prior
 from coachbot.search.grid import MOVE_NAMES, SearchMap
-from coachbot.search.mars import FlatMARS, Recommendation, rollout_to_goal
+from coachbot.search.mars import FlatMARS, Recommendation
 from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
 from coachbot.scenarios.search_games import map_questions
 from coachbot.scenarios.search_games import questions
 from coachbot.scenarios.conversation import Conversation
+from coachbot.scenarios.search_games.coach import VOICoach
+from coachbot.scenarios.search_games.talk import SearchTalk
 from coachbot.session.events import Event
 from coachbot.scenarios.search_games.questions import pct as _pct
 from coachbot.sim.search_domain import SearchDomain
@@ -82,22 +80,7 @@ class SearchView:
     revealed: tuple[Cell, ...]  # where targets were left, shown once the game is over
 
 
-def _apart(a: float, b: float, digits: int) -> tuple[str, str] | None:
-    """``a`` and ``b`` to ``digits`` decimals, or one more if that is what tells them apart; None
-    if neither does (a difference too small to be worth a number).
-
-    Example:
-        >>> _apart(4.0, 3.96, 1), _apart(4.0, 3.999, 1), _apart(12.2, 11.6, 0)
-        (('4.00', '3.96'), None, ('12.2', '11.6'))
-    """
-    for places in (digits, digits + 1):
-        x, y = f"{a:.{places}f}", f"{b:.{places}f}"
-        if x != y:
-            return x, y
-    return None
-
-
-class SearchGameSession(Conversation):
+class SearchGameSession(SearchTalk, VOICoach, Conversation):
     """One search game with a coach. See the module docstring."""
 
     scenario = "search"
@@ -206,46 +189,6 @@ class SearchGameSession(Conversation):
         """The human MDP of Eq. 5.2-5.5 on the current PMF (what plans are valued in)."""
         return alt.human_model(self.world, self.domain.planner.human, self.goal)
 
-    def _answer(self, text: str) -> None:
-        pending, self.pending = self.pending, None
-        move = parse_move(text)
-        if move is not None:
-            if self.finished:
-                self.say("session_over")
-            elif move.kind == "follow":
-                self._follow()
-            elif move.kind == "goal":
-                if self.world.map.cell_of(self.world.human) in self.settled:
-                    self.say("already_settled", goal_past=self.goal_past)
-                else:
-                    self._act(self.goal)
-            else:
-                self._try_move(move.direction, confirmed=move.direction == pending)  # the same move again: yes
-            return
-        intent = self.parser.parse(text)
-        name = intent.name
-        if name in questions.HANDLED or name in ("why", "where_are_you", "repeat", "help"):
-            self.pending = pending  # a question in between keeps the coach's yes/no question open
-        if name in questions.HANDLED:
-            (questions if self.shows_suggestion else map_questions).answer(self, intent)
-        elif name == "why" and not self.shows_suggestion:
-            map_questions.why(self)
-        elif name in ("yes", "no") and pending is not None and not self.finished:
-            if name == "yes":
-                self._try_move(pending, confirmed=True)
-            else:
-                self.say("confirm_stay", intent="no", **self.spoken(self.world.human))
-        elif self._common(name):
-            pass
-        elif looks_like_move(text):
-            self.say("unknown_move" if self.shows_suggestion else "unknown_move_map", intent="unknown", goal=self.goal)
-        else:
-            self._didnt_catch()
-
-    def help_line(self) -> tuple[str, dict[str, Any]]:
-        keys = self.fixed("search_keys" if self.shows_suggestion else "search_keys_map")
-        return "help", {"suggestions": self.suggestions(), "keys": keys}
-
     def _end_by_quit(self) -> None:
         self.outcome = "quit"
         self._end_event()
@@ -325,171 +268,11 @@ class SearchGameSession(Conversation):
                                    "found": w.found, "lost": w.lost})
 
     # ----------------------------------------------------------------- guidance and justification
-    def _recommend(self, rec: Recommendation, first: bool = False) -> None:
-        w = self.world
-        if not first and self.expected is not None:
-            self._decide_justification(rec)
-        self.rec = rec
-        self._emit("recommendation", {"path": [list(w.map.cell_of(s)) for s in rec.path], "actions": list(rec.actions),
-                                      "goal": list(w.map.cell_of(rec.goal)) if rec.goal is not None else None,
-                                      "goal_prob": round(rec.goal_prob, 4), "value": round(rec.value, 4),
-                                      "shown": self.shows_suggestion})  # false: logged for analysis, never on screen
-        self._guide(rec)
-        # Line 9 of Algorithm 7: the human has now received this recommendation.
-        self.expected = rec
-        self.expected_pmf = w.pmf.copy()
-
-    def _expected_path(self) -> tuple[list[int], bool]:
-        """psi-hat: the human's expected policy (the last recommendation) rolled out from where they are now."""
-        old, w = self.expected, self.world
-        assert old is not None
-        if old.policy is None:
-            return list(old.path), old.goal is not None
-        states, _, reached = rollout_to_goal(w.map.succ, old.policy, w.human, self.domain.planner.max_path)
-        return states, reached
-
-    def _decide_justification(self, new: Recommendation) -> None:
-        w, old = self.world, self.expected
-        assert old is not None and self.expected_pmf is not None
-        old_states, old_reached = self._expected_path()
-        e_human = float(old.values[w.human]) if old.values is not None else old.value
-        cells = w.map.cells
-        human_cell = cells[w.human]
-        a = assess(new.value, e_human, cells[list(new.path)], cells[old_states], human_cell, self.played, self.voi)
-        mode = self.justification_mode()
-        kind = None
-        if mode == "none":
-            speak, reason = False, "condition_none"
-        elif not self.shows_suggestion:  # no suggestion on screen, so no change of one to justify
-            speak, reason = False, "condition_map_only"
-        else:
-            speak, reason = a.justify, a.reason
-        if speak:
-            if mode == "auto":
-                kind = choose(self.competence_ratio, self.domain.chooser)
-                self.kind_reason = "competence"
-            else:
-                kind = mode
-                self.kind_reason = "condition"
-        self.assessment = a
-        self.decision_count += 1
-        self.justified_count += bool(speak and kind is not None)
-        self.voi_count += bool(a.voi)
-        numbers = a.to_data()
-        numbers.update(kind=kind, competence=round(self.competence_ratio, 4) if math.isfinite(self.competence_ratio)
-                       else None, hit_rate=round(self.competence.hit_rate(self.domain.chooser), 4))
-        self._emit("decision", {"speak": speak, "reason": reason, "numbers": numbers})
-        if not speak or kind is None:
-            return
-        old_goal_state = old_states[-1] if old_reached else None
-        old_goal = w.map.cell_of(old_goal_state) if old_goal_state is not None else None
-        new_goal = w.map.cell_of(new.goal) if new.goal is not None else None
-        prev = self.expected_pmf
-        j = build(kind, old_path=[w.map.cell_of(s) for s in old_states], new_path=[w.map.cell_of(s) for s in new.path],
-                  old_goal=old_goal, new_goal=new_goal,
-                  old_goal_then=float(prev[old_goal_state]) if old_goal_state is not None else 0.0,
-                  old_goal_now=float(w.pmf[old_goal_state]) if old_goal_state is not None else 0.0,
-                  new_goal_then=float(prev[new.goal]) if new.goal is not None else 0.0,
-                  new_goal_now=float(new.goal_prob), found=w.found,
-                  turns_left=self.domain.max_turns - self.played, mean_entropy=mean_entropy(w.pmf),
-                  goals_left=w.goals_left)
-        self.justification = j
-        self.justification_turn = self.turn
-        self._justified_from = prev  # the heatmap the old recommendation was made from, for the view
-        self._emit("justification", j.to_data())
-        self._say_justification(j)
-
-    def justification_mode(self) -> str:
-        """``auto`` (the chooser), ``none``, or a fixed justification type."""
-        return "auto"
-
-    def _say_justification(self, j: Justification) -> None:
-        n = j.numbers
-        words = dict(target=self.target_word, targets=self.targets_word, goal=self.goal)
-        # The figures are said to as many decimals as tell them apart; when none do (both capped at
-        # the targets still hidden, say), the line says so and gives the decision's own D instead.
-        d = f"{self.assessment.d:.2f}" if self.assessment is not None else "0.00"
-        if j.kind == "global_policy":
-            apart = _apart(n["new"], n["old"], 1)
-            if apart is None:
-                self.say("justify_global_policy_even", new=f"{n['new']:.1f}", D=d, **words)
-            else:
-                self.say("justify_global_policy", new=apart[0], old=apart[1], **words)
-        elif j.kind == "local_policy":
-            if n["new"] is None:
-                self.say("justify_local_policy_new_never", old=f"{n['old'] or 0:.0f}", **words)
-            elif n["old"] is None:
-                self.say("justify_local_policy_old_never", new=f"{n['new']:.0f}", **words)
-            elif (apart := _apart(n["new"], n["old"], 0)) is None:
-                self.say("justify_local_policy_even", new=f"{n['new']:.0f}", D=d, **words)
-            else:
-                self.say("justify_local_policy", new=apart[0], old=apart[1], **words)
-        else:
-            self.say(f"justify_{j.kind}", old_then=_pct(n["old_then"]), old_now=_pct(n["old_now"]),
-                      new_then=_pct(n["new_then"]), new_now=_pct(n["new_now"]), **words)
 
     def _guide(self, rec: Recommendation) -> None:
         """Line 9: give the recommendation in this session's guidance style (subclasses)."""
 
-    def _moves_phrase(self, rec: Recommendation) -> str:
-        moves = [a for a in rec.actions if a != self.goal]
-        if not moves:
-            return ""
-        runs: list[list] = []
-        for m in moves:
-            if runs and runs[-1][0] == m:
-                runs[-1][1] += 1
-            else:
-                runs.append([m, 1])
-        parts = [f"{m}" if k == 1 else f"{m} x{k}" for m, k in runs]
-        return ", ".join(parts)
-
     # ----------------------------------------------------------------- questions
-    def why(self) -> None:
-        rec = self.rec
-        if rec is not None and rec.goal is not None and not self.finished:
-            # Arrow guidance shows no chances: the one given here is said as the coach's own reason.
-            self.say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal,
-                      **self.spoken(rec.goal), p=_pct(rec.goal_prob), target=self.target_word)
-        elif not self.finished:
-            self.say("why_recommend_none", intent="why")
-        self.why_justification()
-
-    def why_justification(self, intent: str = "why", didnt: bool = False) -> None:
-        """Why the last change of suggestion was (or was not) justified, from the decision's V(J), C(J)."""
-        a = self.assessment
-        if a is None:
-            self.say("why_start", intent=intent)
-            return
-        nums = dict(V=f"{a.v:.2f}", C=f"{a.cost:.2f}", D=f"{a.d:.2f}", T=f"{a.t:.2f}")
-        mode = self.justification_mode()
-        schedule = {"always": "every turn", "every": f"every {self.voi.every} turns", "voi": "by value of information"}
-        if mode == "none":
-            self.say("why_condition_none", intent=intent, **nums)
-        elif a.justify and self.justification_turn >= 0 and self.justification is not None:
-            kind = self.justification.kind.replace("_", " ")
-            if didnt:
-                self.say("why_didnt_already", intent=intent, kind=kind, **nums)
-            elif self.kind_reason == "condition":
-                self.say("why_justified_fixed", intent=intent, kind=kind, **nums)
-            elif a.strategy != "voi":
-                self.say("why_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
-            else:
-                ratio = self.competence_ratio
-                level = "high" if self.justification.kind in POLICY_TYPES else "low"
-                self.say("why_justified", intent=intent, kind=kind, level=level,
-                          competence="unbounded" if not math.isfinite(ratio) else f"{ratio:.1f}", **nums)
-        elif a.strategy == "voi":
-            # T = 0: the new path is the one the human already expected; there was no change to explain.
-            self.say("why_not_justified_same" if a.t == 0 else "why_not_justified", intent=intent, **nums)
-        else:
-            self.say("why_not_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
-
-    def where(self) -> None:
-        w = self.world
-        lost_part = f", {w.lost} detonated" if SCENARIOS[self.scenario].detonates else ""
-        self.say("where_search", intent="where_are_you", **self.spoken(w.human), turn=self.played, turns=self.domain.max_turns,
-                  found=w.found, lost_part=lost_part)
 
     def _intro(self) -> None:
         """The opening line (subclasses)."""
@@ -519,24 +302,5 @@ class SearchGameSession(Conversation):
     def _emit_pmf(self) -> None:
         self._emit("pmf", {"values": [round(float(p), 4) for p in self.world.pmf],
                            "entropy": round(mean_entropy(self.world.pmf), 4)})
-
-    def spoken(self, state: int) -> dict[str, int]:
-        """``row``/``col`` fields for a sentence: counted from 1, as every other scenario says cells
-        (events and the view keep the 0-based cell)."""
-        r, c = self.world.map.cell_of(state)
-        return {"row": r + 1, "col": c + 1}
-
-    def example_square(self) -> dict[str, int]:
-        """``row``/``col`` (1-based) of a real square of this map, two moves from the start, for examples."""
-        m = self.world.map
-        start = m.state_of(self.domain.human_start)
-        near = np.flatnonzero(m.hops(start) == 2)
-        return self.spoken(int(near[0]) if len(near) else start)
-
-    def suggestions(self) -> str:
-        """What can be asked, with a real square of this map in the example."""
-        return self.fixed("search_suggestions", goal=self.goal, **self.example_square())
-
-
 
 __all__ = ["SearchGameSession", "SearchView", "TYPES"]
