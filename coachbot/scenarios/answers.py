@@ -3,20 +3,37 @@
 The ``*_questions.py`` modules answer why-not, what-if and the policy queries. Their coach lines are
 varied templates; the pieces inside a line (a cell, a list, "it also claims 3 other cells") are the
 first variant of their key and spend no randomness, so asking never shifts the talk generator. A
-session ``s`` here is any session with ``templates`` and ``_emit``.
+session ``s`` here is any :class:`Speaker`.
 """
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
+
+from coachbot.dialogue.templates import Templates, Utterance
 
 
 class Speaker(Protocol):
-    """What the answers here use of a session (any scenario): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
+    """What every answer may use of a session: the public face of
+    :class:`~coachbot.scenarios.conversation.Conversation`. An answering module names what else it
+    reads in its ``USES``; tests/test_answering_protocol.py checks that each session that answers
+    through it has those members, and that no answer touches a private one."""
 
-    emit: Callable[..., Any]
-    templates: Any
+    templates: Templates
+    condition: str
+    domain: Any
+
+    @property
+    def finished(self) -> bool: ...
+
+    def say(self, key: str, *, intent: str | None = None, highlight: Any = (), remember: bool = True,
+            **fields: Any) -> Utterance: ...
+
+    def fixed(self, key: str, **fields: Any) -> str: ...
+
+    def emit(self, kind: str, data: dict[str, Any]) -> None: ...
+
+    def why(self) -> None: ...
 
 
 def fixed(s: Speaker, key: str, **fields: Any) -> str:

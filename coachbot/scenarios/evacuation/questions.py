@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
-from typing import Any, Callable, Protocol
+from typing import Any
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
 from coachbot.explain.describe import describe_cells
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import dnf as _dnf
 from coachbot.scenarios.answers import fixed as _fixed
@@ -28,23 +29,9 @@ from coachbot.sim.evacuation import alternatives as alt
 from coachbot.sim.evacuation import policy_questions as pq
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (evacuation): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    building: Any
-    condition: Any
-    estimate: Any
-    evacuee: Any
-    finished: Any
-    last_warning: Any
-    place: Callable[..., Any]
-    predicates: Any
-    rng_ask: Any
-    say: Callable[..., Any]
-    templates: Any
-    why: Callable[..., Any]
-    world: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("building", "estimate", "evacuee", "last_warning", "place", "predicates", "rng_ask", "world")
 
 
 #: Intents answered here (the rest stay in EvacuationSession._on_say).
@@ -57,7 +44,7 @@ def parser_for(building) -> Parser:
     return Parser(evacuation_vocabulary(building))
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     if name == "why_didnt_you" and not _has_target(slots):
@@ -84,7 +71,7 @@ def _has_target(slots: dict[str, str]) -> bool:
     return any(k in slots for k in ("alternative", "region", "exit", "direction", "action", "cell"))
 
 
-def _target(s: Asked, slots: dict[str, str]) -> tuple[str, Any] | None:
+def _target(s: Speaker, slots: dict[str, str]) -> tuple[str, Any] | None:
     b = s.building
     kind, ident = slots.get("kind"), slots.get("alternative")
     if ident is None:
@@ -108,7 +95,7 @@ def _target(s: Asked, slots: dict[str, str]) -> tuple[str, Any] | None:
     return None
 
 
-def _cell_label(s: Asked, cell) -> str:
+def _cell_label(s: Speaker, cell) -> str:
     """A cell in words, counted from 1 like every scenario says cells (events keep it 0-based)."""
     return _fixed(s, "alt_label_cell", row=cell[0] + 1, col=cell[1] + 1)
 
@@ -117,7 +104,7 @@ def _cell_label(s: Asked, cell) -> str:
 _EXIT_WORDS = r"(?:exit|door|doorway|entrance|way out|staircase|stairs)"
 
 
-def _no_such_exit(s: Asked, intent: Intent, target: tuple[str, Any] | None) -> bool:
+def _no_such_exit(s: Speaker, intent: Intent, target: tuple[str, Any] | None) -> bool:
     """"Why not the north exit?" where no exit is the north one: say so and name the exits, rather
     than answer for a step north."""
     if target is None or target[0] != "direction":
@@ -130,7 +117,7 @@ def _no_such_exit(s: Asked, intent: Intent, target: tuple[str, Any] | None) -> b
     return True
 
 
-def _contrast(s: Asked, name: str, slots: dict[str, str]) -> None:
+def _contrast(s: Speaker, name: str, slots: dict[str, str]) -> None:
     target = _target(s, slots)
     if target is None:
         s.say("alt_unknown", intent=name, known=_known(s))
@@ -164,7 +151,7 @@ def _contrast(s: Asked, name: str, slots: dict[str, str]) -> None:
     s.say(key, intent=name, **fields)
 
 
-def _clear_of_fire(s: Asked, region, r: alt.RouteStats) -> tuple[str, dict[str, Any]]:
+def _clear_of_fire(s: Speaker, region, r: alt.RouteStats) -> tuple[str, dict[str, Any]]:
     """"The fire in the lobby is only at (9, 12-13) (row, column), and that route keeps clear of it":
     a route through a region the coach may have warned about, that does not burn there, says where
     in it the fire is, so the answer does not seem to contradict the warning."""
@@ -178,7 +165,7 @@ def _clear_of_fire(s: Asked, region, r: alt.RouteStats) -> tuple[str, dict[str, 
     return text, {"region_fire": [list(c) for c in burning]}
 
 
-def _route(s: Asked, key: str, r: alt.RouteStats, **fields: Any) -> str:
+def _route(s: Speaker, key: str, r: alt.RouteStats, **fields: Any) -> str:
     exit_ = s.building.exit_by_id(r.exit_id) if r.exit_id else None
     risky = r.samples > 1
     if risky:
@@ -194,7 +181,7 @@ def _route(s: Asked, key: str, r: alt.RouteStats, **fields: Any) -> str:
                   exit=exit_.phrase if exit_ else _fixed(s, "no_exit"), **fields)
 
 
-def _why_didnt(s: Asked) -> None:
+def _why_didnt(s: Speaker) -> None:
     warning = s.last_warning
     if warning is not None and warning.update is not None:
         s.say("why_didnt_warned", intent="why_didnt_you", dnf=warning.update.dnf)
@@ -203,14 +190,14 @@ def _why_didnt(s: Asked) -> None:
 
 
 # ---------------------------------------------------------------------- policy queries
-def _policy(s: Asked):
+def _policy(s: Speaker):
     """The evacuee's policy as the coach estimates it, and the believed fires' states (no choice there)."""
     w = s.world
     fires = {w.grid.state_of(c) for c in s.estimate.fires}
     return w.policy(s.estimate), fires
 
 
-def _when_do_you(s: Asked, slots: dict[str, str]) -> None:
+def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
     w = s.world
     policy, fires = _policy(s)
     target = _target(s, slots)
@@ -245,7 +232,7 @@ def _when_do_you(s: Asked, slots: dict[str, str]) -> None:
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _what_do_you_do(s: Asked, slots: dict[str, str]) -> None:
+def _what_do_you_do(s: Speaker, slots: dict[str, str]) -> None:
     w = s.world
     policy, fires = _policy(s)
     target = _target(s, slots)
@@ -291,17 +278,17 @@ def _stats(r: alt.RouteStats) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------- phrasing helpers
-def _known(s: Asked) -> str:
+def _known(s: Speaker) -> str:
     b = s.building
     names = [e.phrase for e in b.exits] + [r.phrase for r in b.regions]
     return _join(s, names[:8])
 
 
-def _first_region(s: Asked) -> str:
+def _first_region(s: Speaker) -> str:
     return s.building.regions[0].phrase if s.building.regions else _fixed(s, "unnamed_place")
 
 
-def suggestions(s: Asked) -> str:
+def suggestions(s: Speaker) -> str:
     """What can be asked, with this building's own names in the examples."""
     b = s.building
     return _fixed(s, "evacuation_suggestions", exit=b.exits[0].phrase, region=_first_region(s))

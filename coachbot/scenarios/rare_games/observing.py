@@ -7,25 +7,16 @@ promise only what it does there. A session ``s`` here has ``condition``, ``templ
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol
 
 from coachbot.dialogue.intents import QUESTION_INTENTS
-
-class Observer(Protocol):
-    """What the answers here use of a session (sudoku and two-rewards): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    condition: Any
-    say: Callable[..., Any]
-    templates: Any
-
+from coachbot.scenarios.answers import Speaker
 
 #: Questions about the coach's reasons, answered only in the justification condition: why, the
 #: best guess, and every intent the ``sudoku_questions`` / ``two_rewards_questions`` modules handle.
 REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS)
 
 
-def condition_key(s: Observer, key: str) -> str:
+def condition_key(s: Speaker, key: str) -> str:
     """The template for this condition: ``key_<condition>`` when the dialogue files have one, else
     ``key_observing`` (shared by both control conditions) in a control condition, else ``key``."""
     if s.templates.has(f"{key}_{s.condition}"):
@@ -35,7 +26,7 @@ def condition_key(s: Observer, key: str) -> str:
     return key
 
 
-def observing(s: Observer, intent: str, prefix: str = "") -> bool:
+def observing(s: Speaker, intent: str, prefix: str = "") -> bool:
     """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
     if s.condition == "justification":
         return False

@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
-from typing import Any, Callable, Protocol
+from typing import Any
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import sudoku_vocabulary
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import record as _record
 from coachbot.scenarios.rare_games.words import join_names, percent
@@ -37,28 +38,10 @@ from coachbot.sim.sudoku.alternatives import (
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (sudoku): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    cell_words: Callable[..., Any]
-    colour_words: Callable[..., Any]
-    colours_words: Callable[..., Any]
-    completions: Any
-    condition: Any
-    decisions: Any
-    domain: Any
-    doomed_seen: Any
-    game: Any
-    guess: Callable[..., Any]
-    interruptions: Any
-    last_decision: Any
-    last_warning: Any
-    reason: Callable[..., Any]
-    say: Callable[..., Any]
-    templates: Any
-    warning_rule: Any
-    watch_key: Callable[..., Any]
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("cell_words", "colour_words", "colours_words", "completions", "decisions", "doomed_seen", "game", "guess",
+        "interruptions", "last_decision", "last_warning", "reason", "warning_rule", "watch_key")
 
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
@@ -71,7 +54,7 @@ def parser_for(domain) -> Parser:
     return Parser(sudoku_vocabulary(domain))
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     if name in ("when_do_you", "what_do_you_do_when"):
@@ -83,7 +66,7 @@ def answer(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- silences
-def why_silent(s: Asked, *, intent: str = "why", didnt: bool = False) -> None:
+def why_silent(s: Speaker, *, intent: str = "why", didnt: bool = False) -> None:
     """Explain the last decision to stay quiet with its numbers (the warning, for "why didn't you?")."""
     ld = s.last_decision
     if didnt and s.last_warning is not None and s.warning_rule is not None and (ld is None or ld["speak"]):
@@ -111,7 +94,7 @@ def why_silent(s: Asked, *, intent: str = "why", didnt: bool = False) -> None:
 
 
 # ---------------------------------------------------------------------- contrasts
-def _contrast(s: Asked, name: str, slots: dict[str, str], text: str = "") -> None:
+def _contrast(s: Speaker, name: str, slots: dict[str, str], text: str = "") -> None:
     fraction = _FRACTION.search(text)
     if fraction:  # "2.5" would otherwise be read as the colour 2
         s.say("sd_not_whole", intent=name, number=fraction.group(0), n=len(s.domain.colours), size=SIZE)
@@ -182,7 +165,7 @@ def _stray_number(text: str) -> str | None:
     return m.group(0) if m else None
 
 
-def _before(s: Asked, board) -> Completions:
+def _before(s: Speaker, board) -> Completions:
     # Counting the completions of the current board is the slow part; it changes only with the board.
     cached = s.completions
     if cached is None or cached[0] != board:
@@ -190,18 +173,18 @@ def _before(s: Asked, board) -> Completions:
     return s.completions[1]
 
 
-def _count(s: Asked, c: Completions) -> str:
+def _count(s: Speaker, c: Completions) -> str:
     return f"{c.count:,}" if c.exact else _fixed(s, "sd_more_than", n=f"{c.count:,}")
 
 
-def _colour_list(s: Asked, colours) -> str:
+def _colour_list(s: Speaker, colours) -> str:
     if not colours:
         return _fixed(s, "sd_no_colour")
     return join_names(s.templates, [s.colour_words(c) for c in colours])
 
 
 # ---------------------------------------------------------------------- the coach's own policy
-def _policy(s: Asked, name: str) -> None:
+def _policy(s: Speaker, name: str) -> None:
     staged = s.decisions
     _record(s, name, {}, decisions=staged, interruptions=s.interruptions, doomed_seen=s.doomed_seen,
             cost=s.domain.costs.interrupt, failure=s.domain.costs.failure, condition=s.condition)
@@ -210,6 +193,6 @@ def _policy(s: Asked, name: str) -> None:
 
 
 # ---------------------------------------------------------------------- helpers
-def _rule_name(s: Asked, kind: str) -> str:
+def _rule_name(s: Speaker, kind: str) -> str:
     return next((f.factor.name for f in s.domain.factors if f.kind == kind), kind)
 

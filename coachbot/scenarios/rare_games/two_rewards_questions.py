@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import re
 from functools import lru_cache
-from typing import Any, Callable, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import dnf as _dnf
 from coachbot.scenarios.answers import fixed as _fixed
@@ -34,27 +35,10 @@ from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.gridworld import questions as q
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (two-rewards): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    cell_words: Callable[..., Any]
-    dir_words: Callable[..., Any]
-    domain: Any
-    finished: Any
-    guess: Callable[..., Any]
-    key_for: Callable[..., Any]
-    last_decision: Any
-    last_warning: Any
-    mode: Any
-    points: Callable[..., Any]
-    position: Any
-    question_predicates: Callable[..., Any]
-    rng_questions: Any
-    say: Callable[..., Any]
-    steps: Any
-    steps_phrase: Callable[..., Any]
-    templates: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("cell_words", "dir_words", "guess", "key_for", "last_decision", "last_warning", "mode", "points", "position",
+        "question_predicates", "rng_questions", "steps", "steps_phrase")
 
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
@@ -67,7 +51,7 @@ def parser_for(domain) -> Parser:
     return Parser(two_rewards_vocabulary(domain))
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     unknown = _unknown_reward(s, intent.text)
@@ -89,7 +73,7 @@ def answer(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- why, and silences
-def why_silent(s: Asked, *, intent: str = "why", didnt: bool = False) -> None:
+def why_silent(s: Speaker, *, intent: str = "why", didnt: bool = False) -> None:
     """Explain the last decision to stay quiet with its numbers (or the warning, for "why didn't you?")."""
     if didnt and s.last_warning is not None and (s.last_decision is None or s.last_decision["speak"]):
         f = s.domain.factors[s.last_warning.intervention.correction.factor]
@@ -116,7 +100,7 @@ def _benefit(inter) -> dict[str, str]:
     return {"benefit": f"{inter.benefit:.0f}", "cost": f"{inter.cost:g}"}
 
 
-def _unknown_reward(s: Asked, text: str) -> str | None:
+def _unknown_reward(s: Speaker, text: str) -> str | None:
     """A reward value named in ``text`` that no reward of the grid has ("+1000", "-10"), as typed.
 
     Numbers inside a cell ("row 2, column 3") are not rewards; "+10", "10" and "10 points" all
@@ -134,7 +118,7 @@ def _unknown_reward(s: Asked, text: str) -> str | None:
 _NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?!\w|\.\d|\s+(?:steps?|moves?|times)\b)")
 
 
-def _hypothesis(s: Asked, h: int) -> str:
+def _hypothesis(s: Speaker, h: int) -> str:
     real = [i for i, f in enumerate(s.domain.factors) if not f.factor.imagined]
     known = [s.domain.factors[i].factor.name for i in real if h >> i & 1]
     if len(known) == len(real):
@@ -149,7 +133,7 @@ def _has_target(slots: dict[str, str]) -> bool:
     return any(k in slots for k in ("alternative", "reward", "direction", "action", "cell"))
 
 
-def _target(s: Asked, slots: dict[str, str]) -> tuple[str, Any] | None:
+def _target(s: Speaker, slots: dict[str, str]) -> tuple[str, Any] | None:
     """(kind, what): ``reward`` (factor index), ``direction`` (action name) or ``cell`` (0-based);
     ``("bad_cell", (r, c))`` for a cell off the grid; None when nothing usable was named."""
     kind, ident = slots.get("kind"), slots.get("alternative")
@@ -173,13 +157,13 @@ def _target(s: Asked, slots: dict[str, str]) -> tuple[str, Any] | None:
     return None
 
 
-def _target_id(s: Asked, kind: str, what: Any) -> str:
+def _target_id(s: Speaker, kind: str, what: Any) -> str:
     if kind == "reward":
         return s.domain.factors[what].factor.id
     return f"{what[0] + 1},{what[1] + 1}" if kind in ("cell", "bad_cell") else str(what)
 
 
-def _contrast(s: Asked, name: str, slots: dict[str, str]) -> None:
+def _contrast(s: Speaker, name: str, slots: dict[str, str]) -> None:
     target = _target(s, slots)
     if target is None:
         s.say("grid_alt_unknown", intent=name, rewards=_rewards(s))
@@ -212,7 +196,7 @@ def _contrast(s: Asked, name: str, slots: dict[str, str]) -> None:
     s.say(key, intent=name, highlight=[other.end], **fields)
 
 
-def _route(s: Asked, r: q.RouteStats) -> str:
+def _route(s: Speaker, r: q.RouteStats) -> str:
     if r.factor is not None:
         f = s.domain.factors[r.factor]
         end = _fixed(s, "grid_end_reward", place=f.place, value=f"{f.reward:g}")
@@ -228,13 +212,13 @@ def _stats(r: q.RouteStats) -> dict[str, Any]:
             "samples": r.samples}
 
 
-def _bad_cell(s: Asked, name: str, cell) -> None:
+def _bad_cell(s: Speaker, name: str, cell) -> None:
     h, w = s.domain.passable.shape
     s.say("grid_bad_cell", intent=name, cell=s.cell_words(cell), rows=h, cols=w)
 
 
 # ---------------------------------------------------------------------- policy queries
-def _when_do_you(s: Asked, slots: dict[str, str]) -> None:
+def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
     d = s.domain
     policy = q.optimal_policy(d)
     target = _target(s, slots)
@@ -262,7 +246,7 @@ def _when_do_you(s: Asked, slots: dict[str, str]) -> None:
            m=len(yes) + len(no), over=over, highlight=[d.true_grid.cell_of(x) for x in yes], **fields)
 
 
-def _what_do_you_do(s: Asked, slots: dict[str, str]) -> None:
+def _what_do_you_do(s: Speaker, slots: dict[str, str]) -> None:
     d = s.domain
     target = _target(s, slots)
     if target is None or target[0] == "direction":
@@ -308,7 +292,7 @@ def _what_do_you_do(s: Asked, slots: dict[str, str]) -> None:
            over=_over(s, update, rest, "grid_desc_over"))
 
 
-def _describe(s: Asked, targets: list[int], avoid: list[int]):
+def _describe(s: Speaker, targets: list[int], avoid: list[int]):
     """SPEAR-IP's description of ``targets`` keeping off ``avoid`` (the cells themselves when the
     cover would claim more wrong cells than right ones)."""
     coords = np.asarray(s.domain.true_grid.cells) + 1  # cells are said 1-based
@@ -316,5 +300,5 @@ def _describe(s: Asked, targets: list[int], avoid: list[int]):
 
 
 # ---------------------------------------------------------------------- helpers
-def _rewards(s: Asked) -> str:
+def _rewards(s: Speaker) -> str:
     return join_names(s.templates, [f.factor.name for f in s.domain.factors if not f.factor.imagined])

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
-from typing import Any, Callable, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -25,44 +25,17 @@ from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
 from coachbot.planning import grid_mdp, value_iteration
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (navigation, fire-rescue and cleaning): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    action_word: Callable[..., Any]
-    agent: Any
-    alternative: Callable[..., Any]
-    answer_unknown_name: Callable[..., Any]
-    answer_unresolved: Callable[..., Any]
-    cover_text: Callable[..., Any]
-    decision_states: Callable[..., Any]
-    describe: Callable[..., Any]
-    estimate: Any
-    example: Callable[..., Any]
-    fell_short: Callable[..., Any]
-    finished: Any
-    fixed: Callable[..., Any]
-    in_place: Callable[..., Any]
-    join: Callable[..., Any]
-    known: Callable[..., Any]
-    max_steps: Any
-    rng_ask: Any
-    route_end: Callable[..., Any]
-    said_dnf: Callable[..., Any]
-    say: Callable[..., Any]
-    silent: Any
-    steps: Callable[..., Any]
-    stochastic: Any
-    target: Callable[..., Any]
-    templates: Any
-    updates: Any
-    why: Callable[..., Any]
-    world: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("action_word", "agent", "alternative", "answer_unknown_name", "answer_unresolved", "cover_text", "decision_states",
+        "describe", "estimate", "example", "fell_short", "in_place", "join", "known", "max_steps", "rng_ask", "route_end",
+        "said_dnf", "silent", "steps", "stochastic", "target", "updates", "world")
 
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
@@ -104,7 +77,7 @@ def parser_for(scenario: str, domain: Any) -> Parser:
     return Parser(vocabulary_for(scenario, domain))
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
     named = any(k in slots for k in ("alternative", "object", "place", "region"))
@@ -282,7 +255,7 @@ class QuestionHooks:
 
 
 # ---------------------------------------------------------------------- contrasts
-def _contrast(s: Asked, name: str, slots: dict[str, str], target: Target | None) -> None:
+def _contrast(s: Speaker, name: str, slots: dict[str, str], target: Target | None) -> None:
     if target is None:
         s.say("alt_unknown", intent=name, known=s.known())
         return
@@ -305,7 +278,7 @@ def _contrast(s: Asked, name: str, slots: dict[str, str], target: Target | None)
     s.say(key, intent=name, **fields)
 
 
-def _route(s: Asked, key: str, r: pq.RouteStats, **fields: Any) -> str:
+def _route(s: Speaker, key: str, r: pq.RouteStats, **fields: Any) -> str:
     risky = r.samples > 1
     steps = round(r.steps, 1)
     return s.fixed(key + ("_risk" if risky else ""), score=f"{round(r.expected_return, 1):g}",
@@ -314,7 +287,7 @@ def _route(s: Asked, key: str, r: pq.RouteStats, **fields: Any) -> str:
                    samples=r.samples, end="" if risky else s.route_end(r), **fields)
 
 
-def _why_didnt(s: Asked) -> None:
+def _why_didnt(s: Speaker) -> None:
     if s.updates:
         said = s.join([s.said_dnf(d) for d in s.updates])
         s.say("why_didnt_warned", intent="why_didnt_you", dnf=said, n=len(s.updates))
@@ -323,12 +296,12 @@ def _why_didnt(s: Asked) -> None:
 
 
 # ---------------------------------------------------------------------- policy queries
-def _policy(s: Asked):
+def _policy(s: Speaker):
     """The agent's policy as the coach estimates it, and the states where it still chooses."""
     return s.world.policy(s.estimate), s.decision_states()
 
 
-def _when_do_you(s: Asked, slots: dict[str, str], target: Target | None) -> None:
+def _when_do_you(s: Speaker, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None:
@@ -357,7 +330,7 @@ def _when_do_you(s: Asked, slots: dict[str, str], target: Target | None) -> None
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _what_do_you_do(s: Asked, slots: dict[str, str], target: Target | None) -> None:
+def _what_do_you_do(s: Speaker, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None or not target.where:

@@ -25,37 +25,25 @@ Each answer logs a ``question`` event with its numbers before the sentence (``di
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol
+from typing import Any
 
 import numpy as np
 
 from coachbot.dialogue.intents import Intent
 from coachbot.search import alternatives as alt
 from coachbot.scenarios.search_games import questions as sq
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import record as _record
 
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (minesweeper and treasure, the map alone): public members
-    only; each session that uses this module has them all (tests/test_answering_protocol.py)."""
-
-    decision_count: Any
-    domain: Any
-    example_square: Callable[..., Any]
-    finished: Any
-    goal: Any
-    hot_level: Any
-    human_model: Callable[..., Any]
-    say: Callable[..., Any]
-    scanned: Any
-    spoken: Callable[..., Any]
-    target_word: Any
-    world: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("decision_count", "example_square", "goal", "hot_level", "human_model", "scanned", "spoken", "target_word", "world")
 
 
-def why(s: Asked) -> None:
+def why(s: Speaker) -> None:
     """ "Why?": what the map says now (there is no suggestion to explain)."""
     w = s.world
     hot = _hottest(s)
@@ -70,7 +58,7 @@ def why(s: Asked) -> None:
            n=w.map.n_states, likely=likely, level=sq.pct(s.hot_level), target=s.target_word)
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`coachbot.scenarios.search_games.questions.HANDLED` from the map."""
     name = intent.name
     target = sq.target_of(s, intent)
@@ -96,7 +84,7 @@ def answer(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- why not / what if
-def _contrast(s: Asked, name: str, intent: Intent, target, hot: alt.Plan) -> None:
+def _contrast(s: Speaker, name: str, intent: Intent, target, hot: alt.Plan) -> None:
     w = s.world
     if target is None:
         s.say("map_alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
@@ -150,7 +138,7 @@ def _map_key(plan: alt.Plan, hot: alt.Plan, found_points: float, lost_points: fl
 
 
 # ---------------------------------------------------------------------- when do you / what do you do when
-def _when(s: Asked, intent: Intent, target, hot: alt.Plan) -> None:
+def _when(s: Speaker, intent: Intent, target, hot: alt.Plan) -> None:
     """ "When do you tell me to ...?": never here; the map's numbers for what was asked."""
     w = s.world
     top = _square(s, hot.goal)
@@ -187,7 +175,7 @@ def _when(s: Asked, intent: Intent, target, hot: alt.Plan) -> None:
         s.say("map_when_hottest", intent="when_do_you", top=top, target=s.target_word)
 
 
-def _situation(s: Asked, intent: Intent, target, hot: alt.Plan) -> None:
+def _situation(s: Speaker, intent: Intent, target, hot: alt.Plan) -> None:
     """ "What do you do when ...?": no advice here; from a square, the way to the hottest square as
     seen from there; for a set of squares, how many there are and the hottest of them."""
     w = s.world
@@ -229,11 +217,11 @@ def _situation(s: Asked, intent: Intent, target, hot: alt.Plan) -> None:
 
 
 # ---------------------------------------------------------------------- the map in words
-def _hottest(s: Asked) -> alt.Plan | None:
+def _hottest(s: Speaker) -> alt.Plan | None:
     return alt.to_likeliest(s.world, s.human_model())
 
 
-def _square(s: Asked, state: int, states=None) -> str:
+def _square(s: Speaker, state: int, states=None) -> str:
     """The hottest square of the map (or of ``states``) and its chance ("row 2, column 5 at 99%"),
     and, when several reachable open squares there share that chance, that it is the nearest of them."""
     w = s.world
@@ -242,7 +230,7 @@ def _square(s: Asked, state: int, states=None) -> str:
     return _fixed(s, key, p=sq.pct(w.pmf[state]), ties=n, **s.spoken(state))
 
 
-def _hops(s: Asked, state: int) -> int:
+def _hops(s: Speaker, state: int) -> int:
     """The fewest moves from the human's square to ``state`` (walls counted, risk not)."""
     return int(s.world.map.hops(s.world.human)[state])
 
@@ -252,7 +240,7 @@ def nothing_open_key(w) -> str:
     return "map_nothing_reachable" if w.pmf.any() else "map_nothing_open"
 
 
-def _away(s: Asked, plan: alt.Plan) -> str:
+def _away(s: Speaker, plan: alt.Plan) -> str:
     return (_fixed(s, "map_where_you_stand") if plan.moves == 0 else
             _fixed(s, "map_away", moves=_fixed(s, "moves_one") if plan.moves == 1
                    else _fixed(s, "moves_many", n=plan.moves)))

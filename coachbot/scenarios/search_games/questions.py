@@ -15,7 +15,7 @@ answer logs a ``question`` event with its numbers before the sentence, which com
 from __future__ import annotations
 
 import re
-from typing import Any, Callable, Protocol
+from typing import Any
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from coachbot.search import alternatives as alt
 from coachbot.search import policy_questions as pq
 from coachbot.search.grid import MOVE_NAMES
 from coachbot.search.mars import rollout_to_goal
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import dnf as _dnf
 from coachbot.scenarios.answers import fixed as _fixed
@@ -33,31 +34,10 @@ from coachbot.scenarios.answers import join as _join
 from coachbot.scenarios.answers import over as _over
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (minesweeper and treasure, with a suggestion): public members
-    only; each session that uses this module has them all (tests/test_answering_protocol.py)."""
-
-    decision_count: Any
-    domain: Any
-    emit: Callable[..., Any]
-    example_square: Callable[..., Any]
-    finished: Any
-    goal: Any
-    goal_past: Any
-    human_model: Callable[..., Any]
-    justification_mode: Callable[..., Any]
-    justified_count: Any
-    rec: Any
-    say: Callable[..., Any]
-    scanned: Any
-    settled: Any
-    spoken: Callable[..., Any]
-    target_word: Any
-    templates: Any
-    voi: Any
-    voi_count: Any
-    why_justification: Callable[..., Any]
-    world: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("decision_count", "example_square", "goal", "goal_past", "human_model", "justification_mode", "justified_count",
+        "rec", "scanned", "settled", "spoken", "target_word", "voi", "voi_count", "why_justification", "world")
 
 
 #: Intents answered here (the rest stay in SearchGameSession._answer).
@@ -71,7 +51,7 @@ def parser_for(scenario: str) -> Parser:
     return Parser(search_vocabulary(scenario))
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name = intent.name
     target = target_of(s, intent)
@@ -93,7 +73,7 @@ def answer(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- naming the alternative
-def target_of(s: Asked, intent: Intent) -> tuple[str, Any] | None:
+def target_of(s: Speaker, intent: Intent) -> tuple[str, Any] | None:
     """What the question names: ``cell`` (1-based row, col), ``area``, ``likeliest``, ``direction``, ``here``."""
     slots = intent.slots
     cell = slots.get("cell") or Parser._cell(intent.text, True).get("cell")
@@ -115,7 +95,7 @@ def target_of(s: Asked, intent: Intent) -> tuple[str, Any] | None:
     return None
 
 
-def check_cell(s: Asked, rc: tuple[int, int], key_intent: str) -> int | None:
+def check_cell(s: Speaker, rc: tuple[int, int], key_intent: str) -> int | None:
     """The state of a spoken (1-based) square, or None after saying why it cannot be one."""
     r, c = rc
     m = s.world.map
@@ -130,7 +110,7 @@ def check_cell(s: Asked, rc: tuple[int, int], key_intent: str) -> int | None:
 
 
 # ---------------------------------------------------------------------- why not / what if
-def _contrast(s: Asked, name: str, intent: Intent, target) -> None:
+def _contrast(s: Speaker, name: str, intent: Intent, target) -> None:
     w = s.world
     if target is None:
         s.say("alt_unknown", intent=name, goal=s.goal, target=s.target_word, **s.example_square())
@@ -159,7 +139,7 @@ def _contrast(s: Asked, name: str, intent: Intent, target) -> None:
     s.say(key, intent=name, how=_fixed(s, how) if how else "", costs=_fixed(s, costs_key(plan, mine)), **fields)
 
 
-def named_plan(s: Asked, name: str, target, mdp, toward: int | None = None) -> tuple[alt.Plan, str] | None:
+def named_plan(s: Speaker, name: str, target, mdp, toward: int | None = None) -> tuple[alt.Plan, str] | None:
     """The plan a question names and its label, or None after saying why there is none.
 
     A direction is one move and then the recommendation's policy, an area its best square by the
@@ -243,7 +223,7 @@ def costs_key(plan: alt.Plan, mine: alt.Plan) -> str:
     return "costs_leaves"
 
 
-def plan_words(s: Asked, plan: alt.Plan) -> str:
+def plan_words(s: Speaker, plan: alt.Plan) -> str:
     """A plan in words: moves, the goal square and its chance, and in Minesweeper the risk on the way."""
     w = s.world
     moves = _fixed(s, "moves_one") if plan.moves == 1 else _fixed(s, "moves_many", n=plan.moves)
@@ -262,22 +242,22 @@ def plan_words(s: Asked, plan: alt.Plan) -> str:
 
 
 # ---------------------------------------------------------------------- policy queries
-def _names(s: Asked) -> tuple[str, ...]:
+def _names(s: Speaker) -> tuple[str, ...]:
     return (*MOVE_NAMES, s.goal)
 
 
-def action_words(s: Asked, action: str) -> str:
+def action_words(s: Speaker, action: str) -> str:
     return _fixed(s, "action_goal", goal=s.goal) if action == s.goal else _fixed(s, "action_move", action=action)
 
 
-def _predicates(s: Asked):
+def _predicates(s: Speaker):
     w = s.world
     found = [w.map.state_of(c) for c, how in s.settled.items() if how == "hit"]
     return pq.search_predicates(w, s.scanned, found, s.templates,
                                 words=dict(target=s.target_word, goal_past=s.goal_past))
 
 
-def _when_do_you(s: Asked, intent: Intent, target) -> None:
+def _when_do_you(s: Speaker, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
         s.say("policy_none", intent="when_do_you")
@@ -324,7 +304,7 @@ def _when_do_you(s: Asked, intent: Intent, target) -> None:
            m=len(yes) + len(no), over=over, **fields)
 
 
-def situation(s: Asked, intent: Intent, target) -> tuple[list[int], str] | None:
+def situation(s: Speaker, intent: Intent, target) -> tuple[list[int], str] | None:
     """The squares a "what do you do when ..." question describes, and how to say them."""
     w = s.world
     if target is not None and target[0] == "area":
@@ -355,7 +335,7 @@ def situation(s: Asked, intent: Intent, target) -> tuple[list[int], str] | None:
     return sorted(set(range(w.map.n_states)) - scanned - settled), _fixed(s, "place_unscanned")
 
 
-def _what_do_you_do(s: Asked, intent: Intent, target) -> None:
+def _what_do_you_do(s: Speaker, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
         s.say("policy_none", intent="what_do_you_do_when")
@@ -394,7 +374,7 @@ def _what_do_you_do(s: Asked, intent: Intent, target) -> None:
            n=len(top), m=len(states), others=others, over=_over(s, update, rest))
 
 
-def _from_square(s: Asked, intent: Intent, state: int) -> None:
+def _from_square(s: Speaker, intent: Intent, state: int) -> None:
     """What the policy would recommend from one square: its rollout to the next goal action."""
     w = s.world
     states, _, reached = rollout_to_goal(w.map.succ, s.rec.policy, state, s.domain.planner.max_path)
@@ -404,7 +384,7 @@ def _from_square(s: Asked, intent: Intent, state: int) -> None:
     s.say("wdydw_from", intent="what_do_you_do_when", plan=plan_words(s, plan), **s.spoken(state))
 
 
-def _when_explain(s: Asked, intent: Intent) -> None:
+def _when_explain(s: Speaker, intent: Intent) -> None:
     """The coach's other policy: when it justifies a change of suggestion (Eq. 6.3-6.4)."""
     rule = pq.justification_rule(s.voi)
     k, n, v = s.justified_count, s.decision_count, s.voi_count
@@ -424,12 +404,12 @@ def _when_explain(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- the record and the words
-def _record(s: Asked, intent: str, said: Intent, **numbers: Any) -> None:
+def _record(s: Speaker, intent: str, said: Intent, **numbers: Any) -> None:
     """Log the figures an answer is phrased from, so an evaluation can check it (event ``question``)."""
     s.emit("question", {"intent": intent, "slots": dict(said.slots), "numbers": numbers})
 
 
-def _goal_ing(s: Asked) -> str:
+def _goal_ing(s: Speaker) -> str:
     """The goal action as a gerund ("digging"), from the dialogue file."""
     key = f"goal_ing_{s.goal}"
     return _fixed(s, key) if s.templates.has(key) else s.goal

@@ -15,7 +15,7 @@ from ``dialogues/tabletop.toml``; every answer with numbers logs a ``question`` 
 
 from __future__ import annotations
 
-from typing import Any, Callable, Protocol
+from typing import Any
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.vocabulary import tabletop_vocabulary
@@ -23,6 +23,7 @@ from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.tree import Node
 from coachbot.parsec.units import parse_quantity
+from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.tabletop.words import (
     action,
     fixed,
@@ -32,38 +33,23 @@ from coachbot.scenarios.tabletop.words import (
 )
 
 
-class Asked(Protocol):
-    """What the answers here use of a session (tabletop): public members only; each session that
-    uses this module has them all (tests/test_answering_protocol.py)."""
-
-    answered: Any
-    asked: Any
-    condition: Any
-    describe: Callable[..., Any]
-    domain: Any
-    emit: Callable[..., Any]
-    intent_parser: Any
-    pending: Any
-    ranking: Any
-    repair: Any
-    result: Any
-    run: Any
-    say: Callable[..., Any]
-    templates: Any
+#: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
+#: session that answers through this module has them all (tests/test_answering_protocol.py).
+USES = ("answered", "asked", "describe", "intent_parser", "pending", "ranking", "repair", "result", "run")
 
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
 HANDLED = QUESTION_INTENTS
 
 
-def parser_for(s: Asked) -> Parser:
+def parser_for(s: Speaker) -> Parser:
     """The full intent parser for the session's task (its things), built once per session."""
     if s.intent_parser is None:
         s.intent_parser = Parser(tabletop_vocabulary(s.domain))
     return s.intent_parser
 
 
-def handles(s: Asked, intent: Intent) -> bool:
+def handles(s: Speaker, intent: Intent) -> bool:
     """True for a question to answer here. "Why not?" alone is left to the session (after a
     question it is a plain "why"); so is a "why didn't you ...?" that names nothing I know."""
     if intent.name not in HANDLED:
@@ -75,7 +61,7 @@ def handles(s: Asked, intent: Intent) -> bool:
     return intent.name != "why_didnt_you" and len(intent.text.split()) > 2
 
 
-def answer(s: Asked, intent: Intent) -> None:
+def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``; an open question stays open."""
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         _procedure(s, intent.name)
@@ -100,7 +86,7 @@ def answer(s: Asked, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- which constraint is meant
-def find_constraint(s: Asked, text: str) -> dict[str, Any]:
+def find_constraint(s: Speaker, text: str) -> dict[str, Any]:
     """The constraint leaf ``text`` names, by PARSEC's node score of ``text`` among the leaves of
     the functions its relation words name (all functions if it names none).
 
@@ -140,7 +126,7 @@ def find_constraint(s: Asked, text: str) -> dict[str, Any]:
 
 
 # ---------------------------------------------------------------------- answers
-def _not_expressible(s: Asked, name: str, found: dict[str, Any]) -> None:
+def _not_expressible(s: Speaker, name: str, found: dict[str, Any]) -> None:
     d = s.domain
     things = joined([thing(d, t) for t in found["things"]]) if found["things"] else fixed(s.templates, "tt_nothing")
     takes = [_takes(s, f) for f in (found["functions"] or [f.name for f in d.vocabulary.functions])]
@@ -150,13 +136,13 @@ def _not_expressible(s: Asked, name: str, found: dict[str, Any]) -> None:
            closest=action(s.templates, d, closest.constraint) if closest else fixed(s.templates, "tt_nothing"))
 
 
-def _takes(s: Asked, function: str) -> str:
+def _takes(s: Speaker, function: str) -> str:
     f = s.domain.vocabulary.function(function)
     types = joined([s.domain.vocabulary.type(t).phrase for t in f.args])
     return fixed(s.templates, "tt_function_takes", function=function, types=types)
 
 
-def _why_not(s: Asked, name: str, found: dict[str, Any]) -> None:
+def _why_not(s: Speaker, name: str, found: dict[str, Any]) -> None:
     d, leaf = s.domain, found["leaf"]
     alt = action(s.templates, d, leaf.constraint)
     fields: dict[str, Any] = {"alt": alt}
@@ -203,7 +189,7 @@ def _why_not(s: Asked, name: str, found: dict[str, Any]) -> None:
         s.say("tt_why_not_tie", intent=name, **fields)
 
 
-def _what_if(s: Asked, text: str, found: dict[str, Any]) -> None:
+def _what_if(s: Speaker, text: str, found: dict[str, Any]) -> None:
     d, c = s.domain, found["leaf"].constraint
     for i, arg in enumerate(c.args):
         v = d.vocabulary.value(arg)
@@ -234,7 +220,7 @@ def _what_if(s: Asked, text: str, found: dict[str, Any]) -> None:
         s.say("tt_what_if_fails", intent="what_if", failure=fixed(s.templates, key, **ff), **fields)
 
 
-def _procedure(s: Asked, name: str) -> None:
+def _procedure(s: Speaker, name: str) -> None:
     asked = s.asked
     added = len(s.result.constraints) if s.result is not None else len(s.run.constraints) if s.run else 0
     _record(s, name, {"leaf": None, "things": [], "functions": []}, questions=asked, constraints=added,
@@ -244,7 +230,7 @@ def _procedure(s: Asked, name: str) -> None:
 
 
 # ---------------------------------------------------------------------- helpers
-def _current_node(s: Asked) -> Node | None:
+def _current_node(s: Speaker) -> Node | None:
     item = s.pending
     if isinstance(item, Confirm):
         return item.node
@@ -253,7 +239,7 @@ def _current_node(s: Asked) -> Node | None:
     return None
 
 
-def _node_phrase(s: Asked, node: Node) -> str:
+def _node_phrase(s: Speaker, node: Node) -> str:
     if node.kind == "constraint":
         return fixed(s.templates, "tt_node_constraint", action=action(s.templates, s.domain, node.constraint))
     if node.kind == "type":
@@ -261,13 +247,13 @@ def _node_phrase(s: Asked, node: Node) -> str:
     return joined([thing(s.domain, v) for v in node.values])
 
 
-def _remind(s: Asked) -> None:
+def _remind(s: Speaker) -> None:
     """After an answer, the open question is still open: say so (once, briefly)."""
     if isinstance(s.pending, (Confirm, AskValue)):
         s.say("tt_still_asking", remember=False)
 
 
-def _record(s: Asked, intent: str, found: dict[str, Any], **numbers: Any) -> None:
+def _record(s: Speaker, intent: str, found: dict[str, Any], **numbers: Any) -> None:
     """Log the figures an answer is phrased from (event ``question``)."""
     leaf = found.get("leaf")
     s.emit("question", {"intent": intent, "slots": {"things": found.get("things", []),
