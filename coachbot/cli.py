@@ -279,8 +279,14 @@ def _bench(args: argparse.Namespace) -> int:
     from coachbot import progress
     from coachbot.bench import run_benchmark
 
+    after = None
+    if args.plot:
+        from coachbot.figures.command import check_plot, plot
+
+        check_plot("bench", args.name)
+        after = lambda result: plot("bench", args.name, result, to_stderr=args.json)  # noqa: E731
     with progress.task(f"bench {args.name}"):  # a spinner and the elapsed time (terminal only)
-        return run_benchmark(args.name, json_output=args.json, quick=args.quick)
+        return run_benchmark(args.name, json_output=args.json, quick=args.quick, after=after)
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -292,6 +298,10 @@ def _study(args: argparse.Namespace) -> int:
     if args.logs is not None and args.name not in WRITES_LOGS:
         raise CoachbotError(f"--logs: the {args.name} study writes no session logs (only "
                             f"{' and '.join(sorted(WRITES_LOGS))} do)")
+    if args.plot:
+        from coachbot.figures.command import check_plot
+
+        check_plot("study", args.name)
     _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
     try:
@@ -310,6 +320,10 @@ def _study(args: argparse.Namespace) -> int:
         _print_json(result)
     else:
         print_rows(f"coachbot study {args.name}", result)
+    if args.plot:
+        from coachbot.figures.command import plot
+
+        plot("study", args.name, result, to_stderr=args.json)
     return 1 if result.get("ok") is False else 0
 
 
@@ -336,7 +350,18 @@ def _eval_parsec(args: argparse.Namespace) -> int:
     from coachbot.paths import shipped
 
     args.explanations = str(shipped(args.explanations))
-    return eval_command(args)
+    after = None
+    if getattr(args, "plot", False):
+        from coachbot.figures.command import plot
+
+        after = lambda result: plot("eval", "parsec", result, to_stderr=args.json)  # noqa: E731
+    return eval_command(args, after=after)
+
+
+def _figures(args: argparse.Namespace) -> int:
+    from coachbot.figures.command import figures_command
+
+    return figures_command(args)
 
 
 def _scenarios(args: argparse.Namespace) -> int:
@@ -529,6 +554,7 @@ CSV_HELP = "print CSV on stdout instead of tables: the rows of --json's object, 
 QUIET_HELP = "no progress bar (there is none anyway with --json, or when stderr is not a terminal)"
 CLUSTER_HELP = ("run the tasks on the Dask scheduler at tcp://HOST:PORT, see docs/scale.md (default: "
                 "$COACHBOT_CLUSTER, else local processes)")
+PLOT_HELP = "also draw the thesis's figure from this run in the terminal (plotext; on stderr with --json)"
 SHARED_FS_HELP = "with --cluster: the workers see this machine's files at the same absolute paths (--logs, LOG...)"
 
 
@@ -588,6 +614,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help=JSON_HELP)
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
     bench.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    bench.add_argument("--plot", action="store_true", help=PLOT_HELP + " (spear, spear-reward, mars)")
     bench.set_defaults(func=_bench)
 
     from coachbot.studies import STUDIES
@@ -610,7 +637,23 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
     st.add_argument("--json", action="store_true", help=JSON_HELP)
     st.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    st.add_argument("--plot", action="store_true", help=PLOT_HELP + " (rare, voi-timing, hmars, spear-scenarios)")
     st.set_defaults(func=_study)
+
+    fig = command("figures", "the thesis's figures as SVGs, computed by the benchmarks and studies in this run",
+                  "coachbot figures --quick --out figures/",
+                  "coachbot figures --quick --json > figures.json",
+                  "coachbot figures --only fig-4.5,table-6.1 --workers 2")
+    fig.add_argument("--quick", action="store_true", help="small sizes and few participants (well under a minute)")
+    fig.add_argument("--out", default="figures", help="folder for the SVGs, one <id>.svg per figure")
+    fig.add_argument("--only", default=None, help="comma-separated figure ids (default: all six: fig-3.11, fig-3.12, "
+                     "rare-3.1.5, fig-4.5, fig-5.6, table-6.1)")
+    fig.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    fig.add_argument("--seed", type=_seed, default=0, help="random seed of the studies behind the figures")
+    fig.add_argument("--json", action="store_true", help="print one JSON object: each figure's id, title, path, "
+                     "thesis reference, caption and the data behind it")
+    fig.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    fig.set_defaults(func=_figures)
 
     ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
                  'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
@@ -654,6 +697,7 @@ def build_parser() -> argparse.ArgumentParser:
     evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
                      "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
     _trial_options(evp, "trials per explanation and method")
+    evp.add_argument("--plot", action="store_true", help=PLOT_HELP + " (Fig. 4.5)")
     evp.set_defaults(func=_eval_parsec)
 
     sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",

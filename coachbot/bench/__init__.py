@@ -27,13 +27,16 @@ BENCHMARKS: dict[str, tuple[str, str]] = {
 }
 
 
-def run_benchmark(name: str, *, json_output: bool = False, quick: bool = False) -> int:
-    """Run a benchmark by name and print its table (rich) or one JSON object."""
+def run_benchmark(name: str, *, json_output: bool = False, quick: bool = False, after=None) -> int:
+    """Run a benchmark by name and print its table (rich) or one JSON object; then ``after(result)`` if given
+    (``--plot`` draws the benchmark's figure from the same result)."""
     entry, _ = BENCHMARKS[name]
     module, _, func = entry.partition(":")
     result = getattr(importlib.import_module(module), func)(quick=quick)
     if json_output:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
-        return 0
-    print_rows(f"coachbot bench {name}", result)
+    else:
+        print_rows(f"coachbot bench {name}", result)
+    if after is not None:
+        after(result)
     return 0

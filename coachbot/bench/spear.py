@@ -272,6 +272,11 @@ def _qm_order(inst: Instance, full: PredicateSet) -> list[int]:
 def run(*, quick: bool = False) -> dict[str, Any]:
     """Run (a), (b) and (c); ``quick`` is a smoke test (one 25x25 map, 100 and 1,000 predicates, QM at 6
     and 8, 5 reward episodes per variant)."""
+    return run_parts(quick=quick, reward=True)
+
+
+def run_parts(*, quick: bool = False, reward: bool = True) -> dict[str, Any]:
+    """:func:`run`; without ``reward``, parts (a) and (b) only (``coachbot figures``' Fig. 3.12)."""
     from coachbot.bench.spear_reward import NOTES as reward_notes
     from coachbot.bench.spear_reward import rows as reward_rows
 
@@ -290,7 +295,8 @@ def run(*, quick: bool = False) -> dict[str, Any]:
         found.append(stress[0].pop("_note"))
         rows += stress
     rows += qm_rows(bases, repeats, bound, found, qm_size)
-    rows += reward_rows(quick=quick)
+    if reward:
+        rows += reward_rows(quick=quick)
     notes = found + [
         "(a) seconds = median wall time of the whole call; spear-ip build_seconds/solve_seconds are its parts.",
         "(a) S-bar: fire cells + the cells of their regions, minus the optimal path (fire-regions); plus the "
@@ -302,7 +308,7 @@ def run(*, quick: bool = False) -> dict[str, Any]:
         f"(b) spear-ip seconds include building the composites (power set of the base predicates); "
         f"quine-mccluskey = sympy SOPform with don't-cares, in a worker process, bound {bound:g} s; "
         "ratio = QM seconds / SPEAR-IP seconds, same run.",
-        *reward_notes,
+        *(reward_notes if reward else []),
     ]
     return {"benchmark": "spear", "settings": {"L": L, "repeats": repeats, "seed": SEED, "quick": quick},
             "rows": _ordered(rows), "notes": notes}

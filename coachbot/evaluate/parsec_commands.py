@@ -227,8 +227,8 @@ def _goals(table: list[dict]) -> list[dict]:
     return out
 
 
-def eval_command(args) -> int:
-    """``coachbot eval parsec --explanations FILE [--json]``."""
+def eval_command(args, after=None) -> int:
+    """``coachbot eval parsec --explanations FILE [--json]``; then ``after(result)`` if given (``--plot``)."""
     if not getattr(args, "explanations", None):
         raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
     trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
@@ -237,6 +237,8 @@ def eval_command(args) -> int:
     result = evaluate_file(args.explanations, trials=trials, seed=seed, ties=ties)
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+        if after is not None:
+            after(result)
         return 0
     from coachbot.tables import print_rows  # noqa: PLC0415
 
@@ -247,4 +249,6 @@ def eval_command(args) -> int:
         notes.insert(0, "WordNet unavailable: exact matches only")
     print_rows(f"coachbot eval parsec · {args.explanations}",
                {"rows": result["rows"], "settings": {"trials": trials, "seed": seed, "ties": ties}, "notes": notes})
+    if after is not None:
+        after(result)
     return 0
