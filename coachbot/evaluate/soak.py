@@ -206,5 +206,7 @@ def soak(args) -> dict[str, Any]:
                   f"warnings: {sum(len(r['warnings']) for r in results)}" + ("" if not warned else
                                                                            " (distinct: " + "; ".join(warned) + ")"),
                   f"current RSS of the worst worker from 25% to 100% of the sessions: {growth:+.1f} MB "
-                  "(peak RSS is a high-water mark: flat rows mean no growth)"],
+                  "(peak RSS is a high-water mark: flat rows mean no growth)",
+                  "Inputs of the participant model: none is used; the turns are random (a stress test), and "
+                  "nothing here is a result to compare with the thesis."],
     }

@@ -8,7 +8,8 @@
 - :mod:`~coachbot.mind.hmm`: the RARE-HMM family with pomegranate ``DenseHMM`` and a brute-force check.
 - :mod:`~coachbot.mind.pruned`: the top-k beam belief for many factors.
 - :mod:`~coachbot.mind.grid_policies`: Boltzmann policies of every hypothesis on a gridworld.
-- :mod:`~coachbot.mind.intervention`: the RARE-POMDP decision and Algorithm 1's correction.
+- :mod:`~coachbot.mind.intervention`: the intervention decision (a one-step rule standing in for the thesis's
+  RARE-POMDP; no POMDP is solved) and Algorithm 1's correction (line 24 corrected).
 
 Pure: numpy and :mod:`coachbot.planning` only; pomegranate (torch) is imported inside the
 functions that use it.

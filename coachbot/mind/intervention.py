@@ -1,4 +1,9 @@
-"""RARE-POMDP's social action: interrupt with a correction, or let the player go on.
+"""RARE's social action: interrupt with a correction, or let the player go on (a one-step rule).
+
+The thesis frames this as the decision of a RARE-POMDP. No POMDP is solved here: :func:`decide` is a
+one-step (myopic) rule that compares the expected benefit of one correction *now* with the cost of
+interrupting, under the current belief; it does not plan over future beliefs, later corrections or
+the information a warning would reveal.
 
 The coach's state is the world plus the player's comprehension C, of which it holds a belief b.
 Its communicative action sets one comprehension feature (tells the player one factor). Following
@@ -51,6 +56,9 @@ class Correction:
 def best_correction(posterior: np.ndarray, real: list[int], values: ValueFn) -> Correction:
     """Algorithm 1: the single factor whose addition to the most likely comprehension helps most.
 
+    This keeps the best candidate, correcting the inverted assignment of Algorithm 1's line 24
+    (see the comment in the body and docs/rare.md).
+
     Ties go to the factor the belief thinks most likely missing, then to the lower index. When h*
     already knows every real factor, the candidates are the real factors it is most likely to
     lack under the whole belief (the player does something only a missing factor explains).
@@ -75,6 +83,12 @@ def best_correction(posterior: np.ndarray, real: list[int], values: ValueFn) -> 
     corrected = np.array([h_star | (1 << i) for i in cands])
     v = values(corrected)
     scores = {i: float(x) for i, x in zip(cands, v)}
+    # A correction of the thesis's Algorithm 1, line 24. As printed, it reads
+    #     if r_c > r_pi then r_c <- r_pi, pi_c <- pi
+    # which assigns the wrong way round: the best return so far (r_pi) never rises, so every
+    # candidate that beats the human's own return replaces pi_c and the *last* such candidate wins,
+    # not the best. The intended update is r_pi <- r_c, pi_c <- pi, i.e. the arg max below
+    # (docs/rare.md, "Algorithm 1, line 24").
     best = max(cands, key=lambda i: (round(scores[i], 9), p_missing[i], -i))
     return Correction(best, h_star, v_est, scores[best], scores)
 
@@ -110,7 +124,7 @@ class Intervention:
 
 def decide(posterior: np.ndarray, real: list[int], values: ValueFn, go_on: ValueFn, cost: float,
            *, min_mass: float = 1e-9) -> Intervention:
-    """Decide whether to interrupt (see the module docstring).
+    """Decide whether to interrupt, by a one-step rule (no POMDP is solved; see the module docstring).
 
     Args:
         posterior: Belief over all hypotheses (bit masks index it).

@@ -92,6 +92,9 @@ def voi_timing(args) -> dict:
     return {"study": "voi-timing", "rows": rows,
             "notes": ["21-turn treasure-hunt playthroughs following every suggestion; thesis (6.4.3): always 21, "
                       "every 4 turns 5, VOI 5 justifications.",
+                      "Inputs of the participant model: the participant follows every suggestion (no compliance "
+                      "model), so the counts follow from the coach's VOI threshold and cost in domains/treasure; "
+                      "Table 6.1's usefulness ratings (experts, 1-5) are not simulated.",
                       "the same seeds for every strategy, so each strategy sees the same playthroughs."]}
 
 
@@ -133,6 +136,8 @@ def map_reader(args) -> dict:
                      "same_as_mars": round(sum(r["same"] for r in rs) / max(1, sum(r["turns"] for r in rs)), 3)})
     return {"study": "map-reader", "rows": rows,
             "notes": [f"tick-only games on {', '.join(MAP_READER_FIELDS)}, {n} seeds each, both players on the same seeds.",
+                      "Inputs of the participant model: the map reader's rule (coachbot.search.alternatives."
+                      "map_step) and a MARS follower who takes every suggestion; neither is fitted to people.",
                       "same_as_mars: the share of turns whose action was the (hidden, in heatmap) MARS suggestion's."]}
 
 
@@ -212,6 +217,10 @@ def justification(args) -> dict:
     return {"study": "justification", "rows": rows,
             "notes": ["simulated participants: model and parameters in domains/participants_search.toml "
                       "(docs/search.md); seconds per move are the model's, not measured.",
+                      "Inputs of the participant model: compliance, trust and seconds per move come from "
+                      "domains/participants_search.toml, whose parameters were chosen so that the order of the "
+                      "conditions matches the thesis's Table 6.3 (policy > environment > none): that order is an "
+                      "input of this study, not a finding of it.",
                       "compliance during justification: moves right after a justification ('none': after the "
                       "turns VOI would have justified).",
                       "compliance is observed: the move typed is the one recommended (as `coachbot eval` counts it "
@@ -265,6 +274,8 @@ def hmars(args) -> dict:
     return {"study": "hmars", "rows": rows,
             "notes": [f"{steps} human steps per run, 4 drones at 3 squares per step, targets at 1% density, "
                       "sensor 5% false positives / 5% false negatives; a fully compliant simulated human.",
+                      "Inputs of the participant model: the simulated human follows every recommendation; the "
+                      "planners are ranked under that assumption.",
                       "every method plays the same tasks (map, targets, sensor noise per square and visit); "
                       "vs_flat = wins/ties/losses against flat MARS task by task.",
                       f"flat MARS is not run above {FLAT_MAX_STATES} states here (see `coachbot bench mars`); "

@@ -97,5 +97,6 @@ def study(args) -> dict:
                       f"ones {episodes} times (seeds {args.seed * 10_000} on), the same seeds in every condition.",
                       "success: navigation reaches a goal, fire rescue reaches the victims, cleaning clears the "
                       "table (always, so its reward says whether it kept what isn't trash).",
-                      "the simulated agent believes every update exactly and re-plans optimally, and the coach tracks "
-                      "its belief exactly (its prior is in the domain file): these assumptions decide the numbers."]}
+                      "Inputs of the participant model: the simulated agent believes every update exactly and re-plans "
+                      "optimally, and the coach tracks its belief exactly (its prior is in the domain file): these "
+                      "assumptions decide the numbers."]}

@@ -75,7 +75,8 @@ class BeliefParams:
 
 @dataclass(frozen=True)
 class Costs:
-    """RARE-POMDP costs: of interrupting, and of the task failing (Sudoku) / nothing (grids)."""
+    """The one-step intervention rule's costs (the thesis's RARE-POMDP costs): of interrupting, and of the task
+    failing (Sudoku) / nothing (grids)."""
 
     interrupt: float
     failure: float
