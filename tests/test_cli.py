@@ -20,7 +20,8 @@ def run(*args, **kw):
 
 def test_help_imports_no_heavy_package():
     code = ("import sys; from coachbot.cli import build_parser; build_parser().format_help(); "
-            "heavy = [m for m in ('torch', 'pulp', 'nltk', 'pomegranate', 'textual', 'mcap', 'distributed', 'dask') "
+            "heavy = [m for m in ('torch', 'pulp', 'nltk', 'pomegranate', 'textual', 'mcap', 'distributed', 'dask', "
+            "'matplotlib', 'plotext') "
             "if m in sys.modules]; "
             "print(heavy)")
     out = run("-c", code)

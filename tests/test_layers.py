@@ -33,6 +33,7 @@ ALLOWED["session"] = ALLOWED["dialogue"] | {"dialogue", "pool"}
 ALLOWED["evaluate"] = ALLOWED["session"] | {"session"}
 ALLOWED["bench"] = ALLOWED["evaluate"] | {"evaluate"}
 ALLOWED["tui"] = ALLOWED["bench"] | {"bench"}
+ALLOWED["figures"] = ALLOWED["bench"] | {"bench"}  # the thesis's figures: drawn from bench, study and eval results
 for leaf in LEAVES:
     ALLOWED[leaf] = set()
 ALLOWED["errors"] = {"limits"}  # the input-size limits its readers check (limits imports nothing)

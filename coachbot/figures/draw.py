@@ -12,6 +12,8 @@ from typing import Any
 
 #: Reference marks (the thesis's values) are black, so they never read as one of the series.
 REFERENCE_COLOUR = "black"
+#: plotext markers, one per series (the terminal chart has no colours).
+MARKERS = ("█", "▒", "░", "#", "@", "%", "+", "*")
 
 
 def _errors(errors: list | None, n: int):
@@ -74,6 +76,11 @@ def write_svg(spec: dict[str, Any], path: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "coachbot"}):  # text stays text
+        return _write_svg(plt, spec, Path(path))
+
+
+def _write_svg(plt, spec: dict[str, Any], out: Path) -> Path:
     panels = spec["panels"]
     n = len(panels)
     cols = min(n, 3)
@@ -95,7 +102,6 @@ def write_svg(spec: dict[str, Any], path: str | Path) -> Path:
     fig.suptitle(spec["title"], fontsize=11)
     fig.text(0.01, 0.005, "\n".join(textwrap.wrap(spec["caption"], 60 * cols + 40)), fontsize=7, va="bottom")
     fig.tight_layout(rect=(0, 1.3 / (4.6 * rows + 1.4), 1, 0.96))
-    out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, format="svg", metadata={"Date": None})  # no date: the same run writes the same file
     plt.close(fig)
@@ -106,21 +112,21 @@ def terminal(spec: dict[str, Any], *, width: int | None = None, height: int = 22
     """The figure drawn in text with plotext (one chart per panel), with the caption; returned, not printed."""
     import plotext as plt
 
-    out = []
+    out = [spec["title"]]
     for panel in spec["panels"]:
         plt.clear_figure()
-        plt.theme("clear")
+        plt.theme("clear")  # no colours: each series has its own marker, so the chart reads in any terminal
         plt.plotsize(width or 100, height)
         if panel["kind"] == "bars":
             labels = [s["label"] for s in panel["series"]]
             values = [[0.0 if v is None else float(v) for v in s["values"]] for s in panel["series"]]
             groups = [g[:18] for g in panel["groups"]]
-            plt.multiple_bar(groups, values, labels=labels)
+            plt.multiple_bar(groups, values, labels=labels, marker=[MARKERS[i % len(MARKERS)] for i in range(len(labels))])
         else:
-            for s in panel["series"]:
+            for i, s in enumerate(panel["series"]):
                 if s["x"]:
                     xs = list(s["x"])
-                    plt.plot(xs, [float(y) for y in s["y"]], label=s["label"], marker="dot")
+                    plt.plot(xs, [float(y) for y in s["y"]], label=s["label"], marker=MARKERS[i % len(MARKERS)])
             for ref in panel.get("references", []):
                 if "vline" in ref:
                     plt.vline(ref["vline"])
@@ -128,10 +134,10 @@ def terminal(spec: dict[str, Any], *, width: int | None = None, height: int = 22
                 plt.xscale("log")
             if panel.get("yscale") == "log":
                 plt.yscale("log")
-        plt.title(f"{spec['title']} — {panel['title']}")
-        plt.xlabel(panel["xlabel"])
-        plt.ylabel(panel["ylabel"])
-        out.append(plt.build())
+        out.append(f"  {panel['title']}")
+        out.append(plt.uncolorize(plt.build()))
+        out.append(f"x: {panel['xlabel']}{' (log scale)' if panel.get('xscale') == 'log' else ''}; "
+                   f"y: {panel['ylabel']}{' (log scale)' if panel.get('yscale') == 'log' else ''}")
         refs = [r["label"] for r in panel.get("references", [])]
         if refs:
             out.append("reference marks: " + "; ".join(refs))
