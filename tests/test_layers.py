@@ -33,7 +33,9 @@ ALLOWED["session"] = ALLOWED["dialogue"] | {"dialogue", "pool"}
 ALLOWED["evaluate"] = ALLOWED["session"] | {"session"}
 ALLOWED["bench"] = ALLOWED["evaluate"] | {"evaluate"}
 ALLOWED["tui"] = ALLOWED["bench"] | {"bench"}
-ALLOWED["figures"] = ALLOWED["bench"] | {"bench"}  # the thesis's figures: drawn from bench, study and eval results
+# The thesis's figures: drawn from bench, study and eval results; the studies are found through their
+# registry (studies.py: string entry points, imports nothing), so a study that moves needs no change here.
+ALLOWED["figures"] = ALLOWED["bench"] | {"bench", "studies"}
 for leaf in LEAVES:
     ALLOWED[leaf] = set()
 ALLOWED["errors"] = {"limits"}  # the input-size limits its readers check (limits imports nothing)

@@ -130,7 +130,8 @@ def study(args) -> dict:
             f"{participants} simulated participants, each playing the same board with the same missing factor "
             "in all three conditions (paired); players lacking each factor: "
             + ", ".join(f"{k} {v['players']}" for k, v in sorted(by_lack.items())),
-            f"Inputs of the participant model: the compliance model (assumed, {compliance_path().name}): heed {model.heed_control:g} without a reason, "
+            f"Inputs of the participant model: the compliance model (assumed, {compliance_path().name}): "
+            f"heed {model.heed_control:g} without a reason, "
             f"{model.heed_justification:g} with one; learn the missing rule {model.learn_control:g} / "
             f"{model.learn_justification:g}",
             "The direction of the result (fewer terminations with justification than with control or no "
