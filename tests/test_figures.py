@@ -134,3 +134,13 @@ def test_plot_is_refused_up_front_where_there_is_no_figure(capsys):
 def test_figures_refuses_unknown_ids(capsys, tmp_path):
     assert main(["figures", "--only", "fig-9.9", "--out", str(tmp_path)]) == 2
     assert "unknown figure" in capsys.readouterr().err
+
+
+def test_fig_3_11_from_the_study_scenarios_names_their_own_model():
+    from coachbot.figures.charts import SCENARIO_INPUTS, fig_3_11
+
+    rows = [{"scenario": "navigation", "domain": "red_cells", "dynamics": "deterministic", "style": style,
+             "episodes": 1, "reward_before": 37.0, "reward_after": 77.0} for style in ("coach (C3)", "raw (C1)")]
+    spec = fig_3_11({"rows": rows})
+    assert SCENARIO_INPUTS in spec["caption"] and "evacuee" not in spec["caption"]
+    assert [s["values"] for s in spec["panels"][0]["series"]] == [[37.0], [77.0], [77.0]]

@@ -83,10 +83,17 @@ def _number(fig_id: str) -> str:
     return {"fig": f"Fig. {num}", "table": f"Table {num}", "rare": num}[kind]
 
 
-def _spec(fig_id: str, title: str, panels: list[dict], data: list[dict], caption: str) -> dict[str, Any]:
+def _spec(fig_id: str, title: str, panels: list[dict], data: list[dict], caption: str,
+          inputs: str | None = None) -> dict[str, Any]:
+    inputs = inputs or INPUTS[fig_id]
     return {"id": fig_id, "number": _number(fig_id), "title": f"{_number(fig_id)}: {title}", "panels": panels,
-            "thesis": THESIS[fig_id], "inputs": INPUTS[fig_id], "caption": f"{caption} {INPUTS[fig_id]}",
-            "data": data}
+            "thesis": THESIS[fig_id], "inputs": inputs, "caption": f"{caption} {inputs}", "data": data}
+
+
+#: Fig. 3.11 drawn from ``study spear-scenarios`` (navigation, fire rescue, cleaning) instead of evacuation.
+SCENARIO_INPUTS = ("Inputs of the participant model: the simulated agent believes every update exactly and re-plans "
+                   "optimally, and the coach tracks its belief exactly (its prior is in the domain file). These "
+                   "assumptions decide the rewards after an update.")
 
 
 def _num(v: Any) -> float | None:
@@ -109,6 +116,7 @@ def fig_3_11(result: dict) -> dict[str, Any]:
     else:
         key = lambda r: f"{r['scenario']}/{r['domain']} {_short_variant(r['dynamics'])}"  # noqa: E731
         where = "the study scenarios (study spear-scenarios)"
+    evacuation = bool(rows) and "variant" in rows[0]
     groups = list(dict.fromkeys(key(r) for r in rows))
     styles = list(dict.fromkeys(r["style"] for r in rows))
     first = {g: next(r for r in rows if key(r) == g) for g in groups}
@@ -123,12 +131,14 @@ def fig_3_11(result: dict) -> dict[str, Any]:
         series.append({"label": "evacuee that knows every exit and fire", "values":
                        [first[g]["reward_informed"] for g in groups], "errors": None})
     n = rows[0]["episodes"] if rows else 0
-    panel = {"kind": "bars", "title": f"mean episodic reward, {n} episodes a group, +-1 sd", "groups": groups,
-             "series": series, "xlabel": "map and dynamics", "ylabel": "episodic reward (points: +100 exit, "
-             "-100 fire, -1 a step)", "xscale": "linear", "yscale": "linear", "references": []}
+    unit = "points: +100 exit, -100 fire, -1 a step" if evacuation else "points, the domain file's rewards"
+    panel = {"kind": "bars", "title": f"mean episodic reward, {n} episode(s) a group" + (", +-1 sd" if evacuation else ""),
+             "groups": groups, "series": series, "xlabel": "map and dynamics" if evacuation else "task and dynamics",
+             "ylabel": f"episodic reward ({unit})", "xscale": "linear", "yscale": "linear", "references": []}
     caption = (f"Mean episodic reward with the coach silent and after its SPEAR updates in each style, on {where}; "
                "error bars one standard deviation where the run gives it. The thesis's Fig. 3.11 states no values.")
-    return _spec("fig-3.11", "reward before and after SPEAR updates, per update style", [panel], rows, caption)
+    return _spec("fig-3.11", "reward before and after SPEAR updates, per update style", [panel], rows, caption,
+                 None if evacuation else SCENARIO_INPUTS)
 
 
 # --------------------------------------------------------------------------- Fig. 3.12
