@@ -14,7 +14,7 @@ import pytest
 
 from coachbot.cli import main
 from coachbot.evaluate.report import svg_report, world_grid
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.session.driver import SessionRunner
 from coachbot.session.turns import UserTurn
 
@@ -58,7 +58,7 @@ def report(logs, tmp_path_factory) -> tuple[Path, Path, dict]:
 
 @pytest.mark.parametrize("scenario, domain", [("navigation", "red_cells"), ("fire-rescue", "three_floors")])
 def test_grid_scenarios_without_passable_get_their_map(scenario, domain):
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     text = SCENARIOS[scenario].domain_files()[domain].read_text(encoding="utf-8")
     grid = world_grid(scenario, text)
