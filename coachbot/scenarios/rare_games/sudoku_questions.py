@@ -9,7 +9,7 @@ colours that keep the board finishable there. ``why_didnt_you`` contrasts a name
 explains the last silence with the decision's numbers.
 
 "When do you ...?" / "what do you do when ...?" are answered with the coach's own intervention
-rule (RARE-POMDP: interrupt when a staged block dooms the board and the expected gain beats the
+rule (a one-step rule in place of the RARE-POMDP: interrupt when a staged block dooms the board and the expected gain beats the
 cost of interrupting) and its counts so far. A SPEAR-IP region of states does not apply here:
 the states are whole boards, and no predicate vocabulary over boards is a shorter description
 than the rule itself. Every sentence comes from ``dialogues/sudoku.toml``; every answer with

@@ -3,7 +3,7 @@
 An agent walks a gridworld with a +10 and a +100 reward. Either a simulated agent that lacks a
 factor walks (``tick`` turns), or you move it with typed directions (the first one takes over).
 After every move the coach updates its belief over the 2^n comprehension hypotheses and decides,
-with Algorithm 1 and the RARE-POMDP's cost of interrupting, whether to tell the agent about a
+with Algorithm 1 and a one-step rule on the cost of interrupting (no POMDP is solved), whether to tell the agent about a
 reward it seems to be missing. Conditions as in the Sudoku: ``justification`` (default),
 ``control`` (says the route is poor, not why) and ``none``. In the two control conditions every
 question about the coach's reasons (why, why not, what if, when do you, what do you do when,
