@@ -219,10 +219,12 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
     assert 0 < report.compared < len(runner.events)
 
 
-def test_registry_lists_the_session_conditions():
-    from coachbot.scenarios.evacuation.session import CONDITIONS
+def test_the_session_takes_its_conditions_from_the_registry():
+    from coachbot.scenarios.evacuation.session import EvacuationSession
 
-    assert SCENARIOS["evacuation"].conditions == CONDITIONS
+    assert EvacuationSession.conditions() == SCENARIOS["evacuation"].conditions
+    with pytest.raises(CoachbotError, match="expected one of coach, baseline"):
+        open_scenario("evacuation", seed=0, condition="loud")
 
 
 def test_once_over_the_silent_condition_does_not_offer_why():

@@ -11,8 +11,7 @@ import re
 import pytest
 
 from coachbot.registry import open_scenario
-from coachbot.scenarios.evacuation.session import CONDITIONS as EVACUATION_CONDITIONS
-from coachbot.scenarios.reward_tasks.session import CONDITIONS as SPEAR_CONDITIONS
+from coachbot.registry import SCENARIOS
 from coachbot.session.turns import UserTurn
 
 FAMILY = ("evacuation", "evacuation:office_stochastic", "navigation", "fire-rescue", "cleaning")
@@ -24,7 +23,7 @@ CONTRAST = {"evacuation": "why not the back door?", "evacuation:office_stochasti
 
 
 def _conditions(target: str) -> tuple[str, ...]:
-    return EVACUATION_CONDITIONS if target.startswith("evacuation") else SPEAR_CONDITIONS
+    return SCENARIOS[target.split(":")[0]].conditions
 
 
 def _run(target: str, *, seed: int = 0, condition: str = "coach", ticks: int = 2, says=()):

@@ -3,8 +3,9 @@ intents every scenario answers the same way, and the log's metadata built from t
 
 :class:`Conversation` sits on :class:`~coachbot.session.stream.EventStream` (the turn counter, the
 output buffer, ``step``). A scenario's session calls ``super().__init__(domain, seed=, condition=,
-conditions=, templates=)`` first, then spawns its own random streams, one of which it keeps as
-``_rng_talk`` (the varied lines draw on it and on nothing else).
+templates=)`` first (the condition is checked against the scenario's registry entry), then spawns
+its own random streams, one of which it keeps as ``_rng_talk`` (the varied lines draw on it and on
+nothing else).
 
 Shared intents (:meth:`Conversation._common`): "why?" and "where are you?" go to the scenario's
 ``why`` and ``where``; "repeat" says the last line again; "help" says the scenario's
@@ -25,6 +26,8 @@ import numpy as np
 
 from coachbot import __version__
 from coachbot.dialogue.templates import Templates, Utterance
+from coachbot.errors import CoachbotError
+from coachbot.registry import SCENARIOS
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
 
@@ -47,15 +50,19 @@ class Conversation(EventStream):
     warm_modules: tuple[str, ...] = ()
     _rng_talk: np.random.Generator
 
-    def __init__(self, domain: Any, *, seed: int, condition: str, conditions: tuple[str, ...],
-                 templates: Templates) -> None:
+    def __init__(self, domain: Any, *, seed: int, condition: str, templates: Templates) -> None:
         super().__init__()  # the turn counter, output buffer and turn manager
-        self._check_condition(condition, conditions)
+        self._check_condition(condition, self.conditions())
         self.domain = domain
         self.seed = int(seed)
         self.condition = condition
         self.templates = templates
         self.last_line: str | None = None
+
+    @classmethod
+    def conditions(cls) -> tuple[str, ...]:
+        """The conditions this scenario accepts, the default first (its registry entry's)."""
+        return SCENARIOS[cls.scenario].conditions
 
     # ----------------------------------------------------------------- the log
     @property
@@ -78,6 +85,14 @@ class Conversation(EventStream):
 
     def attachments(self) -> dict[str, bytes]:
         return {"domain.toml": (self.domain.source + self.source_appendix()).encode("utf-8")}
+
+    def _begin(self, **extra: Any) -> None:
+        """Mark the session started and emit ``session_started`` (raises if it already was)."""
+        if self._started:
+            raise CoachbotError("session already started")
+        self._started = True
+        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain_name, "seed": self.seed,
+                                       "condition": self.condition, **extra})
 
     # ----------------------------------------------------------------- saying things
     def emit(self, kind: str, data: dict[str, Any]) -> None:

@@ -14,7 +14,6 @@ import numpy as np
 
 from coachbot.scenarios.evacuation.coach import STYLES, Decision, decide, utterance
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
-from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import building_predicates, exit_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.scenarios import answers
@@ -32,7 +31,6 @@ from coachbot.sim.evacuation.world import Belief, EvacuationWorld
 #: How the coach speaks: ``coach`` a relaxed cover in natural words (C3, the default); ``baseline``
 #: the same cover in the thesis's template ("There's a bad reward in ..."); ``exact`` an exact cover
 #: (C2); ``raw`` the states themselves (C1); ``silent`` never interrupts (the no-update baseline).
-CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
 #: Largest intersection of base predicates offered to SPEAR-IP ("the north half of the kitchen").
 COMPOSITE_SIZE = 2
 
@@ -60,7 +58,7 @@ class EvacuationSession(Conversation):
     capability = "evacuation"
 
     def __init__(self, building: Building, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        super().__init__(building, seed=seed, condition=condition, conditions=CONDITIONS,
+        super().__init__(building, seed=seed, condition=condition,
                          templates=templates or load_templates("common", "spear", "evacuation"))
         self.building = building
         self.world = EvacuationWorld(building)
@@ -85,11 +83,7 @@ class EvacuationSession(Conversation):
 
     def start(self) -> list[Event]:
         """Begin the session: exploration, the coach's first estimate and decision."""
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
-        self._emit("session_started", {"scenario": self.scenario, "domain": self.building.name,
-                                       "seed": self.seed, "condition": self.condition})
+        self._begin()
         self.exploration = explore(self.building, self._rng_explore)
         self.evacuee = initial_state(self.building, self.exploration)
         self.trail = [self.evacuee.position]

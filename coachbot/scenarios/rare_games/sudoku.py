@@ -18,7 +18,6 @@ reasons (why, why not, what if, when do you, what do you think I know) gets "I'm
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -26,18 +25,10 @@ from coachbot.dialogue.moves import (
     SudokuMove,
 )
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.errors import CoachbotError
+from coachbot.scenarios.rare_games.game import RareGame
 from coachbot.scenarios.rare_games.sudoku_coach import SudokuCoach
 from coachbot.scenarios.rare_games.sudoku_talk import SudokuTalk
 from coachbot.session.events import Event
-from coachbot.scenarios.conversation import Conversation
-from coachbot.scenarios.rare_games.words import compliance_appendix
-from coachbot.sim.rare_params import (
-    CONDITIONS,
-    Compliance,
-    load_compliance,
-    simulated_comprehension,
-)
 from coachbot.sim.sudoku.board import SudokuDomain
 from coachbot.sim.sudoku.coach import StagingDecision, SudokuMind
 from coachbot.sim.sudoku.explain import Breakage, explain_failure
@@ -47,8 +38,6 @@ from coachbot.sim.sudoku.rules import EMPTY, Board, cell_of
 from coachbot.sim.sudoku.solver import Solver
 
 #: The first is the default.
-SUDOKU_CONDITIONS = ("justification", "control", "none")
-assert set(SUDOKU_CONDITIONS) == set(CONDITIONS)
 
 
 @dataclass(frozen=True)
@@ -72,24 +61,20 @@ class SudokuView:
     condition: str
 
 
-class SudokuSession(SudokuTalk, SudokuCoach, Conversation):
+class SudokuSession(SudokuTalk, SudokuCoach, RareGame):
     """One colour-Sudoku game with a RARE coach. See the module docstring."""
 
     scenario = "sudoku"
-    capability = "rare"
 
     def __init__(self, domain: SudokuDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        super().__init__(domain, seed=seed, condition=condition, conditions=SUDOKU_CONDITIONS,
+        super().__init__(domain, seed=seed, condition=condition, backend=backend,
                          templates=templates or load_templates("common", "rare", "sudoku"))
-        self.compliance: Compliance = domain.compliance or load_compliance()
         self._rng_player, self._rng_robot, self._rng_talk = np.random.default_rng(self.seed).spawn(3)
         self.solver = Solver()
         self.game = SudokuGame(domain, self.solver)
         self.mind = SudokuMind(domain, self.solver, backend=backend)
-        # Modules a front end may import in the background before the first move needs them.
-        self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
-        self.player = SimulatedPlayer(self._simulated_comprehension(), self.compliance, self._rng_player)
+        self.player = SimulatedPlayer(self.simulated_comprehension(self._rng_player), self.compliance, self._rng_player)
         self.mode = "watch"
         self.excluded: set[int] = set()
         self.pending: StagingDecision | None = None  # a warning about the block now staged
@@ -97,31 +82,18 @@ class SudokuSession(SudokuTalk, SudokuCoach, Conversation):
         self.warning_rule: tuple[int, float] | None = None  # (factor, P(missing)) the warning was about
         self.halt: Breakage | None = None
         self.last_said = "none"  # "warning" or "halt": what "why?" is about
-        self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
         self.decisions = 0  # staged blocks the coach decided about
         self.doomed_seen = 0  # of them, blocks that would have made the board unfinishable
         self.completions = None  # (board, its completions), for "what if" (see sudoku_questions)
-        self.interruptions = 0
         self._ended = False
 
-    def _simulated_comprehension(self) -> int:
-        d = self.domain
-        return simulated_comprehension(d.space, d.factors, d.player, self._rng_player)
-
     # ----------------------------------------------------------------- driver interface
-    def source_appendix(self) -> str:
-        return compliance_appendix(self.domain, self.compliance)
-
     @property
     def finished(self) -> bool:
         return self.game.finished
 
     def start(self) -> list[Event]:
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
-        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
-                                       "condition": self.condition, "mode": self.mode})
+        self._begin(mode=self.mode)
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.player.comprehension))})
         self.say(self.key_for("intro_watch"), board=self.domain.name)
         self._emit_belief()

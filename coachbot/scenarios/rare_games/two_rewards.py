@@ -17,45 +17,34 @@ from typing import Any
 import numpy as np
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.grid import ACTION_NAMES
 from coachbot.planning.rollout import step as mdp_step
-from coachbot.scenarios.conversation import Conversation
+from coachbot.scenarios.rare_games.game import RareGame
 from coachbot.scenarios.rare_games.two_rewards_talk import TwoRewardsTalk
 from coachbot.session.events import Event
-from coachbot.scenarios.rare_games.words import compliance_appendix, phrase
+from coachbot.scenarios.rare_games.words import phrase
 from coachbot.sim.gridworld.coach import GridDecision, GridMind
 from coachbot.sim.gridworld.domain import Cell, TwoRewardsDomain
-from coachbot.sim.rare_params import (
-    Compliance,
-    load_compliance,
-    simulated_comprehension,
-)
 
-GRID_CONDITIONS = ("justification", "control", "none")
 _REVERSE = {"north": "south", "south": "north", "east": "west", "west": "east", "stay": "stay"}
 
 
-class TwoRewardsSession(TwoRewardsTalk, Conversation):
+class TwoRewardsSession(TwoRewardsTalk, RareGame):
     """One two-rewards episode with a RARE coach. See the module docstring."""
 
     scenario = "two-rewards"
-    capability = "rare"
 
     def __init__(self, domain: TwoRewardsDomain, *, seed: int, condition: str = "justification",
                  templates: Templates | None = None, backend: str = "pomegranate"):
-        super().__init__(domain, seed=seed, condition=condition, conditions=GRID_CONDITIONS,
-                         templates=templates or load_templates("common", "rare"))
-        self.compliance: Compliance = domain.compliance or load_compliance()
+        super().__init__(domain, seed=seed, condition=condition, templates=templates or load_templates("common", "rare"),
+                         backend=backend)
         # The fourth generator samples "what if" rollouts on a slippery grid, so questions never
         # change what the agent or the world do next.
         self._rng_agent, self._rng_world, self._rng_talk, self.rng_questions = np.random.default_rng(self.seed).spawn(4)
         self.mind = GridMind(domain, backend=backend)
-        # Modules a front end may import in the background before the first move needs them.
-        self.warm_modules: tuple[str, ...] = ("pomegranate.hmm",) if backend == "pomegranate" else ()
         self.grid = self.mind.grid
-        self.comprehension = self._simulated_comprehension()
+        self.comprehension = self.simulated_comprehension(self._rng_agent)
         self.mode = "watch"
         self.position: Cell = domain.start
         self.trail: list[Cell] = [domain.start]
@@ -65,30 +54,17 @@ class TwoRewardsSession(TwoRewardsTalk, Conversation):
         self.told: set[int] = set()
         self.pending: GridDecision | None = None
         self.last_warning: GridDecision | None = None
-        self.last_decision: dict[str, Any] | None = None  # the last speak-or-not decision, for "why (not)?"
         self._predicates: PredicateSet | None = None
         self.last_action: str | None = None
         self.prompted = False  # "it's your move" said since the last move (said once per wait)
-        self.interruptions = 0
-
-    def _simulated_comprehension(self) -> int:
-        d = self.domain
-        return simulated_comprehension(d.space, d.factors, d.player, self._rng_agent)
 
     # ----------------------------------------------------------------- driver interface
-    def source_appendix(self) -> str:
-        return compliance_appendix(self.domain, self.compliance)
-
     @property
     def finished(self) -> bool:
         return self.outcome is not None
 
     def start(self) -> list[Event]:
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
-        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
-                                       "condition": self.condition, "mode": self.mode})
+        self._begin(mode=self.mode)
         self._emit("observation", {"what": "simulated_player", "knows": list(self.domain.space.ids(self.comprehension))})
         self.say(self.key_for("grid_intro_watch"), start=self.cell_words(self.position))
         self._emit("comprehension", self.mind.summary())

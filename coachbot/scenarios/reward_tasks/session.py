@@ -32,7 +32,6 @@ import numpy as np
 
 from coachbot.scenarios.reward_tasks.coach import STYLES, SpearDecision, decide
 from coachbot.dialogue.templates import Templates, Utterance, load_templates
-from coachbot.errors import CoachbotError
 from coachbot.explain.describe import update_text
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.rollout import step as mdp_step
@@ -42,7 +41,6 @@ from coachbot.session.events import Event
 from coachbot.scenarios.reward_tasks.questions import QuestionHooks
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 
-CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
 
 
 @dataclass(frozen=True)
@@ -79,7 +77,7 @@ class SpearTaskSession(SpearTaskTalk, QuestionHooks, Conversation):
     raw_unit = "cells"
 
     def __init__(self, domain: Any, *, seed: int, condition: str = "coach", templates: Templates | None = None):
-        super().__init__(domain, seed=seed, condition=condition, conditions=CONDITIONS,
+        super().__init__(domain, seed=seed, condition=condition,
                          templates=templates or load_templates("common", "spear", self.dialogue))
         self.world: BeliefWorld = self.make_world()
         self.predicates: PredicateSet = self.make_predicates()
@@ -180,11 +178,7 @@ class SpearTaskSession(SpearTaskTalk, QuestionHooks, Conversation):
 
     def start(self) -> list[Event]:
         """Begin the session: the agent's prior belief, the coach's first decision."""
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
-        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
-                                       "condition": self.condition})
+        self._begin()
         s = self.start_state()
         prior = self.world.observe(RewardBelief(), s)
         self.agent = Agent(s, prior)

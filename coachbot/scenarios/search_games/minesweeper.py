@@ -17,14 +17,12 @@ from coachbot.search.mars import Recommendation
 from coachbot.scenarios.search_games import map_questions
 from coachbot.scenarios.search_games.session import SearchGameSession, _pct
 
-CONDITIONS = ("combined", "arrow", "heatmap")
 #: How far the hottest square's chance must move (5 points) before the heatmap line is said again.
 MAP_CHANGE = 0.05
 
 
 class MinesweeperSession(SearchGameSession):
     scenario = "minesweeper"
-    CONDITIONS = CONDITIONS
     target_word = "mine"
     targets_word = "mines"
     goal_past = "defused"

@@ -26,7 +26,6 @@ from typing import Any
 import numpy as np
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.errors import CoachbotError
 from coachbot.registry import SCENARIOS
 from coachbot.explain.justify import (
     TYPES,
@@ -85,7 +84,6 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
 
     scenario = "search"
     capability = "voi"
-    CONDITIONS: tuple[str, ...] = ()
     target_word = "target"
     targets_word = "targets"
     goal_past = "searched"
@@ -93,7 +91,7 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
 
     def __init__(self, domain: SearchDomain, *, seed: int, condition: str | None = None,
                  templates: Templates | None = None, timing: str | None = None):
-        super().__init__(domain, seed=seed, condition=condition or self.CONDITIONS[0], conditions=self.CONDITIONS,
+        super().__init__(domain, seed=seed, condition=condition or self.conditions()[0],
                          templates=templates or load_templates("common", "spear", "search"))
         self.parser = questions.parser_for(self.scenario)
         self.goal = domain.planner.goal_action
@@ -147,11 +145,7 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
         return self.outcome is not None
 
     def start(self) -> list[Event]:
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
-        self._emit("session_started", {"scenario": self.scenario, "domain": self.domain.name, "seed": self.seed,
-                                       "condition": self.condition})
+        self._begin()
         self._intro()
         self._emit_pmf()
         rec = self.planner.recommend(self.world)

@@ -8,16 +8,13 @@ chooser of 6.8.1 picks the type.
 
 from __future__ import annotations
 
-from coachbot.explain.justify import TYPES
 from coachbot.search.mars import Recommendation
 from coachbot.scenarios.search_games.session import SearchGameSession, _pct
 
-CONDITIONS = ("auto", *TYPES, "none")
 
 
 class TreasureSession(SearchGameSession):
     scenario = "treasure"
-    CONDITIONS = CONDITIONS
     target_word = "treasure"
     targets_word = "treasures"
     goal_past = "dug"

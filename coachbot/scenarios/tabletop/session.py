@@ -20,9 +20,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.errors import CoachbotError
 from coachbot.parsec.loop import (
-    METHODS,
     AskValue,
     Confirm,
     Explain,
@@ -48,7 +46,6 @@ from coachbot.sim.tabletop.domain import Pose, TabletopDomain
 from coachbot.sim.tabletop.repair import prepare
 from coachbot.sim.tabletop.skills import Outcome
 
-CONDITIONS = METHODS
 _END = {"repaired": "repaired", "already_fine": "already_fine", "exhausted": "exhausted", "rounds": "gave_up"}
 
 
@@ -80,7 +77,7 @@ class TabletopSession(TabletopTalk, Conversation):
 
     def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
                  templates: Templates | None = None):
-        super().__init__(domain, seed=seed, condition=condition, conditions=CONDITIONS,
+        super().__init__(domain, seed=seed, condition=condition,
                          templates=templates or load_templates("common", "tabletop"))
         self._rng_tree, self._rng_talk = np.random.default_rng(self.seed).spawn(2)
         self.repair = prepare(domain)
@@ -114,12 +111,8 @@ class TabletopSession(TabletopTalk, Conversation):
         return self.phase == "asking"
 
     def start(self) -> list[Event]:
-        if self._started:
-            raise CoachbotError("session already started")
-        self._started = True
         d = self.domain
-        self._emit("session_started", {"scenario": self.scenario, "domain": d.task, "seed": self.seed,
-                                       "condition": self.condition})
+        self._begin()
         key = f"intro_{d.task}"
         self.say(key if self.templates.has(key) else "intro", task=d.task)
         if not self.repair.wordnet:
