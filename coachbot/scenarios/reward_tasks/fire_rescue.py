@@ -23,7 +23,8 @@ from coachbot.explain.phrasing import join_list, phrase
 from coachbot.explain.policy_queries import RouteStats
 from coachbot.scenarios.answers import record
 from coachbot.scenarios.reward_tasks.questions import Target
-from coachbot.scenarios.reward_tasks.session import Agent, SpearTaskSession
+from coachbot.scenarios.reward_tasks.navigation import NavigationView
+from coachbot.scenarios.reward_tasks.session import Agent, GridTaskSession
 from coachbot.sim.fire_rescue import (
     FireRescueDomain,
     fire_rescue_predicates,
@@ -42,45 +43,26 @@ WAYS = ("up", "down")
 
 
 @dataclass(frozen=True)
-class FireRescueView:
-    """What a world view needs to draw the building (a plain snapshot)."""
+class FireRescueView(NavigationView):
+    """What a world view needs to draw the building (a plain snapshot): the grid's, and where the
+    rescuer believes the victims are."""
 
-    domain: FireRescueDomain
-    position: Cell
-    trail: tuple[Cell, ...]
-    plan: tuple[Cell, ...]
-    highlight: frozenset[Cell]
-    highlight_sign: int
-    believed_victims: frozenset[Cell]
-    steps: int
-    score: float
-    outcome: str | None
+    domain: FireRescueDomain  # type: ignore[assignment]
+    believed_victims: frozenset[Cell] = frozenset()
 
 
-class FireRescueSession(SpearTaskSession):
+class FireRescueSession(GridTaskSession):
     """One fire-rescue episode with a SPEAR coach."""
 
     scenario = "fire-rescue"
     dialogue = "fire-rescue"
     prefix = "fire"
 
-    def __init__(self, domain: FireRescueDomain, *, seed: int, condition: str = "coach", templates=None):
-        super().__init__(domain, seed=seed, condition=condition, templates=templates)
-
     def make_world(self):
         return fire_rescue_world(self.domain)
 
     def make_predicates(self):
         return fire_rescue_predicates(self.domain, self.world, self.templates)
-
-    def start_state(self) -> int:
-        return self.world.state(self.domain.start)
-
-    def label(self, state: int) -> Cell:
-        return self.world.cell(state)
-
-    def coords(self) -> np.ndarray:
-        return self.world.grid.cells + 1  # spoken from 1, as every cell the coach names
 
     def intro(self) -> tuple[str, dict[str, Any]]:
         d = self.domain
@@ -223,11 +205,7 @@ class FireRescueSession(SpearTaskSession):
         return self.fixed(key, place=target.place, at=at, short=self.steps(short or 0)), {"fell_short": numbers}
 
     def view(self) -> FireRescueView:
-        agent = self.agent
-        assert agent is not None, "start() first"
-        cells = self.world.cells
-        enter, terminal = self.world.believed(agent.belief)
-        believed = frozenset(cells(np.flatnonzero((enter > 0) & terminal)))
-        return FireRescueView(self.domain, self.world.cell(agent.state), tuple(cells(self.trail)),
-                              () if agent.finished else tuple(cells(self.plan)), frozenset(cells(self.highlight)),
-                              self.highlight_sign, believed, agent.steps, agent.total, agent.outcome)
+        assert self.agent is not None, "start() first"
+        enter, terminal = self.world.believed(self.agent.belief)
+        believed = frozenset(self.world.cells(np.flatnonzero((enter > 0) & terminal)))
+        return self.grid_view(FireRescueView, believed_victims=believed)

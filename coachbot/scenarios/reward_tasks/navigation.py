@@ -11,11 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 
 from coachbot.explain.policy_queries import RouteStats
 from coachbot.scenarios.reward_tasks.questions import Target
-from coachbot.scenarios.reward_tasks.session import Agent, SpearTaskSession
+from coachbot.scenarios.reward_tasks.session import Agent, GridTaskSession
 from coachbot.sim.navigation import (
     NavigationDomain,
     navigation_predicates,
@@ -40,30 +39,18 @@ class NavigationView:
     outcome: str | None
 
 
-class NavigationSession(SpearTaskSession):
+class NavigationSession(GridTaskSession):
     """One navigation episode with a SPEAR coach."""
 
     scenario = "navigation"
     dialogue = "navigation"
     prefix = "navigation"
 
-    def __init__(self, domain: NavigationDomain, *, seed: int, condition: str = "coach", templates=None):
-        super().__init__(domain, seed=seed, condition=condition, templates=templates)
-
     def make_world(self):
         return navigation_world(self.domain)
 
     def make_predicates(self):
         return navigation_predicates(self.domain, self.world, self.templates)
-
-    def start_state(self) -> int:
-        return self.world.state(self.domain.start)
-
-    def label(self, state: int) -> Cell:
-        return self.world.cell(state)
-
-    def coords(self) -> np.ndarray:
-        return self.world.grid.cells + 1  # spoken from 1, as every cell the coach names
 
     def outcome_of(self, state: int) -> str:
         return "goal" if self.world.true_enter[state] >= 0 else "trap"
@@ -119,9 +106,4 @@ class NavigationSession(SpearTaskSession):
         return self.fixed("end_goal", place=place, crossed=crossed)
 
     def view(self) -> NavigationView:
-        agent = self.agent
-        assert agent is not None, "start() first"
-        cells = self.world.cells
-        return NavigationView(self.domain, self.world.cell(agent.state), tuple(cells(self.trail)),
-                              () if agent.finished else tuple(cells(self.plan)), frozenset(cells(self.highlight)),
-                              self.highlight_sign, agent.steps, agent.total, agent.outcome)
+        return self.grid_view(NavigationView)

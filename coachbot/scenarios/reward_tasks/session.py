@@ -267,14 +267,34 @@ class SpearTaskSession(SpearTaskTalk, QuestionHooks, Conversation):
                               "plan_return": round(plan.total, 3)})
 
     # ----------------------------------------------------------------- conversation
-
     def _end_by_quit(self) -> None:
         agent = self.agent
         assert agent is not None
         self.agent = replace(agent, outcome="quit")
         self._emit("episode_end", {"outcome": "quit", "steps": agent.steps, "return": agent.total})
 
-    # ----------------------------------------------------------------- helpers
-
     def say_key(self, key: str) -> str:
         return "session_over_observing" if key == "session_over" and self.silent else key  # "why?" answers nothing here
+
+
+class GridTaskSession(SpearTaskSession):
+    """A SPEAR task on a grid (navigation, fire rescue): a state is a cell, said counted from 1."""
+
+    def start_state(self) -> int:
+        return self.world.state(self.domain.start)
+
+    def label(self, state: int) -> tuple[int, int]:
+        return self.world.cell(state)
+
+    def coords(self) -> np.ndarray:
+        return self.world.grid.cells + 1  # spoken from 1, as every cell the coach names
+
+    def grid_view(self, view: type, **extra: Any) -> Any:
+        """The ``view`` snapshot of the agent on the grid, with the scenario's ``extra`` fields."""
+        agent = self.agent
+        assert agent is not None, "start() first"
+        cells = self.world.cells
+        return view(domain=self.domain, position=self.world.cell(agent.state), trail=tuple(cells(self.trail)),
+                    plan=() if agent.finished else tuple(cells(self.plan)), highlight=frozenset(cells(self.highlight)),
+                    highlight_sign=self.highlight_sign, steps=agent.steps, score=agent.total, outcome=agent.outcome,
+                    **extra)
