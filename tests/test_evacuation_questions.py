@@ -86,7 +86,7 @@ def test_when_do_you_go_north_describes_exactly_where_the_policy_goes_north(tuto
     believed_fires = [w.grid.state_of(c) for c in tutorial.estimate.fires]
     yes, no = pq.states_taking(w, policy, "north", believed_fires)
     assert yes and f"{len(yes)} of the {len(yes) + len(no)}" in said["text"]
-    update = pq.describe_states(w, tutorial.predicates, yes, no)
+    update = pq.describe_states(w, tutorial.predicates, yes, no, tutorial.templates)
     assert set(yes) <= set(update.states)  # the description covers every state that goes north
     assert update.dnf in said["text"]
 

@@ -126,11 +126,13 @@ def test_exploration_is_seeded_and_finds_exits():
 
 
 def test_spear_update_steers_the_plan_away_from_fire():
+    from coachbot.dialogue.templates import spear_templates
     from coachbot.explain.predicates import building_predicates, with_composites
 
     b = load_building(SCENARIOS["evacuation"].default_path())
     world = EvacuationWorld(b)
-    preds = with_composites(building_predicates(b, world.grid), 2)
+    spear = spear_templates()
+    preds = with_composites(building_predicates(b, world.grid, templates=spear), 2, templates=spear)
     believed = Belief(frozenset(e.id for e in b.exits))  # knows every exit, no fires
     d = decide(world, preds, believed, b.start)
     assert d.speak and d.targets and all(world.is_fire(c) for c in d.targets)

@@ -42,11 +42,6 @@ TOP = {"cli", "__main__", "doctor", "studies"}
 
 #: (importing module, imported module): why it is allowed for now.
 KNOWN = {
-    ("coachbot/explain/phrasing.py", "coachbot.dialogue.templates"):
-        "explain builds English: spear_templates() reads dialogues/spear.toml itself (a package cycle "
-        "explain <-> dialogue); issue 13 wants explain to take a phrasebook instead",
-    ("coachbot/explain/describe.py", "coachbot.dialogue.templates"):
-        "explain returns dialogue Utterance objects for the SPEAR updates it words (same cycle)",
     ("coachbot/paths.py", "coachbot.registry"):
         "data_problems() (coachbot doctor) checks every registered scenario's domain folder; function-local",
 }

@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from coachbot.dialogue.templates import load_templates
+from coachbot.dialogue.templates import load_templates, spear_templates
 from coachbot.errors import SolverFailed
 from coachbot.explain.describe import (exact_update, raw_update, relaxed_update, render_dnf, score_update,
                                        update_text)
@@ -25,6 +25,7 @@ from coachbot.sim.evacuation.world import EvacuationWorld
 
 ROOT = Path(__file__).resolve().parent.parent
 L = 1e4
+SPEAR = spear_templates()  # the phrasebook explain takes
 DOUBLED = re.compile(r"\b(\w+)\s+\1\b", re.IGNORECASE)
 
 
@@ -105,7 +106,7 @@ def test_bad_costs_rejected():
 def test_tiny_time_limit_gives_approximate_valid_cover():
     rng = np.random.default_rng(5)
     coords = np.argwhere(np.ones((60, 60), bool))
-    ps = sphere_predicates(coords, 5_000, rng, radius_range=(1.0, 4.0))
+    ps = sphere_predicates(coords, 5_000, rng, radius_range=(1.0, 4.0), templates=SPEAR)
     targets = np.flatnonzero(rng.random(ps.n_states) < 0.2)
     avoid = np.setdiff1d(np.arange(0, ps.n_states, 37), targets)
     r = solve_spear_ip(ps, targets, avoid, ps.costs, time_limit=1e-6)
@@ -207,7 +208,7 @@ def test_composites_are_deduplicated_by_state_set():
         (near, np.array([1, 1, 0, 0, 0, 1], bool)),   # kitchen & near == kitchen & north == {0, 1}
         (stove, np.array([0, 0, 0, 1, 0, 0], bool)),  # inside the kitchen: kitchen & stove == stove
     ])
-    out = with_composites(ps, 3)
+    out = with_composites(ps, 3, templates=SPEAR)
     composites = out.predicates[len(ps):]
     sets = [tuple(out.states_of(j)) for j in range(len(out))]
     assert len(set(sets)) == len(sets)  # every state set once
@@ -216,13 +217,13 @@ def test_composites_are_deduplicated_by_state_set():
     assert composites[0].parts == ("room:kitchen", "near_exit:back") and composites[0].kind == "composite"
     assert composites[0].cost == kitchen.cost + near.cost
     assert out.states_of(len(ps)).tolist() == [0, 1]
-    capped = with_composites(ps, 3, max_predicates=len(ps))
+    capped = with_composites(ps, 3, max_predicates=len(ps), templates=SPEAR)
     assert len(capped) == len(ps)
 
 
 def test_composite_phrases_read_well():
     b, g = tutorial()
-    out = with_composites(building_predicates(b, g), 2)
+    out = with_composites(building_predicates(b, g, templates=SPEAR), 2, templates=SPEAR)
     phrases = [p.phrase for p in out.predicates]
     assert "the east half of the hallway" in phrases
     assert "the part of the hallway near the back door" in phrases
@@ -231,7 +232,7 @@ def test_composite_phrases_read_well():
 
 def test_building_predicates_on_tutorial():
     b, g = tutorial()
-    ps = building_predicates(b, g)
+    ps = building_predicates(b, g, templates=SPEAR)
     kitchen = b.region_by_id("kitchen")
     j = ps.index("room:kitchen")
     assert ps.predicates[j].phrase == "the kitchen" and ps.predicates[j].cost == len("the kitchen")
@@ -249,14 +250,14 @@ def test_building_predicates_on_tutorial():
 
 def test_sphere_predicates_deterministic_per_seed():
     coords = np.argwhere(np.ones((12, 12), bool))
-    a = sphere_predicates(coords, 20, np.random.default_rng(3))
-    b = sphere_predicates(coords, 20, np.random.default_rng(3))
-    c = sphere_predicates(coords, 20, np.random.default_rng(4))
+    a = sphere_predicates(coords, 20, np.random.default_rng(3), templates=SPEAR)
+    b = sphere_predicates(coords, 20, np.random.default_rng(3), templates=SPEAR)
+    c = sphere_predicates(coords, 20, np.random.default_rng(4), templates=SPEAR)
     assert (a.matrix != b.matrix).nnz == 0 and a.ids == b.ids
     assert (a.matrix != c.matrix).nnz > 0
     assert all(len(a.states_of(j)) > 0 for j in range(len(a)))
     assert a.predicates[16].id == "sphere:17" and a.predicates[16].phrase == "zone 17"
-    both = combine(a, sphere_predicates(coords, 2, np.random.default_rng(0), first_number=21))
+    both = combine(a, sphere_predicates(coords, 2, np.random.default_rng(0), first_number=21, templates=SPEAR))
     assert len(both) == 22
 
 
@@ -275,25 +276,25 @@ def small_set() -> PredicateSet:
 
 def test_render_dnf_lists_and_groups():
     ps = small_set()
-    assert render_dnf(ps, [0]) == "the kitchen"
-    assert render_dnf(ps, [0, 3]) == "the kitchen or the north hallway"
-    assert render_dnf(ps, [0, 2, 3]) == "the kitchen, the stove or the north hallway"
-    assert render_dnf(ps, [3, 0], connector="and") == "the north hallway and the kitchen"
-    assert render_dnf(ps, [(0, 3), (2,)]) == "the kitchen and the north hallway, or the stove"
-    assert render_dnf(ps, [(0, ~2)]) == "the kitchen but not the stove"
-    assert render_dnf(ps, [(~3,)]) == "everywhere except the north hallway"
+    assert render_dnf(ps, [0], templates=SPEAR) == "the kitchen"
+    assert render_dnf(ps, [0, 3], templates=SPEAR) == "the kitchen or the north hallway"
+    assert render_dnf(ps, [0, 2, 3], templates=SPEAR) == "the kitchen, the stove or the north hallway"
+    assert render_dnf(ps, [3, 0], connector="and", templates=SPEAR) == "the north hallway and the kitchen"
+    assert render_dnf(ps, [(0, 3), (2,)], templates=SPEAR) == "the kitchen and the north hallway, or the stove"
+    assert render_dnf(ps, [(0, ~2)], templates=SPEAR) == "the kitchen but not the stove"
+    assert render_dnf(ps, [(~3,)], templates=SPEAR) == "everywhere except the north hallway"
     doubled = evaluate_predicates([(Predicate("x", "the the porch"), np.ones(2, bool))])
-    assert render_dnf(doubled, [0]) == "the porch"
+    assert render_dnf(doubled, [0], templates=SPEAR) == "the porch"
 
 
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.integers(0, 40), min_size=1, max_size=5, unique=True))
 def test_render_dnf_never_doubles_words(picks):
     b, g = tutorial()
-    ps = with_composites(building_predicates(b, g), 2)
+    ps = with_composites(building_predicates(b, g, templates=SPEAR), 2, templates=SPEAR)
     picks = [p % len(ps) for p in picks]
     for connector in (None, "and"):
-        text = render_dnf(ps, picks, connector=connector)
+        text = render_dnf(ps, picks, connector=connector, templates=SPEAR)
         assert not DOUBLED.search(text), text
         assert text.count(",") <= len(picks)
 
@@ -301,35 +302,36 @@ def test_render_dnf_never_doubles_words(picks):
 def test_update_styles_over_and_understatement():
     ps = small_set()
     targets, avoid = [0, 1, 2], [5]
-    c3 = relaxed_update(ps, targets, avoid)  # "the kitchen" (11) beats north half + stove (38)
+    c3 = relaxed_update(ps, targets, avoid, templates=SPEAR)  # "the kitchen" (11) beats north half + stove (38)
     assert (c3.style, c3.predicates, c3.overstatement, c3.understatement) == ("C3", (0,), 1, 0)
     assert c3.dnf == "the kitchen" and c3.states == (0, 1, 2, 3)
-    c2 = exact_update(ps, targets, avoid=avoid)
+    c2 = exact_update(ps, targets, avoid=avoid, templates=SPEAR)
     assert (c2.style, c2.predicates, c2.overstatement, c2.understatement) == ("C2", (1, 2), 0, 0)
     assert c2.dnf == "the north half of the kitchen or the stove"
-    c2_dc = exact_update(ps, targets, dont_care=[3], avoid=avoid)  # state 3 may be claimed: the kitchen is exact enough
+    # state 3 may be claimed: the kitchen is exact enough
+    c2_dc = exact_update(ps, targets, dont_care=[3], avoid=avoid, templates=SPEAR)
     assert (c2_dc.predicates, c2_dc.overstatement) == ((0,), 1)
     coords = np.array([[1, 1], [1, 2], [1, 3], [2, 1], [5, 5], [6, 6]])
-    c1 = raw_update(targets, coords)
+    c1 = raw_update(targets, coords, templates=SPEAR)
     assert (c1.style, c1.states, c1.overstatement, c1.understatement, c1.dnf) == ("C1", (0, 1, 2), 0, 0, "(1, 1-3)")
-    assert raw_update([0, 3, 4], coords).dnf == "(1, 1), (2, 1), (5, 5)"
+    assert raw_update([0, 3, 4], coords, templates=SPEAR).dnf == "(1, 1), (2, 1), (5, 5)"
     assert score_update(c3.states, targets) == (1, 0)
 
 
 def test_relaxed_update_understates_when_some_targets_are_uncoverable():
     ps = evaluate_predicates([(Predicate("room:a", "room a", kind="room"), np.array([1, 1, 0, 0], bool))])
-    u = relaxed_update(ps, [0, 3], [])
+    u = relaxed_update(ps, [0, 3], [], templates=SPEAR)
     assert (u.style, u.predicates, u.overstatement, u.understatement) == ("C3", (0,), 1, 1)
-    none = relaxed_update(ps, [2, 3], [])
+    none = relaxed_update(ps, [2, 3], [], templates=SPEAR)
     assert none.style == "C1" and none.no_cover
-    assert exact_update(ps, [0]).no_cover  # room a also holds at state 1: no exact cover
+    assert exact_update(ps, [0], templates=SPEAR).no_cover  # room a also holds at state 1: no exact cover
 
 
 def test_update_text_baseline_and_natural():
     ps = small_set()
     templates = load_templates("common", "evacuation", "spear")
     rng = np.random.default_rng(0)
-    upd = relaxed_update(ps, [0, 1, 2, 4], [5])
+    upd = relaxed_update(ps, [0, 1, 2, 4], [5], templates=SPEAR)
     assert upd.dnf == "the kitchen or the north hallway"
     assert update_text(upd, templates, rng, baseline=True).text == "There's a bad reward in the kitchen or the north hallway."
     assert update_text(upd, templates, rng, baseline=True, negative=False).text.startswith("There's a good reward in")
@@ -338,12 +340,12 @@ def test_update_text_baseline_and_natural():
     assert all("the kitchen and the north hallway" in t and not DOUBLED.search(t) for t in natural)
     assert update_text(upd, templates, rng, negative=False).text in {
         "Head for the kitchen or the north hallway.", "Make for the kitchen or the north hallway: that's the safe way."}
-    raw = raw_update([0, 1], np.array([[3, 4], [3, 5]]), no_cover=True)
+    raw = raw_update([0, 1], np.array([[3, 4], [3, 5]]), no_cover=True, templates=SPEAR)
     said = update_text(raw, templates, rng).text
     assert said.startswith("I can't describe where the danger is with the words I have") and "(3, 4-5)" in said
     assert update_text(raw, templates, rng, baseline=True).text == "There's a bad reward in these cells (row, column): (3, 4-5)."
     with pytest.raises(ValueError, match="coach stays quiet"):
-        update_text(raw_update([]), templates, rng)
+        update_text(raw_update([], templates=SPEAR), templates, rng)
 
 
 # ----------------------------------------------------------------------------- Quine-McCluskey
@@ -359,7 +361,7 @@ def test_qm_minimal_dnf_without_dont_cares():
     vectors = [[a, b, c] for a in (0, 1) for b in (0, 1) for c in (0, 1)]  # all 8 combinations realised
     targets = [i for i, (a, b, c) in enumerate(vectors) if (a and b) or c]
     ps, targets = qm_set(vectors, targets)
-    r = qm_minimise(ps, targets)
+    r = qm_minimise(ps, targets, templates=SPEAR)
     assert r.finished and r.terms == ((2,), (0, 1)) and r.dontcares == 0
     assert r.text == "near the door, or room a and the north half"  # the comma sets off the group
     assert sorted(r.states) == targets
@@ -367,19 +369,19 @@ def test_qm_minimal_dnf_without_dont_cares():
 
 def test_qm_uses_unrealised_combinations_as_dont_cares():
     ps, targets = qm_set([[1, 1, 0], [0, 0, 1], [0, 0, 0], [1, 0, 0]], [0, 1])
-    r = qm_minimise(ps, targets)
+    r = qm_minimise(ps, targets, templates=SPEAR)
     assert r.terms == ((1,), (2,)) and r.dontcares == 4 and r.states == (0, 1)
-    strict = qm_minimise(ps, targets, dont_cares=False)
+    strict = qm_minimise(ps, targets, dont_cares=False, templates=SPEAR)
     assert strict.terms == ((0, 1, ~2), (~0, ~1, 2)) and strict.dontcares == 0
     assert strict.states == (0, 1)
 
 
 def test_qm_worker_finishes_and_respects_its_bound():
     ps, targets = qm_set([[1, 1, 0], [0, 0, 1], [0, 0, 0], [1, 0, 0]], [0, 1])
-    assert qm_minimise(ps, targets, time_limit=60).terms == ((1,), (2,))
+    assert qm_minimise(ps, targets, time_limit=60, templates=SPEAR).terms == ((1,), (2,))
     rng = np.random.default_rng(0)  # 12 predicates, ~4k don't-cares: sympy needs minutes, far over 0.5 s
-    big = sphere_predicates(np.argwhere(np.ones((30, 30), bool)), 12, rng, radius_range=(3.0, 8.0))
-    slow = qm_minimise(big, np.flatnonzero(rng.random(900) < 0.3), time_limit=0.5)
+    big = sphere_predicates(np.argwhere(np.ones((30, 30), bool)), 12, rng, radius_range=(3.0, 8.0), templates=SPEAR)
+    slow = qm_minimise(big, np.flatnonzero(rng.random(900) < 0.3), time_limit=0.5, templates=SPEAR)
     assert not slow.finished and slow.terms == () and slow.seconds == 0.5
 
 

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.bench.timing import median_seconds
+from coachbot.dialogue.templates import spear_templates
 from coachbot.explain.predicates import PredicateSet, building_predicates, combine, sphere_predicates, with_composites
 from coachbot.explain.qm import qm_minimise
 from coachbot.explain.spear_ip import greedy_cover, solve_spear_ip
@@ -87,10 +88,11 @@ class Instance:
 
 def predicates_for(inst: Instance, count: int, seed: int) -> PredicateSet:
     """Building predicates plus random spheres up to ``count`` (or the first ``count`` building ones)."""
-    base = building_predicates(inst.building, inst.grid)
+    base = building_predicates(inst.building, inst.grid, templates=spear_templates())
     if count <= len(base):
         return base.subset(range(count))
-    return combine(base, sphere_predicates(inst.grid.cells, count - len(base), np.random.default_rng(seed)))
+    return combine(base, sphere_predicates(inst.grid.cells, count - len(base), np.random.default_rng(seed),
+                                           templates=spear_templates()))
 
 
 def _var(pulp, prob, name: str):
@@ -197,7 +199,8 @@ def stress_rows(repeats: int, seeds=range(4), side: int = 60, count: int = 5_000
     rows = []
     for seed in seeds:
         rng = np.random.default_rng(seed)
-        ps = sphere_predicates(np.argwhere(np.ones((side, side), bool)), count, rng, radius_range=(1.0, 4.0))
+        ps = sphere_predicates(np.argwhere(np.ones((side, side), bool)), count, rng, radius_range=(1.0, 4.0),
+                               templates=spear_templates())
         targets = np.flatnonzero(rng.random(ps.n_states) < 0.2)
         avoid = np.setdiff1d(np.arange(0, ps.n_states, 37), targets)
         base = {"map": f"{side}x{side} open", "instance": f"random-{seed}", "predicates": len(ps),
@@ -223,7 +226,7 @@ def stress_rows(repeats: int, seeds=range(4), side: int = 60, count: int = 5_000
 def qm_rows(bases, repeats: int, bound: float, notes: list[str], size: int = 40) -> list[dict[str, Any]]:
     """Part (b)."""
     inst = Instance(size, SEED + size)
-    full = building_predicates(inst.building, inst.grid)
+    full = building_predicates(inst.building, inst.grid, templates=spear_templates())
     targets = inst.targets["fire-regions"]
     order = _qm_order(inst, full)
     rows: list[dict[str, Any]] = []
@@ -231,7 +234,7 @@ def qm_rows(bases, repeats: int, bound: float, notes: list[str], size: int = 40)
         base = full.subset(order[:n])
 
         def spear():
-            ps = with_composites(base, max_size=n)
+            ps = with_composites(base, max_size=n, templates=spear_templates())
             return ps, solve_spear_ip(ps, targets, inst.path, ps.costs, L=L)
 
         s_s, (ps, cover) = median_seconds(spear, repeats)
@@ -242,7 +245,7 @@ def qm_rows(bases, repeats: int, bound: float, notes: list[str], size: int = 40)
                 f"{len(set(claimed) - set(targets.tolist()))}/{len(set(targets.tolist()) - set(claimed))}"]
         qm_times, result = [], None
         for _ in range(1 if n >= 10 else max(1, repeats)):
-            result = qm_minimise(base, targets, time_limit=bound)
+            result = qm_minimise(base, targets, time_limit=bound, templates=spear_templates())
             qm_times.append(result.seconds)
             if not result.finished:
                 break

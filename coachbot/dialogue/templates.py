@@ -14,6 +14,7 @@ from __future__ import annotations
 import string
 import tomllib
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -136,3 +137,10 @@ def load_templates(*names: str, directory: Path | None = None) -> Templates:
         variants.update(parsed)
         sources.update({k: str(path) for k in parsed})
     return Templates(variants, sources)
+
+
+@lru_cache(maxsize=1)
+def spear_templates() -> Templates:
+    """The templates of ``dialogues/spear.toml`` alone, read once per process: the phrasebook for
+    SPEAR's predicate phrases and joiners (``coachbot.explain`` takes it as an argument)."""
+    return load_templates("spear")

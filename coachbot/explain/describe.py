@@ -7,15 +7,17 @@
   for shorter words; when S-bar cannot be covered at all it covers what it can and understates.
 
 Each :class:`Update` carries Hayes & Shah's scores: overstatement (claimed states not in S-bar)
-and understatement (S-bar states not claimed). All wording is in ``dialogues/spear.toml``.
+and understatement (S-bar states not claimed). All wording comes from the phrasebook the caller
+passes (``dialogues/spear.toml``'s keys); the sentences are rendered by a :class:`Speaker`.
 
 Example:
     >>> import numpy as np
+    >>> from coachbot.explain.phrasing import Words
     >>> from coachbot.explain.predicates import Predicate, evaluate_predicates
     >>> ps = evaluate_predicates([
     ...     (Predicate("room:kitchen", "the kitchen", kind="room"), np.array([1, 1, 0, 0, 0], bool)),
     ...     (Predicate("hallway:north", "the north hallway", kind="hallway"), np.array([0, 0, 1, 1, 0], bool))])
-    >>> render_dnf(ps, [0, 1])
+    >>> render_dnf(ps, [0, 1], templates=Words({"spear_or": "or"}))
     'the kitchen or the north hallway'
     >>> score_update([0, 1, 2, 3], [0, 1, 2])
     (1, 0)
@@ -24,19 +26,44 @@ Example:
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
 
-from coachbot.explain.phrasing import dedupe_words, join_list, phrase
+from coachbot.explain.phrasing import Phrasebook, dedupe_words, join_list, phrase
 from coachbot.explain.spear_ip import CoverResult, solve_spear_ip
 
 if TYPE_CHECKING:  # pragma: no cover
-    from coachbot.dialogue.templates import Templates, Utterance
     from coachbot.explain.predicates import PredicateSet
 
 STYLES = ("C1", "C2", "C3")
+
+
+class Said(Protocol):
+    """A rendered sentence: a (frozen) dataclass with its text and the variant it came from
+    (``coachbot.dialogue.templates.Utterance`` is one)."""
+
+    __dataclass_fields__: ClassVar[dict[str, Any]]
+
+    @property
+    def text(self) -> str: ...
+
+    @property
+    def template(self) -> str: ...
+
+
+_SaidT = TypeVar("_SaidT", bound=Said)
+_SaidT_co = TypeVar("_SaidT_co", bound=Said, covariant=True)
+
+
+class Speaker(Phrasebook, Protocol[_SaidT_co]):
+    """A :class:`Phrasebook` that also says whole sentences, a variant picked with an rng
+    (``coachbot.dialogue.templates.Templates`` is one)."""
+
+    def render(self, key: str, rng: np.random.Generator, **fields: Any) -> _SaidT_co:
+        """Fill a variant of ``key`` chosen with ``rng``."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -72,7 +99,7 @@ def score_update(claimed_states: Iterable[int], target_states: Iterable[int]) ->
     return len(claimed - target), len(target - claimed)
 
 
-def term_phrases(pset: "PredicateSet", selected: Iterable, templates: "Templates | None" = None) -> list[str]:
+def term_phrases(pset: "PredicateSet", selected: Iterable, templates: Phrasebook) -> list[str]:
     """The phrase of each DNF term.
 
     A term is a predicate column ``j`` (its phrase, composites included) or a tuple of literals,
@@ -97,10 +124,10 @@ def term_phrases(pset: "PredicateSet", selected: Iterable, templates: "Templates
 
 
 def render_dnf(pset: "PredicateSet", selected: Iterable, *, connector: str | None = None,
-               templates: "Templates | None" = None) -> str:
+               templates: Phrasebook) -> str:
     """Render a cover (or QM's terms) as readable English: "A", "A or B", "A, B or C".
 
-    ``connector`` defaults to "or" (from ``dialogues/spear.toml``); the natural negative text lists
+    ``connector`` defaults to "or" (``spear_or`` of ``templates``); the natural negative text lists
     with "and" instead ("keep out of A and B"). Doubled words ("the the") never survive.
     """
     word = connector if connector is not None else phrase("spear_or", templates)
@@ -108,7 +135,7 @@ def render_dnf(pset: "PredicateSet", selected: Iterable, *, connector: str | Non
 
 
 def describe_cells(states: Sequence[int], coords: np.ndarray | None = None, *, max_runs: int | None = None,
-                   templates: "Templates | None" = None) -> str:
+                   templates: Phrasebook) -> str:
     """C1's raw description: runs of cells along each row, "(3, 4-7), (4, 5)".
 
     With 2-D ``coords`` (a grid's ``cells``, [row, col]) consecutive columns in a row merge into
@@ -141,7 +168,7 @@ def describe_cells(states: Sequence[int], coords: np.ndarray | None = None, *, m
 
 
 def raw_update(targets: Iterable[int], coords: np.ndarray | None = None, *, no_cover: bool = False,
-               max_runs: int | None = None, templates: "Templates | None" = None) -> Update:
+               max_runs: int | None = None, templates: Phrasebook) -> Update:
     """C1: the target states themselves; claims exactly S-bar (both scores 0)."""
     states = tuple(sorted(set(map(int, targets))))
     return Update("C1", (), states, 0, 0, describe_cells(states, coords, max_runs=max_runs, templates=templates),
@@ -149,7 +176,7 @@ def raw_update(targets: Iterable[int], coords: np.ndarray | None = None, *, no_c
 
 
 def _cover_update(style: str, pset: "PredicateSet", columns: Sequence[int], targets, cover: CoverResult,
-                  templates) -> Update:
+                  templates: Phrasebook) -> Update:
     columns = tuple(int(j) for j in columns)
     claimed = pset.union(columns)
     over, under = score_update(claimed, targets)
@@ -160,7 +187,7 @@ def _cover_update(style: str, pset: "PredicateSet", columns: Sequence[int], targ
 
 def exact_update(pset: "PredicateSet", targets: Iterable[int], *, dont_care: Iterable[int] = (),
                  avoid: Iterable[int] = (), L: float = 1e4, time_limit: float = 10.0, solver: str = "auto",
-                 coords: np.ndarray | None = None, templates: "Templates | None" = None) -> Update:
+                 coords: np.ndarray | None = None, templates: Phrasebook) -> Update:
     """C2: the cheapest cover using only predicates that lie inside S-bar plus ``dont_care``.
 
     Overstatement is then at most the don't-care states claimed (0 without don't-cares). If no such
@@ -179,7 +206,7 @@ def exact_update(pset: "PredicateSet", targets: Iterable[int], *, dont_care: Ite
 def relaxed_update(pset: "PredicateSet", targets: Iterable[int], avoid: Iterable[int] = (), *,
                    cover: CoverResult | None = None, L: float = 1e4, time_limit: float = 10.0,
                    solver: str = "auto", coords: np.ndarray | None = None,
-                   templates: "Templates | None" = None) -> Update:
+                   templates: Phrasebook) -> Update:
     """C3: SPEAR-IP's cover over all predicates (pass ``cover`` to reuse one already solved).
 
     When some targets are covered by no predicate, the rest are covered and the missing ones
@@ -197,8 +224,8 @@ def relaxed_update(pset: "PredicateSet", targets: Iterable[int], avoid: Iterable
     return _cover_update("C3", pset, cover.selected, targets, cover, templates)
 
 
-def update_text(update: Update, templates: "Templates", rng: np.random.Generator, *, baseline: bool = False,
-                negative: bool = True, key: str | None = None, **fields) -> "Utterance":
+def update_text(update: Update, templates: Speaker[_SaidT], rng: np.random.Generator, *, baseline: bool = False,
+                negative: bool = True, key: str | None = None, **fields: Any) -> _SaidT:
     """The sentence for ``update``.
 
     ``baseline`` gives the thesis's wording ("There's a bad reward in {dnf}."); otherwise the
@@ -206,13 +233,12 @@ def update_text(update: Update, templates: "Templates", rng: np.random.Generator
     lists a negative update's places with "and". ``negative=False`` is for good rewards
     ("Head for ..."). ``key`` picks another template with a ``{dnf}`` (or, for C1, ``{cells}``)
     slot; ``fields`` fill its other slots. ``templates`` must include ``dialogues/spear.toml``
-    (``load_templates(..., "spear")``).
+    (``load_templates(..., "spear")``). The sentence comes back as ``templates`` renders it, with
+    doubled words collapsed.
 
     Raises:
         ValueError: The update claims no states (with an empty S-bar the coach stays quiet).
     """
-    from coachbot.dialogue.templates import Utterance
-
     if not update.states:
         raise ValueError("an empty update has nothing to say: with an empty S-bar the coach stays quiet")
     sign = "" if negative else "_positive"
@@ -230,6 +256,6 @@ def update_text(update: Update, templates: "Templates", rng: np.random.Generator
             key = f"spear_baseline{sign}" if baseline else ("spear_negative" if negative else "spear_positive")
         dnf = update.dnf
         if not baseline and negative and update.terms:
-            dnf = join_list(list(update.terms), phrase("spear_and", templates if templates.has("spear_and") else None))
+            dnf = join_list(list(update.terms), phrase("spear_and", templates))
         said = templates.render(key, rng, dnf=dnf, **fields)
-    return Utterance(dedupe_words(said.text), said.template)
+    return replace(said, text=dedupe_words(said.text))

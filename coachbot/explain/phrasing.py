@@ -1,10 +1,15 @@
 """SPEAR's phrase building: predicate phrases, composite joiners and readable lists.
 
-Every word comes from ``dialogues/spear.toml``. Phrase and joiner keys always use their first
-variant (a predicate's phrase is part of the domain and must not change from run to run); only the
-sentences in :func:`coachbot.explain.describe.update_text` pick variants with an rng.
+Every word comes from a :class:`Phrasebook` the caller passes in (the SPEAR words are in
+``dialogues/spear.toml``; ``coachbot.dialogue.templates.spear_templates()`` loads them): explain
+reads no files. Phrase and joiner keys always use their first variant (a predicate's phrase is part
+of the domain and must not change from run to run); only the sentences in
+:func:`coachbot.explain.describe.update_text` pick variants with an rng.
 
 Example:
+    >>> book = {"spear_join_in": "{a} in {b}"}
+    >>> phrase("spear_join_in", Words(book), a="the stove", b="the kitchen")
+    'the stove in the kitchen'
     >>> join_list(["the kitchen", "the hallway", "the porch"], "or")
     'the kitchen, the hallway or the porch'
     >>> dedupe_words("Keep out of the the kitchen")
@@ -14,12 +19,11 @@ Example:
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
-from functools import lru_cache
-from typing import TYPE_CHECKING
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
 
 if TYPE_CHECKING:  # pragma: no cover
-    from coachbot.dialogue.templates import Templates
     from coachbot.explain.predicates import Predicate
 
 #: Predicate kinds that name a place, so an intersection reads "the north half of <place>".
@@ -31,22 +35,35 @@ _GROUP_WORDS = ("and", "or")
 _HORIZONTAL = ("east", "west")
 
 
-@lru_cache(maxsize=1)
-def spear_templates() -> "Templates":
-    """The templates of ``dialogues/spear.toml``, read once per process."""
-    from coachbot.dialogue.templates import load_templates
+class Phrasebook(Protocol):
+    """Where explain's words come from: a fixed phrase for a template key.
 
-    return load_templates("spear")
+    ``coachbot.dialogue.templates.Templates`` is one (with ``dialogues/spear.toml`` loaded for the
+    ``spear_*`` keys); :class:`Words` is one over a plain mapping.
+    """
+
+    def fixed(self, key: str, **fields: Any) -> str:
+        """The first variant of ``key`` filled with ``fields``; ``KeyError`` for an unknown key."""
+        ...
 
 
-def phrase(key: str, templates: "Templates | None" = None, **fields) -> str:
+@dataclass(frozen=True)
+class Words:
+    """A :class:`Phrasebook` over a mapping of key to one ``str.format`` pattern (examples, tests)."""
+
+    patterns: Mapping[str, str]
+
+    def fixed(self, key: str, **fields: Any) -> str:
+        return self.patterns[key].format(**fields)
+
+
+def phrase(key: str, templates: Phrasebook, **fields: Any) -> str:
     """Fill the first variant of ``key`` (deterministic, no rng, no variant memory).
 
     Raises:
-        KeyError: ``key`` is in no loaded dialogue file.
+        KeyError: ``key`` is not in ``templates``.
     """
-    t = templates if templates is not None else spear_templates()
-    return t.fixed(key, **fields)
+    return templates.fixed(key, **fields)
 
 
 _DOUBLED = re.compile(r"\b(\w+)(\s+\1\b)+", re.IGNORECASE)
@@ -86,7 +103,7 @@ def _sides(pred: "Predicate") -> tuple[str | None, str | None] | None:
     return v, h
 
 
-def compose_phrase(parts: Sequence["Predicate"], templates: "Templates | None" = None) -> str:
+def compose_phrase(parts: Sequence["Predicate"], templates: Phrasebook) -> str:
     """A readable phrase for the intersection of ``parts``.
 
     Places (rooms, hallways, areas, zones) are the head noun; halves and quadrants restrict it
@@ -96,7 +113,8 @@ def compose_phrase(parts: Sequence["Predicate"], templates: "Templates | None" =
     Example:
         >>> from coachbot.explain.predicates import Predicate
         >>> compose_phrase([Predicate("room:kitchen", "the kitchen", kind="room"),
-        ...                 Predicate("half:north", "the north half of the building", kind="half")])
+        ...                 Predicate("half:north", "the north half of the building", kind="half")],
+        ...                Words({"spear_half": "the {side} half of {place}"}))
         'the north half of the kitchen'
     """
     places, others, nears = [], [], []

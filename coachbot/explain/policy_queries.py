@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coachbot.explain.describe import Update, raw_update, relaxed_update
+from coachbot.explain.phrasing import Phrasebook
 from coachbot.planning import TabularMDP, most_likely_rollout
 
 #: Seconds SPEAR-IP may take for one answer before its best incumbent (or greedy cover) is used.
@@ -87,7 +88,7 @@ def states_routing(mdp: TabularMDP, policy: np.ndarray, through: Iterable[int], 
 
 
 def describe_states(predicates, targets: Sequence[int], avoid: Sequence[int], *, coords: np.ndarray | None = None,
-                    templates=None, time_limit: float = TIME_LIMIT) -> Update | None:
+                    templates: Phrasebook, time_limit: float = TIME_LIMIT) -> Update | None:
     """SPEAR-IP's description of ``targets`` keeping off ``avoid``; None when there is nothing to describe.
 
     A cover that claims more wrong states than there are targets says more false than true, so

@@ -23,15 +23,10 @@ import itertools
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
-
 import numpy as np
 import scipy.sparse as sp
 
-from coachbot.explain.phrasing import compose_phrase, phrase
-
-if TYPE_CHECKING:  # pragma: no cover
-    from coachbot.dialogue.templates import Templates
+from coachbot.explain.phrasing import Phrasebook, compose_phrase, phrase
 
 
 @dataclass(frozen=True)
@@ -200,19 +195,20 @@ def combine(*sets: PredicateSet) -> PredicateSet:
 
 
 def with_composites(base: PredicateSet, max_size: int = 2, *, max_predicates: int | None = None,
-                    templates: "Templates | None" = None) -> PredicateSet:
+                    templates: Phrasebook) -> PredicateSet:
     """Add every non-empty intersection of 2..``max_size`` base predicates (the bounded power set).
 
     The base predicates keep their columns. A composite whose state set equals a base predicate's,
     or an earlier composite's, is dropped unless it is cheaper than the earlier composite (the
     cheapest phrasing of each state set is kept). Its cost is the sum of its parts' costs and its
-    phrase is composed with the joiners of ``dialogues/spear.toml`` ("the north half of the kitchen").
+    phrase is composed with the joiners of ``templates`` (``dialogues/spear.toml``'s: "the north half
+    of the kitchen").
 
     Args:
         base: The base predicates.
         max_size: Largest number of base predicates in one intersection (>= 1).
         max_predicates: Cap on the total; the cheapest composites are kept.
-        templates: Joiner templates (default: ``dialogues/spear.toml``).
+        templates: The joiners (``spear_join_*``, ``spear_half``... of ``dialogues/spear.toml``).
 
     Raises:
         ValueError: ``max_size < 1`` or ``max_predicates < len(base)``.
@@ -269,7 +265,7 @@ def with_composites(base: PredicateSet, max_size: int = 2, *, max_predicates: in
 
 def sphere_predicates(coords: np.ndarray, n: int, rng: np.random.Generator, *,
                       radius_range: tuple[float, float] = (1.0, 5.0), first_number: int = 1,
-                      templates: "Templates | None" = None) -> PredicateSet:
+                      templates: Phrasebook) -> PredicateSet:
     """Random n-sphere predicates over state coordinates (thesis 3.2.5.2): "non-tailored language".
 
     Each sphere is centred on a state drawn uniformly and has a radius drawn uniformly from
@@ -281,10 +277,13 @@ def sphere_predicates(coords: np.ndarray, n: int, rng: np.random.Generator, *,
         n: Number of spheres.
         rng: The only source of randomness (same seed, same spheres).
         radius_range: (low, high) radius, low > 0.
+        templates: The phrase of a zone (``spear_zone``).
 
     Example:
         >>> import numpy as np
-        >>> ps = sphere_predicates(np.argwhere(np.ones((5, 5))), 3, np.random.default_rng(0))
+        >>> from coachbot.explain.phrasing import Words
+        >>> ps = sphere_predicates(np.argwhere(np.ones((5, 5))), 3, np.random.default_rng(0),
+        ...                        templates=Words({"spear_zone": "zone {number}"}))
         >>> len(ps), ps.predicates[0].phrase
         (3, 'zone 1')
     """
@@ -305,7 +304,7 @@ def sphere_predicates(coords: np.ndarray, n: int, rng: np.random.Generator, *,
 
 
 def building_predicates(building, grid, *, near_radius: int | None = None,
-                        templates: "Templates | None" = None) -> PredicateSet:
+                        templates: Phrasebook) -> PredicateSet:
     """The building-grounded predicates of a building, over the states of ``grid``.
 
     In order: the building's regions (rooms, hallways, areas, with the phrases of the domain
@@ -319,13 +318,14 @@ def building_predicates(building, grid, *, near_radius: int | None = None,
         building: A :class:`coachbot.sim.evacuation.building.Building`.
         grid: Its :class:`coachbot.planning.GridMDP` (states = passable cells).
         near_radius: Steps that count as "near" an exit; default ``max(3, min(height, width) // 8)``.
-        templates: Phrase templates (default: ``dialogues/spear.toml``).
+        templates: The phrases (``dialogues/spear.toml``'s keys).
 
     Example:
         >>> from coachbot.sim.evacuation.building import load_building, default_building_path
         >>> from coachbot.sim.evacuation.world import EvacuationWorld
+        >>> from coachbot.dialogue.templates import spear_templates
         >>> b = load_building(default_building_path()); g = EvacuationWorld(b).grid
-        >>> ps = building_predicates(b, g)
+        >>> ps = building_predicates(b, g, templates=spear_templates())
         >>> ps.predicates[ps.index("room:kitchen")].phrase, len(ps.states_of(ps.index("room:kitchen")))
         ('the kitchen', 12)
     """

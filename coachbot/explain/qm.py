@@ -18,7 +18,8 @@ Example:
     >>> ps = evaluate_predicates([
     ...     (Predicate("room:a", "room a", kind="room"), np.array([1, 1, 0, 0], bool)),
     ...     (Predicate("half:north", "the north half", kind="half"), np.array([1, 0, 1, 0], bool))])
-    >>> r = qm_minimise(ps, [0, 1, 2])
+    >>> from coachbot.explain.phrasing import Words
+    >>> r = qm_minimise(ps, [0, 1, 2], templates=Words({"spear_or": "or"}))
     >>> r.terms, r.text
     (((0,), (1,)), 'room a or the north half')
 """
@@ -33,7 +34,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from coachbot.dialogue.templates import Templates
+    from coachbot.explain.phrasing import Phrasebook
     from coachbot.explain.predicates import PredicateSet
 
 #: Above this many base predicates the 2^n don't-care list itself gets too big to hand to sympy.
@@ -79,7 +80,7 @@ def truth_codes(base: "PredicateSet") -> np.ndarray:
 
 
 def qm_minimise(base: "PredicateSet", target_states: Iterable[int], *, dont_cares: bool = True,
-                time_limit: float | None = None, templates: "Templates | None" = None) -> QMResult:
+                time_limit: float | None = None, templates: "Phrasebook") -> QMResult:
     """Minimise S-bar's DNF over ``base`` with Quine-McCluskey (sympy ``SOPform``).
 
     Args:

@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from coachbot.explain.describe import Update, raw_update, relaxed_update
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import (
     Predicate,
     PredicateSet,
@@ -44,7 +44,6 @@ from coachbot.explain.predicates import (
 from coachbot.search.mars import rollout_to_goal
 
 if TYPE_CHECKING:  # pragma: no cover
-    from coachbot.dialogue.templates import Templates
     from coachbot.explain.voi import VOIParams
     from coachbot.search.world import SearchWorld
 
@@ -92,7 +91,7 @@ def hot_squares(pmf: np.ndarray, level: float = HOT, limit: int = MAX_HOT) -> li
     return sorted(s.tolist(), key=lambda x: (-float(pmf[x]), x))[:limit]
 
 
-def search_predicates(world: SearchWorld, scanned: np.ndarray, found: Iterable[int], templates: Templates, *,
+def search_predicates(world: SearchWorld, scanned: np.ndarray, found: Iterable[int], templates: Phrasebook, *,
                       words: dict[str, str] | None = None, composites: bool = True) -> PredicateSet:
     """The predicates of the current search state (see the module docstring); phrases from ``templates``.
 
@@ -161,7 +160,7 @@ def search_predicates(world: SearchWorld, scanned: np.ndarray, found: Iterable[i
 
 
 def describe(world: SearchWorld, pset: PredicateSet, targets: list[int], avoid: list[int],
-             templates: Templates) -> Update | None:
+             templates: Phrasebook) -> Update | None:
     """SPEAR-IP's description of ``targets`` keeping off ``avoid``; None when there is nothing to describe.
 
     A cover that claims more wrong squares than there are targets says more false than true, so

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns
 from coachbot.planning import TabularMDP
 from coachbot.errors import DomainError, read_text
@@ -217,7 +217,7 @@ class Things:
     plural: bool
 
 
-def cleaning_predicates(domain: CleaningDomain, templates=None) -> tuple[PredicateSet, tuple[Things, ...]]:
+def cleaning_predicates(domain: CleaningDomain, templates: Phrasebook) -> tuple[PredicateSet, tuple[Things, ...]]:
     """"<object> is in the trash" for each object, each type and colour, and colour-and-type composites.
 
     A group whose in-the-trash states equal an earlier predicate's is left out (the earlier, an

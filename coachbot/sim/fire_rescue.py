@@ -25,7 +25,7 @@ import numpy as np
 from scipy.ndimage import label
 
 from coachbot.errors import read_text
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
 from coachbot.sim.grid_task import GridBeliefWorld, side_predicates
@@ -224,13 +224,13 @@ def fire_rescue_world(domain: FireRescueDomain) -> GridBeliefWorld:
                            step=domain.step_reward, slip=d.slip, gamma=d.gamma)
 
 
-def floor_room_phrase(domain: FireRescueDomain, room: Room, floor: int, templates=None) -> str:
+def floor_room_phrase(domain: FireRescueDomain, room: Room, floor: int, templates: Phrasebook) -> str:
     """How to say one room on one floor: "the kitchen on the second floor", "the north stairs up to ..."."""
     key = "fire_stairs_up" if room.kind == "stairs" else "fire_room_on_floor"
     return phrase(key, templates, room=room.phrase, floor=domain.floors[floor - 1])
 
 
-def fire_rescue_predicates(domain: FireRescueDomain, world: GridBeliefWorld, templates=None) -> PredicateSet:
+def fire_rescue_predicates(domain: FireRescueDomain, world: GridBeliefWorld, templates: Phrasebook) -> PredicateSet:
     """Floors, rooms per floor, room kinds, stairs and their flights, halves and quarters, and intersections.
 
     ``templates`` must hold ``dialogues/fire-rescue.toml`` (and ``spear.toml`` for the joiners).
@@ -377,7 +377,7 @@ def _neighbours(domain: FireRescueDomain, cell: Cell) -> list[Cell]:
             if 0 <= nr < domain.height and 0 <= nc < domain.width and domain.terrain[nr][nc] != WALL]
 
 
-def place_of(domain: FireRescueDomain, cell: Cell, templates=None) -> str:
+def place_of(domain: FireRescueDomain, cell: Cell, templates: Phrasebook) -> str:
     """Where ``cell`` is, in words: its room on its floor, its flight of stairs, or just its floor."""
     room = domain.room_at(cell)
     floor = domain.floor_of.get(tuple(cell))

@@ -11,8 +11,10 @@ composite phrasing of :mod:`coachbot.explain.phrasing` reads "the north half of 
 
 Example:
     >>> import numpy as np
+    >>> from coachbot.explain.phrasing import Words
     >>> cells = np.argwhere(np.ones((4, 6), bool))
-    >>> preds = side_predicates(cells, np.zeros(len(cells), int), [(0, 3, 0, 5)], place="the grid")
+    >>> words = Words({"spear_half": "the {side} half of {place}", "spear_quarter": "the {side} quarter of {place}"})
+    >>> preds = side_predicates(cells, np.zeros(len(cells), int), [(0, 3, 0, 5)], place="the grid", templates=words)
     >>> [(p.id, len(s)) for p, s in preds][:2]
     [('half:north', 12), ('half:south', 12)]
 """
@@ -24,7 +26,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate
 from coachbot.planning import GridMDP, TabularMDP, grid_mdp
 from coachbot.sim.reward_belief import BeliefWorld, Told
@@ -72,7 +74,7 @@ class GridBeliefWorld(BeliefWorld):
 
 def side_predicates(cells: np.ndarray, block_of: np.ndarray, blocks: Sequence[Block], *, place: str,
                     bands: Callable[[str, str], str] | None = None,
-                    templates=None) -> list[tuple[Predicate, np.ndarray]]:
+                    templates: Phrasebook) -> list[tuple[Predicate, np.ndarray]]:
     """Halves, quarters and optionally row/column thirds of each block, united over the blocks.
 
     Args:
@@ -82,7 +84,7 @@ def side_predicates(cells: np.ndarray, block_of: np.ndarray, blocks: Sequence[Bl
         place: How the blocks are named after "the north half of" ("the grid", "each floor").
         bands: ``bands(axis, which)`` -> phrase for row (``axis="rows"``, which in :data:`BANDS`) and
             column (``"cols"``, which in :data:`COLUMN_BANDS`) thirds; None leaves them out.
-        templates: SPEAR phrase templates (default ``dialogues/spear.toml``).
+        templates: SPEAR's phrases (``spear_half``, ``spear_quarter`` of ``dialogues/spear.toml``).
 
     Returns:
         ``(predicate, states)`` pairs, empty ones left out. North is the rows ``r`` with

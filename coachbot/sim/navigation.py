@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from coachbot.errors import read_text
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
 from coachbot.sim.grid_task import GridBeliefWorld, side_predicates
@@ -168,7 +168,7 @@ def navigation_world(domain: NavigationDomain) -> GridBeliefWorld:
                            step=domain.step_reward, slip=d.slip, gamma=d.gamma)
 
 
-def navigation_predicates(domain: NavigationDomain, world: GridBeliefWorld, templates=None) -> PredicateSet:
+def navigation_predicates(domain: NavigationDomain, world: GridBeliefWorld, templates: Phrasebook) -> PredicateSet:
     """Colours, halves, quarters, row and column thirds, and their pairwise intersections.
 
     ``templates`` must hold ``dialogues/navigation.toml`` (and ``spear.toml`` for the joiners).

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from coachbot.dialogue.templates import spear_templates
 from coachbot.explain.describe import Update, exact_update, raw_update, relaxed_update, update_text
 from coachbot.explain.guard import FALLBACKS, first_improving
 from coachbot.explain.predicates import PredicateSet
@@ -211,18 +212,21 @@ def _candidates(world: EvacuationWorld, predicates: PredicateSet, exits: Predica
 def _update(world: EvacuationWorld, predicates: PredicateSet, result: SpearResult, style: str) -> Update:
     coords = world.grid.cells + 1  # cells are spoken from 1
     if style == "C1":
-        return raw_update(result.targets, coords)
+        return raw_update(result.targets, coords, templates=spear_templates())
     if style == "C2":
         fires = [world.grid.state_of(c) for c in world.building.fires]
-        return exact_update(predicates, result.targets, dont_care=fires, avoid=result.desired[1:], coords=coords)
-    return relaxed_update(predicates, result.targets, result.desired[1:], cover=result.cover, coords=coords)
+        return exact_update(predicates, result.targets, dont_care=fires, avoid=result.desired[1:], coords=coords,
+                            templates=spear_templates())
+    return relaxed_update(predicates, result.targets, result.desired[1:], cover=result.cover, coords=coords,
+                          templates=spear_templates())
 
 
 def _reveal(world: EvacuationWorld, exits: PredicateSet | None, states, style: str) -> Update:
     """The positive part: the exits at ``states`` in ``style`` (C1 their cells, else their names)."""
     if style == "C1" or exits is None:
-        return raw_update(states, world.grid.cells + 1)
-    return relaxed_update(exits, states, [s for s in range(world.mdp.n_states) if not world.is_goal(s)])
+        return raw_update(states, world.grid.cells + 1, templates=spear_templates())
+    return relaxed_update(exits, states, [s for s in range(world.mdp.n_states) if not world.is_goal(s)],
+                          templates=spear_templates())
 
 
 def utterance(decision: Decision, templates, rng: np.random.Generator, *, baseline: bool = False):

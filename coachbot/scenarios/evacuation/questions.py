@@ -15,6 +15,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
+from coachbot.dialogue.templates import spear_templates
 from coachbot.dialogue.vocabulary import evacuation_vocabulary
 from coachbot.explain.describe import describe_cells
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
@@ -155,7 +156,8 @@ def _clear_of_fire(s, region, r: alt.RouteStats) -> tuple[str, dict[str, Any]]:
     burning = [c for c in region.cells if w.is_fire(c)]
     if not burning or len(burning) == len(region.cells) or r.p_fire >= 1.0:
         return "", {}
-    cells = describe_cells([w.grid.state_of(c) for c in burning], w.grid.cells + 1)  # spoken from 1
+    cells = describe_cells([w.grid.state_of(c) for c in burning], w.grid.cells + 1,  # spoken from 1
+                           templates=spear_templates())
     key = "alt_clear_of_fire" if r.p_fire == 0 else "alt_clear_of_fire_mostly"
     text = _fixed(s, key, region=region.phrase, cells=cells, clear=f"{1.0 - r.p_fire:.0%}")
     return text, {"region_fire": [list(c) for c in burning]}

@@ -15,7 +15,7 @@ import numpy as np
 
 from coachbot import __version__
 from coachbot.scenarios.evacuation.coach import STYLES, Decision, decide, utterance
-from coachbot.dialogue.templates import Templates, Utterance, load_templates
+from coachbot.dialogue.templates import Templates, Utterance, load_templates, spear_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import building_predicates, exit_predicates, with_composites
 from coachbot.planning.rollout import step as mdp_step
@@ -69,7 +69,9 @@ class EvacuationSession(EventStream):
         self.condition = condition
         self.world = EvacuationWorld(building)
         self.templates = templates or load_templates("common", "spear", "evacuation")
-        self.predicates = with_composites(building_predicates(building, self.world.grid), COMPOSITE_SIZE)
+        spear = spear_templates()
+        self.predicates = with_composites(building_predicates(building, self.world.grid, templates=spear),
+                                          COMPOSITE_SIZE, templates=spear)
         self.exit_words = exit_predicates(building, self.world.grid)
         # The fifth stream samples the rollouts behind "what if ...?", so asking never changes the episode.
         rngs = np.random.default_rng(self.seed).spawn(5)

@@ -19,7 +19,7 @@ import numpy as np
 from coachbot import __version__
 from coachbot.dialogue.intents import parse
 from coachbot.dialogue.moves import parse_grid_move, parse_question
-from coachbot.dialogue.templates import Templates, load_templates
+from coachbot.dialogue.templates import Templates, load_templates, spear_templates
 from coachbot.errors import CoachbotError
 from coachbot.explain.predicates import PredicateSet
 from coachbot.planning.grid import ACTION_NAMES
@@ -309,7 +309,8 @@ class TwoRewardsSession(EventStream):
     def question_predicates(self) -> PredicateSet:
         """The predicates SPEAR-IP describes the policy's state regions with (built once)."""
         if self._predicates is None:
-            self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f))
+            self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f),
+                                               templates=spear_templates())
         return self._predicates
 
     def _guess(self) -> str:

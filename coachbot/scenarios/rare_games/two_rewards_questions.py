@@ -22,6 +22,7 @@ import numpy as np
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
+from coachbot.dialogue.templates import spear_templates
 from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
@@ -291,7 +292,7 @@ def _describe(s, targets: list[int], avoid: list[int]):
     """SPEAR-IP's description of ``targets`` keeping off ``avoid`` (the cells themselves when the
     cover would claim more wrong cells than right ones)."""
     coords = np.asarray(s.domain.true_grid.cells) + 1  # cells are said 1-based
-    return describe_states(s.question_predicates(), targets, avoid, coords=coords)
+    return describe_states(s.question_predicates(), targets, avoid, coords=coords, templates=spear_templates())
 
 
 # ---------------------------------------------------------------------- helpers

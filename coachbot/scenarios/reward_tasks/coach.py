@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from coachbot.dialogue.templates import spear_templates
 from coachbot.explain.describe import Update, exact_update, raw_update, relaxed_update
 from coachbot.explain.guard import FALLBACKS, first_improving
 from coachbot.explain.predicates import PredicateSet
@@ -172,12 +173,14 @@ def _update(world: BeliefWorld, predicates: PredicateSet, result: SpearResult, s
     fires, other good cells: naming them is not a wrong claim); its path to keep off is O-bar for a
     negative update and the not-good states for a positive one, as in SPEAR-IP."""
     if style == "C1":
-        return raw_update(result.targets, coords)
+        return raw_update(result.targets, coords, templates=spear_templates())
     if sign < 0:
         dont_care, avoid = world.states_where(-1), result.desired[1:]
     else:
         dont_care = world.states_where(1)
         avoid = np.flatnonzero(world.true_valence <= 0)
     if style == "C2":
-        return exact_update(predicates, result.targets, dont_care=dont_care.tolist(), avoid=list(avoid), coords=coords)
-    return relaxed_update(predicates, result.targets, list(avoid), cover=result.cover, coords=coords)
+        return exact_update(predicates, result.targets, dont_care=dont_care.tolist(), avoid=list(avoid), coords=coords,
+                            templates=spear_templates())
+    return relaxed_update(predicates, result.targets, list(avoid), cover=result.cover, coords=coords,
+                          templates=spear_templates())

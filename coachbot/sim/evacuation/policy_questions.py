@@ -25,6 +25,7 @@ import numpy as np
 
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
+from coachbot.explain.phrasing import Phrasebook
 from coachbot.sim.evacuation.building import Cell
 from coachbot.sim.evacuation.world import EvacuationWorld
 
@@ -63,7 +64,7 @@ def states_routing(world: EvacuationWorld, policy: np.ndarray, through: Iterable
 
 
 def describe_states(world: EvacuationWorld, predicates, targets: list[int], avoid: list[int],
-                    templates=None) -> Update | None:
+                    templates: Phrasebook) -> Update | None:
     """SPEAR-IP's description of ``targets`` keeping off ``avoid``; None when there is nothing to describe.
 
     A cover that claims more wrong states than there are targets says more false than true, so

@@ -36,6 +36,7 @@ from functools import lru_cache
 import numpy as np
 
 from coachbot.explain import policy_queries as pq
+from coachbot.explain.phrasing import Phrasebook
 from coachbot.explain.policy_queries import Phase
 from coachbot.explain.predicates import (
     Predicate,
@@ -147,7 +148,7 @@ def actions_in(domain: TwoRewardsDomain, policy: np.ndarray, cells) -> dict[str,
 
 
 def grid_predicates(domain: TwoRewardsDomain, say: Callable[..., str], *, composite: int = 2,
-                    templates=None) -> PredicateSet:
+                    templates: Phrasebook) -> PredicateSet:
     """Rows, columns, the four halves and the cells next to each real factor, and their intersections.
 
     ``say(key, **fields)`` phrases them (keys ``grid_pred_row``, ``grid_pred_col``, ``grid_pred_half``
