@@ -160,6 +160,65 @@ def _load(path: Path) -> bytes:
     return data
 
 
+def _read_message(body: memoryview) -> Message:
+    """A Message record from its body: the fixed fields, then the payload.
+
+    Raises:
+        ValueError: The body is shorter than the fixed fields.
+    """
+    if len(body) < _MESSAGE_FIXED.size:
+        raise ValueError(f"{len(body)} bytes is too short")
+    channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
+    return Message(channel_id=channel_id, sequence=seq, log_time=log_time, publish_time=pub,
+                   data=bytes(body[_MESSAGE_FIXED.size:]))
+
+
+def _chunk_records(chunk: Chunk, pos: int, damaged: list[str]) -> list:
+    """The records in a chunk; a damaged inner record is skipped (its reason appended to ``damaged``),
+    a chunk that will not decompress is lost (:class:`_Damaged`).
+
+    A CRC mismatch over the decompressed bytes loses the chunk (one turn): a changed message may
+    still be valid JSON, and which one changed is unknown.
+    """
+    if chunk.uncompressed_size > _MAX_CHUNK:
+        raise _Damaged(f"corrupt Chunk record at byte {pos}: claims {chunk.uncompressed_size} uncompressed "
+                       f"bytes (at most {_MAX_CHUNK}); its messages are lost")
+    try:
+        data_stream, length = get_chunk_data_stream(chunk, validate_crc=False)
+        data = data_stream.read(length)
+    except Exception as exc:
+        raise _Damaged(f"corrupt Chunk record at byte {pos}: cannot decompress ({type(exc).__name__}: {exc}); "
+                       "its messages are lost") from None
+    if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
+        # which message changed is unknown, and a changed one may still be valid JSON: lose the chunk
+        raise _Damaged(f"corrupt Chunk record at byte {pos}: CRC mismatch (stored {chunk.uncompressed_crc:#010x}, "
+                       f"computed {zlib.crc32(data):#010x}); its messages are lost")
+    out, at, view = [], 0, memoryview(data)
+    while at < len(data):
+        if len(data) - at < _RECORD_PREFIX:
+            raise _Damaged(f"corrupt Chunk record at byte {pos}: a record header breaks off inside it")
+        opcode = data[at]
+        (size,) = struct.unpack_from("<Q", data, at + 1)
+        end = at + _RECORD_PREFIX + size
+        if end > len(data):
+            damaged.append(f"corrupt Chunk record at byte {pos}: an inner {_record_name(opcode)} "
+                           f"record claims {size} bytes, past the chunk's end; the rest of it is lost")
+            break
+        body = view[at + _RECORD_PREFIX:end]
+        try:
+            if opcode == Opcode.MESSAGE:
+                out.append(_read_message(body))
+            elif opcode == Opcode.CHANNEL:
+                out.append(Channel.read(_ExactStream(BytesIO(body))))
+            elif opcode == Opcode.SCHEMA:
+                out.append(Schema.read(_ExactStream(BytesIO(body))))
+        except Exception as exc:
+            damaged.append(f"corrupt {_record_name(opcode)} record in the Chunk at byte {pos}: "
+                           f"{type(exc).__name__}: {exc}")
+        at = end
+    return out
+
+
 class _Parser:
     """Sequential record walker over an in-memory MCAP file."""
 
@@ -246,12 +305,10 @@ class _Parser:
         if opcode == Opcode.MESSAGE:
             if len(body) < _MESSAGE_FIXED.size:
                 raise _Broken(f"corrupt Message record at byte {pos}: {len(body)} bytes is too short")
-            channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
-            payload = bytes(body[_MESSAGE_FIXED.size :])
-            self._message(channel_id, log_time, payload, pos)  # _Damaged: skipped by run()
+            message = _read_message(body)
+            self._message(message.channel_id, message.log_time, message.data, pos)  # _Damaged: skipped by run()
             if self.records is not None:
-                self.records.messages.append(Message(channel_id=channel_id, sequence=seq, log_time=log_time,
-                                                     publish_time=pub, data=payload))
+                self.records.messages.append(message)
             return None
         if opcode not in _PARSED and not (opcode == Opcode.SCHEMA and self.records is not None):
             return None  # schemas, indexes, statistics, unknown records: skipped by length
@@ -294,7 +351,7 @@ class _Parser:
             if self.records is not None:
                 self.records.attachments.append(attachment)
         elif opcode == Opcode.CHUNK:
-            for inner in self._chunk_records(Chunk.read(stream), pos):
+            for inner in _chunk_records(Chunk.read(stream), pos, self.out.damaged):
                 if isinstance(inner, Channel):
                     self.channels[inner.id] = inner
                     if self.records is not None:
@@ -320,54 +377,6 @@ class _Parser:
         elif opcode == Opcode.FOOTER:
             return Footer.read(stream)
         return None
-
-    def _chunk_records(self, chunk: Chunk, pos: int) -> list:
-        """The records in a chunk; a damaged inner record is skipped, a chunk that will not decompress is lost.
-
-        A CRC mismatch over the decompressed bytes loses the chunk (one turn): a changed message may
-        still be valid JSON, and which one changed is unknown.
-        """
-        if chunk.uncompressed_size > _MAX_CHUNK:
-            raise _Damaged(f"corrupt Chunk record at byte {pos}: claims {chunk.uncompressed_size} uncompressed "
-                           f"bytes (at most {_MAX_CHUNK}); its messages are lost")
-        try:
-            data_stream, length = get_chunk_data_stream(chunk, validate_crc=False)
-            data = data_stream.read(length)
-        except Exception as exc:
-            raise _Damaged(f"corrupt Chunk record at byte {pos}: cannot decompress ({type(exc).__name__}: {exc}); "
-                           "its messages are lost") from None
-        if chunk.uncompressed_crc != 0 and zlib.crc32(data) != chunk.uncompressed_crc:
-            # which message changed is unknown, and a changed one may still be valid JSON: lose the chunk
-            raise _Damaged(f"corrupt Chunk record at byte {pos}: CRC mismatch (stored {chunk.uncompressed_crc:#010x}, "
-                           f"computed {zlib.crc32(data):#010x}); its messages are lost")
-        out, at, view = [], 0, memoryview(data)
-        while at < len(data):
-            if len(data) - at < _RECORD_PREFIX:
-                raise _Damaged(f"corrupt Chunk record at byte {pos}: a record header breaks off inside it")
-            opcode = data[at]
-            (size,) = struct.unpack_from("<Q", data, at + 1)
-            end = at + _RECORD_PREFIX + size
-            if end > len(data):
-                self.out.damaged.append(f"corrupt Chunk record at byte {pos}: an inner {_record_name(opcode)} "
-                                        f"record claims {size} bytes, past the chunk's end; the rest of it is lost")
-                break
-            body = view[at + _RECORD_PREFIX:end]
-            try:
-                if opcode == Opcode.MESSAGE:
-                    if len(body) < _MESSAGE_FIXED.size:
-                        raise ValueError(f"{len(body)} bytes is too short")
-                    channel_id, seq, log_time, pub = _MESSAGE_FIXED.unpack_from(body)
-                    out.append(Message(channel_id=channel_id, sequence=seq, log_time=log_time, publish_time=pub,
-                                       data=bytes(body[_MESSAGE_FIXED.size:])))
-                elif opcode == Opcode.CHANNEL:
-                    out.append(Channel.read(_ExactStream(BytesIO(body))))
-                elif opcode == Opcode.SCHEMA:
-                    out.append(Schema.read(_ExactStream(BytesIO(body))))
-            except Exception as exc:
-                self.out.damaged.append(f"corrupt {_record_name(opcode)} record in the Chunk at byte {pos}: "
-                                        f"{type(exc).__name__}: {exc}")
-            at = end
-        return out
 
     def _schema(self, schema: Schema) -> None:
         if self.records is not None:

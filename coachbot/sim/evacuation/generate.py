@@ -55,6 +55,9 @@ def _num(x: float) -> str:
 
 
 class _Layout:
+    """The map being carved, steps 1 to 5 of the module docstring: rooms, hallways, doors, exits and
+    whatever joins them; the start, the fires and the regions are then read off the finished map."""
+
     def __init__(self, rng: np.random.Generator, height: int, width: int):
         self.rng = rng
         self.h, self.w = height, width
@@ -275,7 +278,7 @@ class _Layout:
                     heapq.heappush(heap, (d + step, (x, y)))
         raise AssertionError("interior is always connected")  # pragma: no cover
 
-    # -- start and fires --------------------------------------------------------------------
+    # -- the finished map -------------------------------------------------------------------
     def bfs(self, source: Cell, blocked: set[Cell] = frozenset()) -> dict[Cell, int]:
         dist = {source: 0}
         queue = deque([source])
@@ -289,94 +292,94 @@ class _Layout:
                     queue.append((x, y))
         return dist
 
-    def choose_start(self) -> Cell:
-        exits = set(self.exits)
-        room_cells = [(r, c) for r in range(self.h) for c in range(self.w) if self.room_of[r][c] >= 0]
-        other = [(r, c) for r in range(self.h) for c in range(self.w)
-                 if self.open[r][c] and (r, c) not in exits and self.room_of[r][c] < 0]
-        for pool in (room_cells, other):
-            ok = [cell for cell in pool if all(abs(cell[0] - e[0]) + abs(cell[1] - e[1]) >= 3 for e in exits)]
-            if ok:
-                return ok[self.rand(0, len(ok) - 1)]
-        pool = room_cells + other
-        return pool[self.rand(0, len(pool) - 1)]
 
-    def place_fires(self, start: Cell, n: int, placement: str = "route") -> list[Cell]:
-        exits = set(self.exits)
-        fires: list[Cell] = []
+# -- start and fires (steps 6 and 7: on the finished map) ------------------------------------
+def _choose_start(lay: _Layout) -> Cell:
+    """A random room cell (else hallway cell) at least three steps from every exit."""
+    exits = set(lay.exits)
+    room_cells = [(r, c) for r in range(lay.h) for c in range(lay.w) if lay.room_of[r][c] >= 0]
+    other = [(r, c) for r in range(lay.h) for c in range(lay.w)
+             if lay.open[r][c] and (r, c) not in exits and lay.room_of[r][c] < 0]
+    for pool in (room_cells, other):
+        ok = [cell for cell in pool if all(abs(cell[0] - e[0]) + abs(cell[1] - e[1]) >= 3 for e in exits)]
+        if ok:
+            return ok[lay.rand(0, len(ok) - 1)]
+    pool = room_cells + other
+    return pool[lay.rand(0, len(pool) - 1)]
 
-        def allowed(cell: Cell) -> bool:
-            return (cell not in exits and cell != start and cell not in fires
-                    and max(abs(cell[0] - start[0]), abs(cell[1] - start[1])) > 1)
 
-        def safe_with(cell: Cell) -> bool:
-            reach = self.bfs(start, set(fires) | {cell})
-            return any(e in reach for e in exits)
+def _place_fires(lay: _Layout, start: Cell, n: int, placement: str = "route") -> list[Cell]:
+    """Up to ``n`` fires, each leaving an exit reachable from ``start`` (see ``fire_placement``)."""
+    exits = set(lay.exits)
+    fires: list[Cell] = []
 
-        if n <= 0:
-            return fires
-        dist = self.bfs(start)
-        if placement == "uniform":
-            cuts: list[Cell] = []
-        else:
-            cuts = self._route_cuts(start, dist, allowed)
-        while cuts:
-            cell = cuts.pop(self.rand(0, len(cuts) - 1))
-            if safe_with(cell):
-                fires.append(cell)
-                break
-        candidates = [(r, c) for r in range(self.h) for c in range(self.w) if self.open[r][c]]
-        tries = 0
-        while len(fires) < n and tries < 60 * n:
-            tries += 1
-            cell = candidates[self.rand(0, len(candidates) - 1)]
-            if allowed(cell) and safe_with(cell):
-                fires.append(cell)
+    def allowed(cell: Cell) -> bool:
+        return (cell not in exits and cell != start and cell not in fires
+                and max(abs(cell[0] - start[0]), abs(cell[1] - start[1])) > 1)
+
+    def safe_with(cell: Cell) -> bool:
+        reach = lay.bfs(start, set(fires) | {cell})
+        return any(e in reach for e in exits)
+
+    if n <= 0:
         return fires
+    dist = lay.bfs(start)
+    if placement == "uniform":
+        cuts: list[Cell] = []
+    else:
+        cuts = _route_cuts(lay, start, dist, allowed)
+    while cuts:
+        cell = cuts.pop(lay.rand(0, len(cuts) - 1))
+        if safe_with(cell):
+            fires.append(cell)
+            break
+    candidates = [(r, c) for r in range(lay.h) for c in range(lay.w) if lay.open[r][c]]
+    tries = 0
+    while len(fires) < n and tries < 60 * n:
+        tries += 1
+        cell = candidates[lay.rand(0, len(candidates) - 1)]
+        if allowed(cell) and safe_with(cell):
+            fires.append(cell)
+    return fires
 
-    def _route_cuts(self, start: Cell, dist: dict[Cell, int], allowed) -> list[Cell]:
-        """The cells every shortest route from the start to its nearest exit passes through."""
-        nearest = min(self.exits, key=lambda e: (dist[e], e))
-        to_exit = self.bfs(nearest)
-        total = dist[nearest]
-        levels: dict[int, list[Cell]] = {}
-        for cell, d in dist.items():
-            if d + to_exit.get(cell, 1 << 30) == total:
-                levels.setdefault(d, []).append(cell)
-        return [cells[0] for d, cells in sorted(levels.items()) if len(cells) == 1 and allowed(cells[0])]
 
-    # -- regions ----------------------------------------------------------------------------
-    def hallway_runs(self, min_len: int) -> list[tuple[str, list[Cell]]]:
-        """Maximal straight runs of hallway cells, longest first, each cell in at most one run."""
-        hall = self.hall - self.doors
-        runs: list[tuple[str, list[Cell]]] = []
-        for r in range(self.h):
-            run: list[Cell] = []
-            for c in range(self.w + 1):
-                if c < self.w and (r, c) in hall:
-                    run.append((r, c))
-                else:
-                    if len(run) >= min_len:
-                        runs.append(("east-west", run))
-                    run = []
-        for c in range(self.w):
-            run = []
-            for r in range(self.h + 1):
-                if r < self.h and (r, c) in hall:
-                    run.append((r, c))
-                else:
-                    if len(run) >= min_len:
-                        runs.append(("north-south", run))
-                    run = []
-        runs.sort(key=lambda item: (-len(item[1]), item[1][0], item[0]))
-        taken: set[Cell] = set()
-        out: list[tuple[str, list[Cell]]] = []
-        for orient, cells in runs:
-            mine = [cell for cell in cells if cell not in taken]
-            if len(mine) >= min_len:
-                taken.update(mine)
-                out.append((orient, mine))
-        return out
+def _route_cuts(lay: _Layout, start: Cell, dist: dict[Cell, int], allowed) -> list[Cell]:
+    """The cells every shortest route from the start to its nearest exit passes through."""
+    nearest = min(lay.exits, key=lambda e: (dist[e], e))
+    to_exit = lay.bfs(nearest)
+    total = dist[nearest]
+    levels: dict[int, list[Cell]] = {}
+    for cell, d in dist.items():
+        if d + to_exit.get(cell, 1 << 30) == total:
+            levels.setdefault(d, []).append(cell)
+    return [cells[0] for d, cells in sorted(levels.items()) if len(cells) == 1 and allowed(cells[0])]
+
+
+# -- regions ---------------------------------------------------------------------------------
+def _hallway_runs(lay: _Layout, min_len: int) -> list[tuple[str, list[Cell]]]:
+    """Maximal straight runs of hallway cells, longest first, each cell in at most one run."""
+    hall = lay.hall - lay.doors
+    lines = [("east-west", [(r, c) for c in range(lay.w)]) for r in range(lay.h)]
+    lines += [("north-south", [(r, c) for r in range(lay.h)]) for c in range(lay.w)]
+    runs: list[tuple[str, list[Cell]]] = []
+    for orient, line in lines:
+        run: list[Cell] = []
+        for cell in [*line, None]:  # None ends the last run
+            if cell is not None and cell in hall:
+                run.append(cell)
+            else:
+                if len(run) >= min_len:
+                    runs.append((orient, run))
+                run = []
+    runs.sort(key=lambda item: (-len(item[1]), item[1][0], item[0]))
+    taken: set[Cell] = set()
+    out: list[tuple[str, list[Cell]]] = []
+    for orient, cells in runs:
+        mine = [cell for cell in cells if cell not in taken]
+        if len(mine) >= min_len:
+            taken.update(mine)
+            out.append((orient, mine))
+    return out
 
 
 def _place_name(vertical: str, horizontal: str) -> str:
@@ -469,8 +472,8 @@ def generate_building(
     lay.place_doors()
     lay.place_exits(exits)
     lay.connect()
-    start = lay.choose_start()
-    fire_cells = set(lay.place_fires(start, fires, fire_placement))
+    start = _choose_start(lay)
+    fire_cells = set(_place_fires(lay, start, fires, fire_placement))
 
     exit_cells = set(lay.exits)
     rows = []
@@ -501,7 +504,7 @@ def generate_building(
             for c in range(c0, c1 + 1):
                 overlay[r][c] = letter
         sections.append(f'[regions.{letter}]\nid = "room_{n}"\nphrase = "room {n}"\nkind = "room"\n')
-    halls = lay.hallway_runs(min_len=max(4, min(height, width) // 8))[: max(0, budget - len(order))]
+    halls = _hallway_runs(lay, min_len=max(4, min(height, width) // 8))[: max(0, budget - len(order))]
     halls.sort(key=lambda item: min(item[1]))
     for n, ((_orient, cells), phrase) in enumerate(zip(halls, _hallway_phrases(halls, height, width)), 1):
         letter = next(letters)
