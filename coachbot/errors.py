@@ -6,7 +6,11 @@ user can fix the input without reading code.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import TypeVar
+
+_T = TypeVar("_T")
 
 
 class CoachbotError(Exception):
@@ -114,6 +118,17 @@ def read_text(path: str | Path) -> str:
         raise NotText(p, f"is {p.stat().st_size} bytes; input files are at most {MAX_INPUT_BYTES} bytes "
                          "(coachbot.limits)")
     return decode_utf8(p.read_bytes(), p)
+
+
+def load_input(path: str | Path, parse: Callable[[str, str], _T], error: Callable[[Path, str], CoachbotError]) -> _T:
+    """Read the input file at ``path`` (:func:`read_text`) and ``parse(text, path)`` it; an ``OSError``
+    (missing file, no permission) is raised as ``error(path, "cannot read: <reason>")``."""
+    p = Path(path)
+    try:
+        text = read_text(p)
+    except OSError as exc:
+        raise error(p, f"cannot read: {exc.strerror}") from exc
+    return parse(text, str(p))
 
 
 _CONTROL = {c: f"\\x{c:02x}" for c in (*range(0x00, 0x09), *range(0x0b, 0x20), 0x7f, *range(0x80, 0xa0))}

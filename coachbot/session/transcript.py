@@ -27,7 +27,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from coachbot.errors import InvalidTranscript, read_text
+from coachbot.errors import InvalidTranscript, load_input
 
 _TOP_KEYS = {"scenario", "seed", "condition", "description", "start"}
 _TURN_KEYS = {"tick", "say", "coach"}
@@ -120,12 +120,7 @@ def parse_transcript(text: str, path: str = "<string>") -> Transcript:
 
 
 def load_transcript(path: str | Path) -> Transcript:
-    p = Path(path)
-    try:
-        text = read_text(p)
-    except OSError as exc:
-        raise InvalidTranscript(p, f"cannot read: {exc.strerror}") from exc
-    return parse_transcript(text, str(p))
+    return load_input(path, parse_transcript, InvalidTranscript)
 
 
 def dump_transcript(t: Transcript, start: list[str], per_turn: list[list[str]]) -> str:

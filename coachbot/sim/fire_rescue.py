@@ -28,15 +28,13 @@ from coachbot.errors import read_text
 from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
-from coachbot.sim.grid_task import GridBeliefWorld, side_predicates
+from coachbot.sim.grid_task import Cell, GridBeliefWorld, OnTerrain, RewardMaps, side_predicates
 from coachbot.sim.reward_belief import Told
 
 SCENARIO_ID = "fire-rescue"
 WALL, FLOOR, START, FIRE, STAIRS = "#", ".", "S", "F", "="
 ROOM_KINDS = ("room", "hallway", "stairs")
 COMPOSITE_SIZE = 2
-
-Cell = tuple[int, int]
 
 
 @dataclass(frozen=True)
@@ -52,7 +50,7 @@ class Room:
 
 
 @dataclass(frozen=True, eq=False)
-class FireRescueDomain:
+class FireRescueDomain(OnTerrain):
     """A validated fire-rescue domain file (see :func:`parse_fire_rescue`).
 
     ``floor_of`` maps every non-stairs passable cell to its floor (1-based, left to right);
@@ -80,14 +78,6 @@ class FireRescueDomain:
     coach: CoachParams
     told_bad: Told
     told_good: Told
-
-    @property
-    def height(self) -> int:
-        return len(self.terrain)
-
-    @property
-    def width(self) -> int:
-        return len(self.terrain[0])
 
     def room(self, room_id: str) -> Room:
         return next(r for r in self.rooms if r.id == room_id)
@@ -206,22 +196,16 @@ def load_fire_rescue(path) -> FireRescueDomain:
 
 def fire_rescue_world(domain: FireRescueDomain) -> GridBeliefWorld:
     """True: victims' rooms rescue (+, terminal), fires burn (-, terminal). Believed: the reported rooms rescue."""
-    shape = (domain.height, domain.width)
-    passable = np.array([[ch != WALL for ch in row] for row in domain.terrain])
-    true_enter, true_end = np.zeros(shape), np.zeros(shape, dtype=bool)
-    prior_enter, prior_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+    maps = RewardMaps(domain.terrain, WALL)
     for room_id, floor in domain.victims:
         for cell in domain.room_cells(room_id, floor):
-            true_enter[cell], true_end[cell] = domain.rescue_reward, True
+            maps.true_enter[cell], maps.true_end[cell] = domain.rescue_reward, True
     for room_id, floor in domain.reported:
         for cell in domain.room_cells(room_id, floor):
-            prior_enter[cell], prior_end[cell] = domain.rescue_reward, True
+            maps.prior_enter[cell], maps.prior_end[cell] = domain.rescue_reward, True
     for cell in domain.fires:
-        true_enter[cell], true_end[cell] = domain.fire_reward, True
-    d = domain.dynamics
-    return GridBeliefWorld(passable, true_enter=true_enter, true_terminal=true_end, prior_enter=prior_enter,
-                           prior_terminal=prior_end, told_bad=domain.told_bad, told_good=domain.told_good,
-                           step=domain.step_reward, slip=d.slip, gamma=d.gamma)
+        maps.true_enter[cell], maps.true_end[cell] = domain.fire_reward, True
+    return maps.world(domain)
 
 
 def floor_room_phrase(domain: FireRescueDomain, room: Room, floor: int, templates: Phrasebook) -> str:

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -30,6 +31,9 @@ from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate
 from coachbot.planning import GridMDP, TabularMDP, grid_mdp
 from coachbot.sim.reward_belief import BeliefWorld, Told
+
+if TYPE_CHECKING:  # pragma: no cover
+    from coachbot.sim.domain_file import Dynamics
 
 Cell = tuple[int, int]
 Block = tuple[int, int, int, int]  # first row, last row, first column, last column (inclusive)
@@ -70,6 +74,53 @@ class GridBeliefWorld(BeliefWorld):
 
     def cells(self, states) -> list[Cell]:
         return [self.cell(s) for s in states]
+
+
+class OnTerrain:
+    """A domain drawn as equal-length rows of map characters: its ``terrain``, and the map's size."""
+
+    terrain: tuple[str, ...]
+
+    @property
+    def height(self) -> int:
+        return len(self.terrain)
+
+    @property
+    def width(self) -> int:
+        return len(self.terrain[0])
+
+
+class GridTask(Protocol):
+    """What a grid task's domain says about its world beyond the cells' rewards (navigation, fire rescue)."""
+
+    @property
+    def dynamics(self) -> Dynamics: ...
+
+    @property
+    def told_bad(self) -> Told: ...
+
+    @property
+    def told_good(self) -> Told: ...
+
+    @property
+    def step_reward(self) -> float: ...
+
+
+class RewardMaps:
+    """The entry reward and episode end of every cell of a map (``[H, W]`` arrays, all 0 and False to
+    start), true and as the agent first believes them; filled in by the task, then made a world."""
+
+    def __init__(self, terrain: Sequence[str], wall: str):
+        self.passable = np.array([[ch != wall for ch in row] for row in terrain])
+        shape = self.passable.shape
+        self.true_enter, self.true_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+        self.prior_enter, self.prior_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+
+    def world(self, domain: GridTask) -> GridBeliefWorld:
+        d = domain.dynamics
+        return GridBeliefWorld(self.passable, true_enter=self.true_enter, true_terminal=self.true_end,
+                               prior_enter=self.prior_enter, prior_terminal=self.prior_end, told_bad=domain.told_bad,
+                               told_good=domain.told_good, step=domain.step_reward, slip=d.slip, gamma=d.gamma)
 
 
 def side_predicates(cells: np.ndarray, block_of: np.ndarray, blocks: Sequence[Block], *, place: str,

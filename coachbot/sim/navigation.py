@@ -22,15 +22,13 @@ from coachbot.errors import read_text
 from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
 from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
-from coachbot.sim.grid_task import GridBeliefWorld, side_predicates
+from coachbot.sim.grid_task import Cell, GridBeliefWorld, OnTerrain, RewardMaps, side_predicates
 from coachbot.sim.reward_belief import Told
 
 SCENARIO_ID = "navigation"
 WALL, FLOOR, START, GOAL = "#", ".", "S", "G"
 #: Largest intersection of base predicates offered to SPEAR-IP.
 COMPOSITE_SIZE = 2
-
-Cell = tuple[int, int]
 
 
 @dataclass(frozen=True)
@@ -46,7 +44,7 @@ class Colour:
 
 
 @dataclass(frozen=True, eq=False)
-class NavigationDomain:
+class NavigationDomain(OnTerrain):
     """A validated navigation domain file (see :func:`parse_navigation`)."""
 
     path: str
@@ -63,14 +61,6 @@ class NavigationDomain:
     coach: CoachParams
     told_bad: Told
     told_good: Told
-
-    @property
-    def height(self) -> int:
-        return len(self.terrain)
-
-    @property
-    def width(self) -> int:
-        return len(self.terrain[0])
 
     def colour_at(self, cell: Cell) -> Colour | None:
         ch = self.terrain[cell[0]][cell[1]]
@@ -150,22 +140,16 @@ def _reachable(rows, start: Cell, targets: set[Cell]) -> bool:
 
 def navigation_world(domain: NavigationDomain) -> GridBeliefWorld:
     """The domain as a SPEAR world: true colour rewards, and the agent's prior (only G and known colours)."""
-    shape = (domain.height, domain.width)
-    passable = np.array([[ch != WALL for ch in row] for row in domain.terrain])
-    true_enter, true_end = np.zeros(shape), np.zeros(shape, dtype=bool)
-    prior_enter, prior_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+    maps = RewardMaps(domain.terrain, WALL)
     for cell in domain.goals:
-        true_enter[cell] = prior_enter[cell] = domain.goal_reward
-        true_end[cell] = prior_end[cell] = True
+        maps.true_enter[cell] = maps.prior_enter[cell] = domain.goal_reward
+        maps.true_end[cell] = maps.prior_end[cell] = True
     for colour in domain.colours:
         for cell in colour.cells:
-            true_enter[cell], true_end[cell] = colour.reward, colour.ends
+            maps.true_enter[cell], maps.true_end[cell] = colour.reward, colour.ends
             if colour.known:
-                prior_enter[cell], prior_end[cell] = colour.reward, colour.ends
-    d = domain.dynamics
-    return GridBeliefWorld(passable, true_enter=true_enter, true_terminal=true_end, prior_enter=prior_enter,
-                           prior_terminal=prior_end, told_bad=domain.told_bad, told_good=domain.told_good,
-                           step=domain.step_reward, slip=d.slip, gamma=d.gamma)
+                maps.prior_enter[cell], maps.prior_end[cell] = colour.reward, colour.ends
+    return maps.world(domain)
 
 
 def navigation_predicates(domain: NavigationDomain, world: GridBeliefWorld, templates: Phrasebook) -> PredicateSet:

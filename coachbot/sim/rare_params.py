@@ -14,16 +14,19 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Self, TypeVar
 
 from coachbot.errors import DomainError, read_text
+from coachbot.mind.factors import HypothesisSpace
 from coachbot.paths import domains_dir
 
 OBSERVATIONS = ("bayes", "thesis")
 PHRASINGS = ("natural", "algorithm1")
 CONDITIONS = ("none", "control", "justification")
+_D = TypeVar("_D")
 
 
 @dataclass(frozen=True)
@@ -199,6 +202,48 @@ def table(data: dict[str, Any], name: str, path: str, text: str) -> dict[str, An
     return t
 
 
+def load_toml(text: str, path: str | Path) -> dict[str, Any]:
+    """The TOML document ``text``; a :class:`DomainError` naming ``path`` and the line if it is not valid."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+
+
+def parse_scenario(data: dict[str, Any], path: str, text: str, scenario_id: str) -> tuple[str, str]:
+    """``[scenario]``: check its ``id`` is ``scenario_id``; return its name and description."""
+    sc = Reader(text, path, table(data, "scenario", path, text), "scenario", {"id", "name", "description"})
+    if sc.table.get("id") != scenario_id:
+        sc.fail("id", f"expected id = {scenario_id!r}, got {sc.table.get('id')!r}")
+    name = sc.string("name")
+    description = sc.table.get("description", "")
+    if not isinstance(description, str):
+        sc.fail("description", f"expected a string, got {description!r}")
+    return name, description
+
+
+def load_domain(path: str | Path, parse: Callable[[str, str], _D]) -> _D:
+    """Read the domain file at ``path`` and ``parse(text, path)`` it (``"domain file not found"`` if it is none)."""
+    p = Path(path)
+    if not p.is_file():
+        raise DomainError(p, "domain file not found")
+    return parse(read_text(p), str(p))
+
+
+class RareDomain:
+    """What the RARE domains (two-rewards, sudoku) share beyond their tables: the hypothesis space of
+    their factors (each wrapping a :class:`~coachbot.mind.factors.Factor`) and a compliance override."""
+
+    factors: tuple[Any, ...]
+
+    @property
+    def space(self) -> HypothesisSpace:
+        return HypothesisSpace(tuple(f.factor for f in self.factors))
+
+    def with_compliance(self, compliance: Compliance) -> Self:
+        return replace(self, compliance=compliance)  # type: ignore[type-var]  # the subclasses are dataclasses
+
+
 def parse_player(data, path, text, factor_ids: set[str]) -> PlayerParams:
     r = Reader(text, path, table(data, "player", path, text), "player", {"beta", "lacks", "believes"})
     beta = r.number("beta", 1.0, low=0.0)
@@ -253,10 +298,7 @@ def load_compliance(path: str | Path | None = None) -> Compliance:
     if not p.is_file():
         raise DomainError(p, "compliance model file not found")
     text = read_text(p)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DomainError(p, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+    data = load_toml(text, p)
     extra = sorted(set(data) - {"compliance"})
     if extra:
         raise DomainError(p, f"unknown table(s) {extra}; expected only [compliance]", key=extra[0])

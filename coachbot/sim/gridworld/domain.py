@@ -9,21 +9,20 @@ documented at the top of ``domains/two-rewards/fig32.toml``.
 
 from __future__ import annotations
 
-import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from coachbot.errors import DomainError, read_text
+from coachbot.errors import DomainError
 from coachbot.limits import MAX_STEPS
-from coachbot.mind.factors import Factor, HypothesisSpace
+from coachbot.mind.factors import Factor
 from coachbot.mind.grid_policies import GridHypotheses
 from coachbot.planning.grid import GridMDP, grid_mdp
 from coachbot.sim.rare_params import (
-    BeliefParams, Compliance, Costs, PlayerParams, Reader, line_of, parse_belief, parse_coach, parse_compliance,
-    parse_costs, parse_player, table,
+    BeliefParams, Compliance, Costs, PlayerParams, RareDomain, Reader, line_of, load_domain, load_toml, parse_belief,
+    parse_coach, parse_compliance, parse_costs, parse_player, parse_scenario, table,
 )
 
 SCENARIO_ID = "two-rewards"
@@ -43,7 +42,7 @@ class GridFactor:
 
 
 @dataclass(frozen=True, eq=False)
-class TwoRewardsDomain:
+class TwoRewardsDomain(RareDomain):
     """A validated two-rewards domain file."""
 
     name: str
@@ -62,10 +61,6 @@ class TwoRewardsDomain:
     costs: Costs
     phrasing: str
     compliance: Compliance | None
-
-    @property
-    def space(self) -> HypothesisSpace:
-        return HypothesisSpace(tuple(f.factor for f in self.factors))
 
     @cached_property
     def terminal(self) -> np.ndarray:
@@ -93,26 +88,15 @@ class TwoRewardsDomain:
             fe[i, g.state_of(f.cell)] = f.reward
         return GridHypotheses(g, fe, self.step_reward, self.player.beta)
 
-    def with_compliance(self, compliance: Compliance) -> "TwoRewardsDomain":
-        return replace(self, compliance=compliance)
 
 
 def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
     """Parse and validate a two-rewards domain file; raise :class:`DomainError` on any problem."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+    data = load_toml(text, path)
     extra = sorted(set(data) - _TOP)
     if extra:
         raise DomainError(path, f"unknown table(s) {extra}; expected some of {sorted(_TOP)}", key=extra[0])
-    sc = Reader(text, path, table(data, "scenario", path, text), "scenario", {"id", "name", "description"})
-    if sc.table.get("id") != SCENARIO_ID:
-        sc.fail("id", f"expected id = {SCENARIO_ID!r}, got {sc.table.get('id')!r}")
-    name = sc.string("name")
-    description = sc.table.get("description", "")
-    if not isinstance(description, str):
-        sc.fail("description", f"expected a string, got {description!r}")
+    name, description = parse_scenario(data, path, text, SCENARIO_ID)
 
     m = Reader(text, path, table(data, "map", path, text), "map", {"rows"})
     rows = m.table.get("rows")
@@ -185,7 +169,4 @@ def _parse_factors(data, path: str, text: str, passable: np.ndarray, start: Cell
 
 
 def load_two_rewards(path: str | Path) -> TwoRewardsDomain:
-    p = Path(path)
-    if not p.is_file():
-        raise DomainError(p, "domain file not found")
-    return parse_two_rewards(read_text(p), str(p))
+    return load_domain(path, parse_two_rewards)

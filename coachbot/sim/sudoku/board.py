@@ -13,16 +13,15 @@ the line and what is wrong.
 
 from __future__ import annotations
 
-import tomllib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
-from coachbot.errors import DomainError, read_text
+from coachbot.errors import DomainError
 from coachbot.limits import MAX_STEPS
-from coachbot.mind.factors import Factor, HypothesisSpace
+from coachbot.mind.factors import Factor
 from coachbot.sim.rare_params import (
-    BeliefParams, Compliance, Costs, PlayerParams, Reader, line_of, parse_belief, parse_coach, parse_compliance,
-    parse_costs, parse_player, table,
+    BeliefParams, Compliance, Costs, PlayerParams, RareDomain, Reader, line_of, load_domain, load_toml, parse_belief,
+    parse_coach, parse_compliance, parse_costs, parse_player, parse_scenario, table,
 )
 from coachbot.sim.sudoku.rules import (
     ADJ, EMPTY, RULE_FLAGS, SIZE, TRUE_RULES, Board, cell_of, first_violation,
@@ -62,7 +61,7 @@ class SudokuFactor:
 
 
 @dataclass(frozen=True)
-class SudokuDomain:
+class SudokuDomain(RareDomain):
     """A validated colour-Sudoku domain file."""
 
     name: str
@@ -81,12 +80,6 @@ class SudokuDomain:
     phrasing: str
     compliance: Compliance | None
 
-    @property
-    def space(self) -> HypothesisSpace:
-        return HypothesisSpace(tuple(f.factor for f in self.factors))
-
-    def with_compliance(self, compliance: Compliance) -> "SudokuDomain":
-        return replace(self, compliance=compliance)
 
 
 def human_order(board: Board) -> tuple[int, ...]:
@@ -101,21 +94,12 @@ def robot_order(board: Board) -> tuple[int, ...]:
 
 def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
     """Parse and validate a colour-Sudoku domain file; raise :class:`DomainError` on any problem."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
+    data = load_toml(text, path)
     extra = sorted(set(data) - _TOP)
     if extra:
         raise DomainError(path, f"unknown table(s) {extra}; expected some of {sorted(_TOP)}",
                           line=line_of(text, f"[{extra[0]}") or line_of(text, extra[0]), key=extra[0])
-    sc = Reader(text, path, table(data, "scenario", path, text), "scenario", {"id", "name", "description"})
-    if sc.table.get("id") != SCENARIO_ID:
-        sc.fail("id", f"expected id = {SCENARIO_ID!r}, got {sc.table.get('id')!r}")
-    name = sc.string("name")
-    description = sc.table.get("description", "")
-    if not isinstance(description, str):
-        sc.fail("description", f"expected a string, got {description!r}")
+    name, description = parse_scenario(data, path, text, SCENARIO_ID)
 
     col = Reader(text, path, table(data, "colours", path, text), "colours", {"letters", "names"})
     letters = col.string("letters", DEFAULT_LETTERS)
@@ -226,7 +210,4 @@ def _parse_factors(data, path: str, text: str, names: tuple[str, ...]) -> tuple[
 
 
 def load_sudoku(path: str | Path) -> SudokuDomain:
-    p = Path(path)
-    if not p.is_file():
-        raise DomainError(p, "domain file not found")
-    return parse_sudoku(read_text(p), str(p))
+    return load_domain(path, parse_sudoku)

@@ -18,7 +18,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from coachbot.errors import DomainError, read_text
+from coachbot.errors import DomainError, load_input
 from coachbot.parsec.language import LanguageSettings
 from coachbot.parsec.vocabulary import Constraint, Entry, Function, ParamType, Value, Vocabulary, parse_call
 from coachbot.sim.evacuation.building import key_lines
@@ -436,9 +436,4 @@ def _target(ck: _Check, text: str, vocab: Vocabulary) -> Constraint | None:
 
 
 def load_tabletop(path: str | Path) -> TabletopDomain:
-    p = Path(path)
-    try:
-        text = read_text(p)
-    except OSError as exc:
-        raise DomainError(p, f"cannot read: {exc.strerror}") from exc
-    return parse_tabletop(text, str(p))
+    return load_input(path, parse_tabletop, DomainError)
