@@ -327,6 +327,29 @@ def test_relaxed_update_understates_when_some_targets_are_uncoverable():
     assert exact_update(ps, [0], templates=SPEAR).no_cover  # room a also holds at state 1: no exact cover
 
 
+def test_explain_takes_its_words_from_the_caller():
+    """explain reads no files: any phrasebook works, and update_text returns what the speaker renders."""
+    from dataclasses import dataclass
+
+    from coachbot.explain.phrasing import Words
+
+    @dataclass(frozen=True)
+    class Line:
+        text: str
+        template: str
+
+    class Speaker(Words):
+        def render(self, key, rng, **fields):
+            return Line(self.fixed(key, **fields), f"{key}.0")
+
+    words = Speaker({"spear_or": "or else", "spear_and": "plus", "spear_negative": "Mind {dnf}: the the fire."})
+    ps = evaluate_predicates([(Predicate("room:a", "room a", kind="room"), np.array([1, 1, 0, 0], bool)),
+                              (Predicate("room:b", "room b", kind="room"), np.array([0, 0, 1, 0], bool))])
+    assert render_dnf(ps, [0, 1], templates=words) == "room a or else room b"
+    said = update_text(relaxed_update(ps, [0, 1, 2], [3], templates=words), words, np.random.default_rng(0))
+    assert said == Line("Mind room a plus room b: the fire.", "spear_negative.0")
+
+
 def test_update_text_baseline_and_natural():
     ps = small_set()
     templates = load_templates("common", "evacuation", "spear")

@@ -13,7 +13,9 @@ Example:
     ...     (Predicate("room:b", "room b", kind="room"), np.array([0, 1, 1, 0], bool))])
     >>> len(ps), ps.states_of(1).tolist(), ps.union([0, 1]).tolist()
     (2, [1, 2], [0, 1, 2])
-    >>> [p.phrase for p in with_composites(ps).predicates]
+    >>> from coachbot.explain.phrasing import Words
+    >>> joiners = Words({"spear_join_in": "the part of {a} in {b}"})
+    >>> [p.phrase for p in with_composites(ps, templates=joiners).predicates]
     ['room a', 'room b', 'the part of room a in room b']
 """
 

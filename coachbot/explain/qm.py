@@ -19,7 +19,7 @@ Example:
     ...     (Predicate("room:a", "room a", kind="room"), np.array([1, 1, 0, 0], bool)),
     ...     (Predicate("half:north", "the north half", kind="half"), np.array([1, 0, 1, 0], bool))])
     >>> from coachbot.explain.phrasing import Words
-    >>> r = qm_minimise(ps, [0, 1, 2], templates=Words({"spear_or": "or"}))
+    >>> r = qm_minimise(ps, [0, 1, 2], templates=Words({"spear_or": "or", "spear_and": "and"}))
     >>> r.terms, r.text
     (((0,), (1,)), 'room a or the north half')
 """
