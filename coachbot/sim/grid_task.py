@@ -11,8 +11,10 @@ composite phrasing of :mod:`coachbot.explain.phrasing` reads "the north half of 
 
 Example:
     >>> import numpy as np
+    >>> from coachbot.explain.phrasing import Words
     >>> cells = np.argwhere(np.ones((4, 6), bool))
-    >>> preds = side_predicates(cells, np.zeros(len(cells), int), [(0, 3, 0, 5)], place="the grid")
+    >>> words = Words({"spear_half": "the {side} half of {place}", "spear_quarter": "the {side} quarter of {place}"})
+    >>> preds = side_predicates(cells, np.zeros(len(cells), int), [(0, 3, 0, 5)], place="the grid", templates=words)
     >>> [(p.id, len(s)) for p, s in preds][:2]
     [('half:north', 12), ('half:south', 12)]
 """
@@ -21,13 +23,17 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from coachbot.explain.phrasing import phrase
+from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate
 from coachbot.planning import GridMDP, TabularMDP, grid_mdp
 from coachbot.sim.reward_belief import BeliefWorld, Told
+
+if TYPE_CHECKING:  # pragma: no cover
+    from coachbot.sim.domain_file import Dynamics
 
 Cell = tuple[int, int]
 Block = tuple[int, int, int, int]  # first row, last row, first column, last column (inclusive)
@@ -70,9 +76,56 @@ class GridBeliefWorld(BeliefWorld):
         return [self.cell(s) for s in states]
 
 
+class OnTerrain:
+    """A domain drawn as equal-length rows of map characters: its ``terrain``, and the map's size."""
+
+    terrain: tuple[str, ...]
+
+    @property
+    def height(self) -> int:
+        return len(self.terrain)
+
+    @property
+    def width(self) -> int:
+        return len(self.terrain[0])
+
+
+class GridTask(Protocol):
+    """What a grid task's domain says about its world beyond the cells' rewards (navigation, fire rescue)."""
+
+    @property
+    def dynamics(self) -> Dynamics: ...
+
+    @property
+    def told_bad(self) -> Told: ...
+
+    @property
+    def told_good(self) -> Told: ...
+
+    @property
+    def step_reward(self) -> float: ...
+
+
+class RewardMaps:
+    """The entry reward and episode end of every cell of a map (``[H, W]`` arrays, all 0 and False to
+    start), true and as the agent first believes them; filled in by the task, then made a world."""
+
+    def __init__(self, terrain: Sequence[str], wall: str):
+        self.passable = np.array([[ch != wall for ch in row] for row in terrain])
+        shape = self.passable.shape
+        self.true_enter, self.true_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+        self.prior_enter, self.prior_end = np.zeros(shape), np.zeros(shape, dtype=bool)
+
+    def world(self, domain: GridTask) -> GridBeliefWorld:
+        d = domain.dynamics
+        return GridBeliefWorld(self.passable, true_enter=self.true_enter, true_terminal=self.true_end,
+                               prior_enter=self.prior_enter, prior_terminal=self.prior_end, told_bad=domain.told_bad,
+                               told_good=domain.told_good, step=domain.step_reward, slip=d.slip, gamma=d.gamma)
+
+
 def side_predicates(cells: np.ndarray, block_of: np.ndarray, blocks: Sequence[Block], *, place: str,
                     bands: Callable[[str, str], str] | None = None,
-                    templates=None) -> list[tuple[Predicate, np.ndarray]]:
+                    templates: Phrasebook) -> list[tuple[Predicate, np.ndarray]]:
     """Halves, quarters and optionally row/column thirds of each block, united over the blocks.
 
     Args:
@@ -82,7 +135,7 @@ def side_predicates(cells: np.ndarray, block_of: np.ndarray, blocks: Sequence[Bl
         place: How the blocks are named after "the north half of" ("the grid", "each floor").
         bands: ``bands(axis, which)`` -> phrase for row (``axis="rows"``, which in :data:`BANDS`) and
             column (``"cols"``, which in :data:`COLUMN_BANDS`) thirds; None leaves them out.
-        templates: SPEAR phrase templates (default ``dialogues/spear.toml``).
+        templates: SPEAR's phrases (``spear_half``, ``spear_quarter`` of ``dialogues/spear.toml``).
 
     Returns:
         ``(predicate, states)`` pairs, empty ones left out. North is the rows ``r`` with
