@@ -305,7 +305,9 @@ def _study(args: argparse.Namespace) -> int:
     _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
     try:
-        result = getattr(importlib.import_module(module), func)(args)
+        from coachbot.scenarios.study_args import StudyArgs
+
+        result = getattr(importlib.import_module(module), func)(StudyArgs.of(args))
     except KeyboardInterrupt:
         from coachbot.pool import remove_parts
 

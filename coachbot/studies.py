@@ -1,8 +1,8 @@
 """Simulated studies (``coachbot study NAME``): a registry of ``module:function`` entries.
 
-Each function takes the parsed ``argparse.Namespace`` (``participants``, ``sessions``, ``workers``,
-``seed``) and returns ``{"study": NAME, "rows": [...], "notes": [...]}``; the CLI prints the rows
-as a table, or the whole object with ``--json``.
+Each function takes a :class:`~coachbot.scenarios.study_args.StudyArgs` (``participants``,
+``sessions``, ``workers``, ``seed``, ``logs``) and returns ``{"study": NAME, "rows": [...],
+"notes": [...]}``; the CLI prints the rows as a table, or the whole object with ``--json``.
 """
 
 from __future__ import annotations

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import importlib
 from pathlib import Path
-from types import SimpleNamespace
 
 import pytest
 
 from coachbot.studies import STUDIES
+from coachbot.scenarios.study_args import StudyArgs
 
 ROOT = Path(__file__).resolve().parents[1]
 PREFIX = "Inputs of the participant model"
@@ -27,7 +27,7 @@ SMALL = {"voi-timing": (1, None), "justification": (1, None), "rare": (1, None),
 def _run(name: str) -> dict:
     participants, sessions = SMALL[name]
     module, _, func = STUDIES[name][0].partition(":")
-    args = SimpleNamespace(participants=participants, sessions=sessions, workers=1, seed=0, logs=None)
+    args = StudyArgs(participants=participants, sessions=sessions, workers=1, seed=0)
     return getattr(importlib.import_module(module), func)(args)
 
 

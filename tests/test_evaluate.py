@@ -18,6 +18,7 @@ from coachbot.session.driver import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.recorder import SessionRecorder
 from coachbot.session.turns import UserTurn
+from coachbot.scenarios.study_args import StudyArgs
 
 S = 1_000_000_000  # one second in ns
 
@@ -246,12 +247,11 @@ def test_rare_study_is_reproduced_from_its_logs(tmp_path):
 
 def test_justification_study_is_reproduced_from_its_logs(tmp_path):
     """`coachbot study justification --logs`: the logs alone give the study's per-condition table."""
-    from types import SimpleNamespace
 
     from coachbot.scenarios.search_games.studies import JUSTIFICATION_CONDITIONS, justification
 
     study = {r["condition"]: r for r in justification(
-        SimpleNamespace(participants=1, seed=2, workers=1, logs=str(tmp_path)))["rows"]}
+        StudyArgs(participants=1, seed=2, workers=1, logs=str(tmp_path)))["rows"]}
     pooled = {r["condition"]: r for r in evaluate_logs(sorted(tmp_path.glob("*.mcap")), workers=1)["pooled"]}
     assert set(pooled) == set(JUSTIFICATION_CONDITIONS)
     for c in JUSTIFICATION_CONDITIONS:

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from argparse import Namespace
 
 import coachbot.registry as scenarios
 from coachbot.evaluate.soak import memory_rows, run_one, soak
 from coachbot.registry import SCENARIOS
+from coachbot.scenarios.study_args import StudyArgs
 
 
 def test_soak_runs_every_scenario_without_errors():
-    result = soak(Namespace(sessions=len(SCENARIOS), workers=1, seed=0))
+    result = soak(StudyArgs(sessions=len(SCENARIOS), workers=1, seed=0))
     assert result["study"] == "soak" and result["ok"] and result["errors"] == []
     assert [r["percent"] for r in result["rows"]] == [25, 50, 75, 100]
     assert result["rows"][-1]["sessions_done"] == len(SCENARIOS)

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.errors import read_text
+from coachbot.scenarios.study_args import StudyArgs
 
 MAX_TURNS = 60  # turns per session at most (most sessions end sooner)
 AFTER_END = 2  # turns typed after the session finished: they must be answered, not crash
@@ -177,7 +178,7 @@ def memory_rows(results: list[dict[str, Any]], fractions=(0.25, 0.5, 0.75, 1.0))
     return rows
 
 
-def soak(args) -> dict[str, Any]:
+def soak(args: StudyArgs) -> dict[str, Any]:
     """The ``coachbot study soak`` entry (STUDIES registry)."""
     import time
 

@@ -6,7 +6,6 @@ take well under a minute; without it, each source runs at its own default size (
 
 from __future__ import annotations
 
-from argparse import Namespace
 from typing import Any, Callable
 
 #: Participants (or runs) per study with ``quick``, and without it (None: the study's own default).
@@ -16,12 +15,11 @@ QUICK = {"rare": 12, "voi-timing": 4, "hmars": 2, "parsec_trials": 5}
 def _study(name: str, quick: bool, workers: int | None, seed: int, **kw: Any) -> dict:
     import importlib
 
+    from coachbot.scenarios.study_args import StudyArgs
     from coachbot.studies import STUDIES
 
     module, _, func = STUDIES[name][0].partition(":")
-    settings = {"participants": QUICK[name] if quick else None, "sessions": None, "workers": workers, "seed": seed,
-                "logs": None, **kw}
-    args = Namespace(**settings)
+    args = StudyArgs(**{"participants": QUICK[name] if quick else None, "workers": workers, "seed": seed, **kw})
     return getattr(importlib.import_module(module), func)(args)
 
 

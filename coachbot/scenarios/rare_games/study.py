@@ -21,6 +21,7 @@ from coachbot.paths import domains_dir
 from coachbot.pool import finish_part, log_path, part_path, pool_map
 from coachbot.sim.rare_params import compliance_path, load_compliance
 from coachbot.sim.sudoku.board import load_sudoku
+from coachbot.scenarios.study_args import StudyArgs
 
 CONDITIONS = ("none", "control", "justification")
 BOARDS = ("thesis", "crowded", "corners")
@@ -106,7 +107,7 @@ def summarise(results: list[dict]) -> list[dict]:
     return rows
 
 
-def study(args) -> dict:
+def study(args: StudyArgs) -> dict:
     """``coachbot study rare [--participants N] [--workers W] [--seed S] [--json]``."""
     participants = getattr(args, "participants", None) or DEFAULT_PARTICIPANTS
     seed = getattr(args, "seed", 0) or 0

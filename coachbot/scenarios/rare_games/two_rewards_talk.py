@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from coachbot.dialogue.templates import spear_templates
 from coachbot.dialogue.intents import parse
 from coachbot.dialogue.moves import parse_grid_move, parse_question
 from coachbot.explain.predicates import PredicateSet
@@ -88,7 +89,8 @@ class TwoRewardsTalk:
     def question_predicates(self) -> PredicateSet:
         """The predicates SPEAR-IP describes the policy's state regions with (built once)."""
         if self._predicates is None:
-            self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f))
+            self._predicates = grid_predicates(self.domain, lambda key, **f: phrase(self.templates, key, **f),
+                                               templates=spear_templates())
         return self._predicates
 
     def guess(self) -> str:

@@ -19,6 +19,7 @@ import numpy as np
 from coachbot.errors import read_text
 from coachbot.registry import SCENARIOS
 from coachbot.pool import pool_map
+from coachbot.scenarios.study_args import StudyArgs
 
 #: (scenario, domain file) pairs the study plays.
 DOMAINS = (("navigation", "red_cells"), ("navigation", "blue_cells"), ("fire-rescue", "three_floors"),
@@ -56,7 +57,7 @@ def _episode(task: tuple[str, str, float, str, int]) -> dict:
             "outcome": end["outcome"], "steps": end["steps"], "updates": spoken, "seed": seed}
 
 
-def study(args) -> dict:
+def study(args: StudyArgs) -> dict:
     """Rows: one per domain and dynamics, with the mean episodic return per condition."""
     episodes = args.participants or 100
     tasks = []

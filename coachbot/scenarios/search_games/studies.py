@@ -29,6 +29,7 @@ import numpy as np
 from coachbot.errors import read_text
 from coachbot.paths import domains_dir
 from coachbot.pool import finish_part, log_path, part_path, pool_map
+from coachbot.scenarios.study_args import StudyArgs
 
 TIMING_TURNS = 21
 STRATEGIES = ("always", "every", "voi")
@@ -69,7 +70,7 @@ def _timing_task(task: tuple[int, str]) -> dict:
             "mean_v_justified": float(np.mean(vj)) if vj else 0.0}
 
 
-def voi_timing(args) -> dict:
+def voi_timing(args: StudyArgs) -> dict:
     n = args.participants or 10
     tasks = [(args.seed * 1000 + i, st) for i in range(n) for st in STRATEGIES]
     results = pool_map(_timing_task, tasks, args.workers)
@@ -115,7 +116,7 @@ def _map_reader_task(task: tuple[int, str, str]) -> dict:
             "turns": turns, "same": same}
 
 
-def map_reader(args) -> dict:
+def map_reader(args: StudyArgs) -> dict:
     n = args.participants or 5
     tasks = [(args.seed * 1000 + i, f, c) for i in range(n) for f in MAP_READER_FIELDS for c in MAP_READER_PLAYERS]
     results = pool_map(_map_reader_task, tasks, args.workers)
@@ -189,7 +190,7 @@ def _participant_task(task: tuple[int, str, str]) -> dict:
             "seconds": seconds / max(1, moves), "trust": person.trust}
 
 
-def justification(args) -> dict:
+def justification(args: StudyArgs) -> dict:
     n = args.participants or 20
     model = "participants_search.toml"
     logs = getattr(args, "logs", None)
@@ -237,7 +238,7 @@ def _hmars_task(task: tuple[int, int, int, str, int]) -> dict:
             "found": r.found, "fraction": r.fraction, "turn_seconds": float(np.median(r.turn_seconds))}
 
 
-def hmars(args) -> dict:
+def hmars(args: StudyArgs) -> dict:
     steps = 100
     sizes = HMARS_SIZES if args.sessions is None else HMARS_SIZES[: max(1, args.sessions)]
     methods = ("hmars", "hmars-no-phase1", "mars", "astar")
