@@ -256,7 +256,7 @@ def test_a_route_that_gets_there_says_nothing_of_falling_short(three_floors):
     ("why not take the stairs?", "why_not", {"alternative": "stairs", "kind": "region"}),  # not "upstairs"
 ])
 def test_relative_floors_parse_to_their_ids(three_floors, text, intent, slots):
-    from coachbot.scenarios.reward_tasks.questions import parser_for
+    from coachbot.scenarios.conversation import intent_parser as parser_for
 
     parsed = parser_for("fire-rescue", three_floors).parse(text)
     assert (parsed.name, parsed.slots) == (intent, slots)

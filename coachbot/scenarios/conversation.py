@@ -20,16 +20,26 @@ ends is public: :meth:`say`, :meth:`fixed`, :meth:`emit`, ``templates``, ``domai
 from __future__ import annotations
 
 from abc import abstractmethod
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from coachbot import __version__
+from coachbot.dialogue.intents import Parser
 from coachbot.dialogue.templates import Templates, Utterance
+from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.errors import CoachbotError
 from coachbot.registry import SCENARIOS
 from coachbot.session.events import Event
 from coachbot.session.stream import EventStream
+
+@lru_cache(maxsize=32)
+def intent_parser(scenario: str, domain: Any) -> Parser:
+    """The full intent parser of a scenario and its loaded domain: the vocabulary its registry entry
+    names (the domain's own names: exits, colours, rooms, objects), built once per domain."""
+    return Parser(vocabulary_for(scenario, domain))
+
 
 #: The intents :meth:`Conversation._common` answers.
 COMMON_INTENTS = ("why", "where_are_you", "repeat", "help", "quit", "yes", "no")
@@ -58,11 +68,25 @@ class Conversation(EventStream):
         self.condition = condition
         self.templates = templates
         self.last_line: str | None = None
+        self._parser: Parser | None = None
 
     @classmethod
     def conditions(cls) -> tuple[str, ...]:
         """The conditions this scenario accepts, the default first (its registry entry's)."""
         return SCENARIOS[cls.scenario].conditions
+
+    @property
+    def parser(self) -> Parser:
+        """The intent parser of this scenario and domain, built once (:func:`intent_parser`, shared by
+        the sessions of one domain when the domain object is hashable; the tabletop's is not)."""
+        if self._parser is None:
+            try:
+                hash(self.domain)
+            except TypeError:
+                self._parser = Parser(vocabulary_for(self.scenario, self.domain))
+            else:
+                self._parser = intent_parser(self.scenario, self.domain)
+        return self._parser
 
     # ----------------------------------------------------------------- the log
     @property

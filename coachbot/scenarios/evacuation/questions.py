@@ -11,12 +11,10 @@ alternative, or explains a silence. Every sentence comes from ``dialogues/evacua
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 from typing import Any
 
-from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
 from coachbot.dialogue.templates import spear_templates
-from coachbot.dialogue.vocabulary import evacuation_vocabulary
 from coachbot.explain.describe import describe_cells
 from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
@@ -37,12 +35,6 @@ USES = ("building", "estimate", "evacuee", "last_warning", "place", "predicates"
 
 #: Intents answered here (the rest stay in EvacuationSession._on_say).
 HANDLED = QUESTION_INTENTS
-
-
-@lru_cache(maxsize=16)
-def parser_for(building) -> Parser:
-    """The full intent parser for one building (its regions, exits and directions)."""
-    return Parser(evacuation_vocabulary(building))
 
 
 def answer(s: Speaker, intent: Intent) -> None:

@@ -185,7 +185,7 @@ class EvacuationSession(Conversation):
     def _on_say(self, text: str) -> None:
         from coachbot.scenarios.evacuation import questions  # noqa: PLC0415  (its own module)
 
-        intent = questions.parser_for(self.building).parse(text)
+        intent = self.parser.parse(text)
         if intent.name in questions.HANDLED:
             questions.answer(self, intent)
         elif not self._common(intent.name):

@@ -19,12 +19,10 @@ numbers logs a ``question`` event first.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 from typing import Any
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
-from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
-from coachbot.dialogue.vocabulary import sudoku_vocabulary
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
 from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import record as _record
@@ -46,12 +44,6 @@ USES = ("cell_words", "colour_words", "colours_words", "completions", "decisions
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
 HANDLED = QUESTION_INTENTS
-
-
-@lru_cache(maxsize=8)
-def parser_for(domain) -> Parser:
-    """The full intent parser for one board (its colours, by name and number)."""
-    return Parser(sudoku_vocabulary(domain))
 
 
 def answer(s: Speaker, intent: Intent) -> None:

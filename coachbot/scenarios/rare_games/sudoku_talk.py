@@ -40,7 +40,7 @@ class SudokuTalk:
         if move is not None:
             self._typed_move(move)
             return
-        intent = questions.parser_for(self.domain).parse(text)
+        intent = self.parser.parse(text)
         # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
         name = intent.name if intent.name != "unknown" else parse(text).name
         if name in REASON_QUESTIONS and observing(self, name):

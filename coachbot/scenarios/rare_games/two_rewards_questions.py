@@ -15,15 +15,13 @@ comes from ``dialogues/rare.toml``; every answer with numbers logs a ``question`
 from __future__ import annotations
 
 import re
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from coachbot.dialogue.intent_rules import CELL_PATTERNS
-from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
 from coachbot.dialogue.templates import spear_templates
-from coachbot.dialogue.vocabulary import two_rewards_vocabulary
 from coachbot.explain.policy_queries import describe_states
 from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
@@ -44,12 +42,6 @@ USES = ("cell_words", "dir_words", "guess", "key_for", "last_decision", "last_wa
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
 HANDLED = QUESTION_INTENTS
-
-
-@lru_cache(maxsize=8)
-def parser_for(domain) -> Parser:
-    """The full intent parser for one grid (its rewards and the directions)."""
-    return Parser(two_rewards_vocabulary(domain))
 
 
 def answer(s: Speaker, intent: Intent) -> None:

@@ -46,7 +46,7 @@ class TwoRewardsTalk:
                 self.say("grid_took_over", intent="move")
             self._move(action, reply=True)
             return
-        intent = questions.parser_for(self.domain).parse(text)
+        intent = self.parser.parse(text)
         # The full parser corrects typos ("whyy"); the shared patterns are the fallback.
         name = intent.name if intent.name != "unknown" else parse(text).name
         if name in REASON_QUESTIONS and observing(self, name, prefix="grid_"):

@@ -15,13 +15,11 @@ logs a ``question`` event with the numbers it is phrased from before the utteran
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
-from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
-from coachbot.dialogue.vocabulary import vocabulary_for
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
 from coachbot.explain import policy_queries as pq
 from coachbot.explain.describe import Update
 from coachbot.planning import grid_mdp, value_iteration
@@ -69,12 +67,6 @@ class Target:
     @property
     def where(self) -> tuple[int, ...]:
         return self.states if self.choices is None else self.choices
-
-
-@lru_cache(maxsize=16)
-def parser_for(scenario: str, domain: Any) -> Parser:
-    """The full intent parser for one domain (its colours, rooms, objects and actions)."""
-    return Parser(vocabulary_for(scenario, domain))
 
 
 def answer(s: Speaker, intent: Intent) -> None:
@@ -248,11 +240,6 @@ class QuestionHooks:
     def in_place(self, target: Target) -> str:
         """"in the kitchen", "on the first floor": where a what-do-you-do-when question is."""
         return self.fixed("in_place", place=target.place)
-
-    @property
-    def parser(self):
-        return parser_for(self.scenario, self.domain)
-
 
 # ---------------------------------------------------------------------- contrasts
 def _contrast(s: Speaker, name: str, slots: dict[str, str], target: Target | None) -> None:

@@ -21,7 +21,6 @@ import numpy as np
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
 from coachbot.dialogue.search_moves import parse_situation
-from coachbot.dialogue.vocabulary import search_vocabulary
 from coachbot.search import alternatives as alt
 from coachbot.search import policy_questions as pq
 from coachbot.search.grid import MOVE_NAMES
@@ -44,11 +43,6 @@ USES = ("decision_count", "example_square", "goal", "goal_past", "human_model", 
 HANDLED = QUESTION_INTENTS
 #: Words that make a question about the coach's explanations rather than its suggestions.
 ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
-
-
-def parser_for(scenario: str) -> Parser:
-    """The full intent parser for a search game (its directions, areas, goal action and target)."""
-    return Parser(search_vocabulary(scenario))
 
 
 def answer(s: Speaker, intent: Intent) -> None:

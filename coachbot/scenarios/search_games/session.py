@@ -42,7 +42,6 @@ from coachbot.search.partition import partition
 from coachbot.search.turn import drones_act
 from coachbot.search.world import SearchWorld, Sensor
 from coachbot.scenarios.search_games import map_questions
-from coachbot.scenarios.search_games import questions
 from coachbot.scenarios.conversation import Conversation
 from coachbot.scenarios.search_games.coach import VOICoach
 from coachbot.scenarios.search_games.talk import SearchTalk
@@ -93,7 +92,6 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
                  templates: Templates | None = None, timing: str | None = None):
         super().__init__(domain, seed=seed, condition=condition or self.conditions()[0],
                          templates=templates or load_templates("common", "spear", "search"))
-        self.parser = questions.parser_for(self.scenario)
         self.goal = domain.planner.goal_action
         voi = domain.voi
         if timing is not None:

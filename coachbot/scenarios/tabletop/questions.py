@@ -17,8 +17,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
-from coachbot.dialogue.vocabulary import tabletop_vocabulary
+from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
 from coachbot.parsec.loop import AskValue, Confirm
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.tree import Node
@@ -35,18 +34,11 @@ from coachbot.scenarios.tabletop.words import (
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
 #: session that answers through this module has them all (tests/test_answering_protocol.py).
-USES = ("answered", "asked", "describe", "intent_parser", "pending", "ranking", "repair", "result", "run")
+USES = ("answered", "asked", "describe", "pending", "ranking", "repair", "result", "run")
 
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
 HANDLED = QUESTION_INTENTS
-
-
-def parser_for(s: Speaker) -> Parser:
-    """The full intent parser for the session's task (its things), built once per session."""
-    if s.intent_parser is None:
-        s.intent_parser = Parser(tabletop_vocabulary(s.domain))
-    return s.intent_parser
 
 
 def handles(s: Speaker, intent: Intent) -> bool:

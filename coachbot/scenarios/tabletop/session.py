@@ -91,7 +91,6 @@ class TabletopSession(TabletopTalk, Conversation):
         self.result: ParsecResult | None = None
         self.asked = 0
         self.answered: dict[str, str] = {}  # node id -> "yes" / "no" / "unsure", for "why not ...?"
-        self.intent_parser = None  # the full intent parser (tabletop_questions.parser_for)
 
     # ----------------------------------------------------------------- driver interface
     @property

@@ -33,7 +33,7 @@ class TabletopTalk:
     """The person's typed lines in each phase of the repair."""
 
     def _hear(self, text: str) -> None:
-        full = questions.parser_for(self).parse(text)
+        full = self.parser.parse(text)
         # a question asked while the run plays is answered, never taken as "finish the run now"
         if questions.handles(self, full) or (self.phase == "watching" and full.name in questions.HANDLED):
             questions.answer(self, full)
