@@ -105,7 +105,7 @@ def _logs_folder(folder: str | None, overwrite: bool) -> None:
 # --------------------------------------------------------------------------- play / demo
 def _play(args: argparse.Namespace) -> int:
     from coachbot.registry import DEFAULT_SCENARIO, open_scenario
-    from coachbot.session.driver import default_log_path
+    from coachbot.session.runner import default_log_path
 
     target = args.scenario or DEFAULT_SCENARIO
     if getattr(args, "pick", False):
@@ -156,7 +156,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.printer import print_events
     from coachbot.session.turns import UserTurn
 
@@ -226,7 +226,7 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from coachbot.session.driver import default_log_path
+    from coachbot.session.runner import default_log_path
     from coachbot.session.printer import print_events
     from coachbot.session.replay import run_transcript
     from coachbot.session.transcript import dump_transcript, load_transcript

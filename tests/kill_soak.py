@@ -32,7 +32,7 @@ MAX_TURNS = 60
 CHILD = """
 import sys
 from coachbot.registry import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.turns import UserTurn
 
 target, seed, log = sys.argv[1], int(sys.argv[2]), sys.argv[3]

@@ -459,7 +459,7 @@ def test_sigterm_and_sighup_close_the_log(tmp_path, signum):
         "import os, signal, sys\n"
         "from coachbot.cli import close_logs_on_signals, Terminated\n"
         "from coachbot.registry import open_scenario\n"
-        "from coachbot.session.driver import SessionRunner\n"
+        "from coachbot.session.runner import SessionRunner\n"
         "from coachbot.session.turns import UserTurn\n"
         "close_logs_on_signals()\n"
         "try:\n"

@@ -15,7 +15,7 @@ import pytest
 from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.paths import dialogues_dir, transcripts_dir
 from coachbot.registry import SCENARIOS, load_domain, load_entry, open_scenario, resolve
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import EVENT_SCHEMAS, GENERIC_SCHEMA, Event, schema_for
 from coachbot.session.replay import run_transcript
 from coachbot.session.transcript import load_transcript

@@ -14,7 +14,7 @@ from coachbot.cli import main
 from coachbot.evaluate.logs import evaluate_log, evaluate_logs
 from coachbot.evaluate.metrics import pool
 from coachbot.registry import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.recorder import SessionRecorder
 from coachbot.session.turns import UserTurn

@@ -33,7 +33,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from coachbot.cli import main
 from coachbot.paths import domains_dir, transcripts_dir
 from coachbot.session import foxglove
-from coachbot.session.driver import SessionRunner, portable_domain_path
+from coachbot.session.runner import SessionRunner, portable_domain_path
 from coachbot.session.reader import read_log
 from coachbot.session.recover import recover_log
 from coachbot.session.replay import replay_log, run_transcript
@@ -377,7 +377,7 @@ CHILD = textwrap.dedent(
     """
     import sys
     from coachbot.registry import open_scenario
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.turns import UserTurn
 
     log, turns = sys.argv[1], int(sys.argv[2])

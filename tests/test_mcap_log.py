@@ -521,8 +521,8 @@ def test_sigkill_after_flush_keeps_flushed_turns(tmp_path: Path) -> None:
 
 def test_logs_record_wordnet_and_replay_says_when_it_differs(tmp_path, monkeypatch):
     from coachbot.registry import open_scenario
-    from coachbot.session import driver
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session import runner as driver
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.reader import read_log
     from coachbot.session.replay import replay_log
     from coachbot.session.turns import UserTurn

@@ -11,7 +11,7 @@ import pytest
 
 from coachbot.registry import SCENARIOS, open_scenario, resolve
 from coachbot.scenarios.tabletop import session as tabletop_module
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import EVENT_SCHEMAS
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log

@@ -9,7 +9,7 @@ from coachbot.paths import domains_dir
 from coachbot.registry import open_scenario
 from coachbot.scenarios.rare_games import sudoku_questions
 from coachbot.scenarios.rare_games import two_rewards_questions
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn

@@ -15,7 +15,7 @@ import pytest
 from coachbot.cli import main
 from coachbot.evaluate.report import svg_report, world_grid
 from coachbot.registry import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.turns import UserTurn
 
 NS = "{http://www.w3.org/2000/svg}"

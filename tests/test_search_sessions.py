@@ -11,7 +11,7 @@ from coachbot.cli import main
 from coachbot.dialogue.search_moves import Move, parse_move
 from coachbot.errors import CoachbotError
 from coachbot.registry import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.tui.search_view import heat_colour, render_search

@@ -15,7 +15,7 @@ from coachbot.dialogue.templates import load_templates
 from coachbot.errors import CoachbotError, DomainError
 from coachbot.explain.spear import spear
 from coachbot.registry import SCENARIOS, create_session, load_domain, open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.sim.cleaning import CleaningWorld, cleaning_predicates, load_cleaning, parse_cleaning

@@ -1,7 +1,7 @@
 """Issue 16, item 5: "why not red at row 1 column 1?" is about row 1, column 1, not the next cell."""
 
 from coachbot.registry import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.turns import UserTurn
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from coachbot.paths import domains_dir
 from coachbot.registry import SCENARIOS, open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.scenarios.rare_games.sudoku import SudokuSession
 from coachbot.session.turns import UserTurn

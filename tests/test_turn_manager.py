@@ -4,7 +4,7 @@ recorded (issue 7)."""
 from __future__ import annotations
 
 from coachbot.dialogue.turn_manager import PRIORITY, Intervention, TurnManager, priority_of
-from coachbot.session.stream import EventStream
+from coachbot.session.base import EventStream
 from coachbot.session.turns import UserTurn
 
 

@@ -23,7 +23,7 @@ def _record(folder: Path) -> list[Path]:
     import numpy as np
 
     from coachbot.registry import SCENARIOS, open_scenario
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.turns import UserTurn
 
     paths = []

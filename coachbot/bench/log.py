@@ -3,7 +3,7 @@
 Real sessions are played first (the grid scenarios, ticks with a "why?" now and then), keeping each
 turn's events and the session's view snapshot after it, so every writer below writes exactly the
 same turns. Then, side by side in this process, interleaved, each writer writes them all into a
-fresh file per run, flushing after every turn as :class:`~coachbot.session.driver.SessionRunner`
+fresh file per run, flushing after every turn as :class:`~coachbot.session.runner.SessionRunner`
 does:
 
 - the baseline: the writer before logs were chunked: unchunked, every record straight to the file,

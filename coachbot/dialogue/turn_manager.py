@@ -15,7 +15,7 @@ event with its numbers. The turn manager sits between those decisions and the ch
   why the coach said nothing at turn 12.
 
 This module is pure: sessions hand it :class:`Intervention` values and get back a
-:class:`TurnPlan`; :class:`coachbot.session.stream.EventStream` does the event bookkeeping.
+:class:`TurnPlan`; :class:`coachbot.session.base.EventStream` does the event bookkeeping.
 """
 
 from __future__ import annotations

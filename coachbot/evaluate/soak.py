@@ -6,7 +6,7 @@ in a random condition with a random seed, and feeds it random but deterministic 
 every line typed in the scenario's transcripts: its own why-not, what-if and policy questions),
 nonsense, empty text, and the moves the scenario takes (directions, "dig", "stage red",
 explanations and yes/no for the tabletop). Every session runs through
-:class:`~coachbot.session.driver.SessionRunner` into an MCAP log, which is read back and
+:class:`~coachbot.session.runner.SessionRunner` into an MCAP log, which is read back and
 compared with the events returned (then deleted, so disk use stays flat).
 
 Any exception is an error: it is counted, with the scenario, seed, turn and a traceback summary.
@@ -100,7 +100,7 @@ def _turn(rng: np.random.Generator, scenario: str):
 def run_one(task: tuple[int, int, str]) -> dict[str, Any]:
     """One soak session (runs in a worker): returns its counts, any error, and the worker's memory."""
     from coachbot.registry import SCENARIOS, open_scenario
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.reader import read_log
 
     index, seed, folder = task

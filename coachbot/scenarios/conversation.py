@@ -1,7 +1,7 @@
 """The conversation base every scenario's session stands on: how the coach says a line, the
 intents every scenario answers the same way, and the log's metadata built from the domain.
 
-:class:`Conversation` sits on :class:`~coachbot.session.stream.EventStream` (the turn counter, the
+:class:`Conversation` sits on :class:`~coachbot.session.base.EventStream` (the turn counter, the
 output buffer, ``step``). A scenario's session calls ``super().__init__(domain, seed=, condition=,
 templates=)`` first (the condition is checked against the scenario's registry entry), then spawns
 its own random streams, one of which it keeps as ``_rng_talk`` (the varied lines draw on it and on
@@ -32,7 +32,7 @@ from coachbot.dialogue.vocabulary import vocabulary_for
 from coachbot.errors import CoachbotError
 from coachbot.registry import SCENARIOS
 from coachbot.session.events import Event
-from coachbot.session.stream import EventStream
+from coachbot.session.base import EventStream
 
 @lru_cache(maxsize=32)
 def intent_parser(scenario: str, domain: Any) -> Parser:

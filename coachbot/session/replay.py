@@ -15,7 +15,7 @@ from typing import Any
 
 from coachbot.errors import LogError, decode_utf8, printable
 from coachbot.registry import SCENARIOS, create_session, load_domain, open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import INPUT_KIND, Event
 from coachbot.session.reader import read_log
 from coachbot.session.transcript import Transcript
@@ -110,7 +110,7 @@ def replay_log(path: str | Path) -> ReplayReport:
             produced.extend(session.step(_user_turn(path, event)))
     n = len(recorded)
     report = ReplayReport(str(path), True, n, n, turns, truncated=contents.error)
-    from coachbot.session.driver import wordnet_status  # noqa: PLC0415
+    from coachbot.session.runner import wordnet_status  # noqa: PLC0415
 
     then, now = meta.get("wordnet"), wordnet_status()
     if then is not None and then != now:

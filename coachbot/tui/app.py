@@ -1,4 +1,4 @@
-"""The terminal UI: a thin Textual shell around :class:`~coachbot.session.driver.SessionRunner`.
+"""The terminal UI: a thin Textual shell around :class:`~coachbot.session.runner.SessionRunner`.
 
 The app has no session logic: every key that moves the world or talks to the coach becomes a
 :class:`~coachbot.session.turns.UserTurn` put on a :class:`~coachbot.tui.turn_queue.TurnQueue`,
@@ -31,7 +31,7 @@ from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import Footer, Input, RichLog
 
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.printer import event_line
 from coachbot.session.turns import UserTurn

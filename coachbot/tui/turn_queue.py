@@ -8,7 +8,7 @@ sends the session's ``view()`` snapshot, taken on the worker thread right after 
 world view draws from a value and never reads the session while the next turn is being played.
 
 Determinism is untouched: the same turns reach the same session in the same order, on one thread,
-and :class:`~coachbot.session.driver.SessionRunner` still flushes the log after every turn.
+and :class:`~coachbot.session.runner.SessionRunner` still flushes the log after every turn.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any
 from textual.message import Message
 from textual.message_pump import MessagePump
 
-from coachbot.session.driver import SessionRunner
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.turns import UserTurn
 

@@ -30,7 +30,7 @@ DEFAULT_PARTICIPANTS = 200
 
 def play_one(task: tuple[int, str, str, int]) -> dict:
     """Play one participant's game in one condition; return its counts (runs in a worker)."""
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.scenarios.rare_games.sudoku import SudokuSession
     from coachbot.session.turns import UserTurn
 

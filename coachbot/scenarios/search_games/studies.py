@@ -138,7 +138,7 @@ def map_reader(args: StudyArgs) -> dict:
 def _participant_task(task: tuple[int, str, str]) -> dict:
     from coachbot.search.grid import MOVE_NAMES
     from coachbot.search.participants import Participant, load_participants
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.turns import UserTurn
 
     seed, condition, model_path, logs = task
