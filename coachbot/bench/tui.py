@@ -4,9 +4,10 @@ Each scenario runs in a fresh Python process (a cold start, as a person gets it)
 :class:`~coachbot.tui.app.CoachApp` is run headless with Textual's ``run_test`` at 80x24, the
 session made by the app behind its "getting ready…" screen as ``coachbot play`` does:
 
-- ``paint_s``: from launching the process to the first frame drawn (``run_test`` entered, the app
-  mounted, and one refresh waited for): imports, the domain file and the app, not the session's
-  models (with ``eager``, as before issue 16, those too);
+- ``paint_s``: from launching the process to the first frame handed to the (headless) driver:
+  imports, the domain file and the app, not the session's models (with ``eager``, as before issue
+  16, those too). Not Pilot's ``pause()``, which also waits for the process to be idle (up to 1 s)
+  and so counted the models loading on the worker thread;
 - ``ready_s``: from launching the process until the session has started (its models loaded);
 - ``first_tick_ms`` / ``first_question_ms``: the first world step and the first "why?" once ready
   (cold: whatever the warm-up has not loaded yet is loaded by them);
@@ -42,6 +43,20 @@ import tempfile, pathlib
 scenario, ticks, questions = sys.argv[1], int(sys.argv[2]), json.loads(sys.argv[3])
 painted = {}
 
+
+_display = CoachApp._display
+
+
+def _timed_display(self, screen, renderable):
+    # The first frame: the first screen update handed to the driver (headless here, a terminal in
+    # `coachbot play`). Not Pilot's pause(), which also waits for the process to go idle (up to 1 s).
+    if renderable is not None and "paint" not in painted and not self._batch_count:
+        painted["paint"] = time.time() - T0
+    _display(self, screen, renderable)
+
+
+CoachApp._display = _timed_display
+
 async def turn(app, t):
     start = time.perf_counter()
     app.play_turn(t)
@@ -57,8 +72,6 @@ async def main():
     app = CoachApp(make, pathlib.Path(folder) / "b.mcap")
     out = {}
     async with app.run_test(size=(80, 24)) as pilot:
-        await pilot.pause()  # mounted, and the first frame drawn
-        painted["paint"] = time.time() - T0
         while not app.ready:
             await pilot.pause(0.01)
         out["ready_s"] = time.time() - T0

@@ -249,7 +249,9 @@ class CoachApp(App[Path | None]):
         if self._make_session is not None:
             self.note(line("getting_ready"))
             self._set_pending(self._pending + 1)
-            self.turns.open(self._make_session, self.log_path)
+            # Made once the first frame is on screen: the session's imports (scipy, pulp, torch) on the
+            # worker thread would otherwise hold the interpreter while the screen is being drawn.
+            self.call_after_refresh(self.turns.open, self._make_session, self.log_path)
             self.world.focus()
             self._update_status()
             return
