@@ -104,8 +104,8 @@ def _logs_folder(folder: str | None, overwrite: bool) -> None:
 
 # --------------------------------------------------------------------------- play / demo
 def _play(args: argparse.Namespace) -> int:
+    from coachbot.paths import default_log_path
     from coachbot.registry import DEFAULT_SCENARIO, open_scenario
-    from coachbot.session.driver import default_log_path
 
     target = args.scenario or DEFAULT_SCENARIO
     if getattr(args, "pick", False):
@@ -124,8 +124,10 @@ def _play(args: argparse.Namespace) -> int:
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
 
-    # The domain file is read and checked here (its errors before the TUI opens); the session,
-    # whose models may take seconds to load, is made by the TUI behind a "getting ready…" screen.
+    # The scenario, the domain file's name and the condition are checked here (their errors before the
+    # TUI opens); the domain is parsed and the session made by the TUI once its first frame is on
+    # screen, behind "getting ready…" (a domain loader imports numpy and scipy, a session its models;
+    # a bad domain file then ends the TUI with the same one-line error).
     make_session, scenario_id = tui_session_maker(target, args.seed, args.condition)
     log = _log_target(_log_arg(args) or default_log_path(scenario_id, args.seed), args.overwrite)
     path, code = run_app(make_session, log)
@@ -138,17 +140,28 @@ def _play(args: argparse.Namespace) -> int:
 
 
 def tui_session_maker(target: str, seed: int, condition: str | None):
-    """A function making the session of ``target`` (domain already loaded and checked) and its scenario id."""
+    """A function making the session of ``target``, and its scenario id.
+
+    The scenario, the file (found, readable, UTF-8) and the condition are checked now; the domain is
+    parsed by the function, on the TUI's worker thread (its loader imports numpy, often scipy).
+    """
     from coachbot.errors import CoachbotError as _Error
     from coachbot.errors import read_text
-    from coachbot.registry import create_session, load_domain, resolve
+    from coachbot.registry import resolve
 
     scenario, path = resolve(target)
-    domain = load_domain(scenario, read_text(path), str(path))
+    text = read_text(path)
     if condition is not None and condition not in scenario.conditions:
         raise _Error(f"unknown condition {condition!r} for {scenario.id}; expected one of "
                      f"{', '.join(scenario.conditions)}")
-    return (lambda: create_session(scenario, domain, seed=seed, condition=condition)), scenario.id
+
+    def make():
+        from coachbot.registry import create_session, load_domain
+
+        domain = load_domain(scenario, text, str(path))
+        return create_session(scenario, domain, seed=seed, condition=condition)
+
+    return make, scenario.id
 
 
 def _headless(session, log: Path, *, json_output: bool = False) -> int:

@@ -151,3 +151,16 @@ def shipped(path: str | Path, folder: str | None = None) -> Path:
     if folder:
         candidates += [root / folder / path, root / folder / path.with_suffix(".toml")]
     return next((c for c in candidates if c.is_file()), path)
+
+
+def default_log_path(scenario: str, seed: int) -> Path:
+    """``$COACHBOT_LOG_DIR`` (default ``./logs``) / ``<scenario>-<UTC time>-seed<N>.mcap``.
+
+    Here rather than beside the log writer, so ``coachbot play`` names its log without importing
+    numpy and mcap before the TUI's first frame.
+    """
+    from datetime import datetime, timezone  # noqa: PLC0415
+
+    folder = Path(os.environ.get("COACHBOT_LOG_DIR", "logs"))
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
+    return folder / f"{scenario}-{stamp}-seed{seed}.mcap"

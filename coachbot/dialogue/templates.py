@@ -15,12 +15,13 @@ import string
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from coachbot.errors import DomainError, read_text
 from coachbot.paths import dialogues_dir
+
+if TYPE_CHECKING:  # only the generator's type: the TUI paints without numpy
+    import numpy as np
 
 
 class _Formatter(string.Formatter):

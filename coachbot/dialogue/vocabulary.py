@@ -136,11 +136,7 @@ class Vocabulary:
             for phrase, e in index.items():
                 if e.kind == "direction":
                     continue
-                parts = phrase.split()
-                # WordNet knows compounds ("living_room", "back_porch"); a generic head word alone
-                # ("room", "door") would make every room similar to every other.
-                heads = ["_".join(parts)] + [h for h in parts[-1:] if h not in _GENERIC and h not in STOPWORDS]
-                s = max(sim.words(w, h) for h in heads)
+                s = max(sim.words(w, h) for h in _heads(phrase))
                 if s >= WORDNET_CUTOFF and s > scores.get(e.id, (0.0, e))[0]:
                     scores[e.id] = (s, e)
         ranked = sorted(scores.values(), key=lambda t: -t[0])
@@ -148,8 +144,30 @@ class Vocabulary:
             return None  # nothing close, or two things equally close: ask rather than guess
         return ranked[0][1]
 
+    def warm_wordnet(self) -> None:
+        """Walk WordNet above every head word this vocabulary grounds to (the TUI's warm-up thread).
+
+        The first WordNet grounding otherwise walks them all inside a turn (0.1-0.3 s). Only
+        caches are filled: grounding gives the same answers whether or not this ran.
+        """
+        sim = wordnet_similarity()
+        if sim is None:
+            return
+        for phrase, owners in self._index.items():
+            if all(e.kind == "direction" for e in owners):
+                continue
+            for head in _heads(phrase):
+                sim.prepare(head)
+
     def named(self, kind: str) -> list[Entity]:
         return [e for e in self.entities if e.kind == kind]
+
+
+def _heads(phrase: str) -> list[str]:
+    # WordNet knows compounds ("living_room", "back_porch"); a generic head word alone
+    # ("room", "door") would make every room similar to every other.
+    parts = phrase.split()
+    return ["_".join(parts)] + [h for h in parts[-1:] if h not in _GENERIC and h not in STOPWORDS]
 
 
 def _norm(text: str) -> str:

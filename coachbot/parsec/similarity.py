@@ -110,6 +110,11 @@ class WordSimilarity:
             self._synsets[word] = got
         return got
 
+    def prepare(self, word: str) -> None:
+        """Look up ``word``'s senses and walk their hypernyms now, so a later :meth:`words` is quick."""
+        for s in self.senses(word):
+            self._walk(s)
+
     def unknown_senses(self, words) -> list[str]:
         """The sense names among ``words`` that WordNet does not have."""
         bad = []

@@ -13,27 +13,18 @@ message of that turn and as the log time of the attachments (the clock's first r
 
 from __future__ import annotations
 
-import os
 import threading
 import time
 from collections.abc import Callable
-from datetime import datetime, timezone
 from functools import lru_cache
 from pathlib import Path
 
 from coachbot.errors import LogError
-from coachbot.paths import domains_dir
+from coachbot.paths import default_log_path, domains_dir  # noqa: F401  (default_log_path: its old home)
 from coachbot.session.events import Event
 from coachbot.session.foxglove import FoxgloveTopics, schema_bytes
 from coachbot.session.recorder import SessionRecorder
 from coachbot.session.turns import Session, UserTurn
-
-
-def default_log_path(scenario: str, seed: int) -> Path:
-    """``$COACHBOT_LOG_DIR`` (default ``./logs``) / ``<scenario>-<UTC time>-seed<N>.mcap``."""
-    folder = Path(os.environ.get("COACHBOT_LOG_DIR", "logs"))
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
-    return folder / f"{scenario}-{stamp}-seed{seed}.mcap"
 
 
 def portable_domain_path(path: str) -> str:

@@ -19,7 +19,7 @@ from __future__ import annotations
 import asyncio
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rich.text import Text
 from textual import events
@@ -31,7 +31,6 @@ from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import Footer, Input, RichLog
 
-from coachbot.session.driver import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.printer import event_line
 from coachbot.session.turns import UserTurn
@@ -41,6 +40,9 @@ from coachbot.tui.lines import line
 from coachbot.tui.turn_queue import (OpenFailed, SessionOpened, TurnFailed, TurnPlayed, TurnQueue, asked_to_quit,
                                      in_background, session_view)
 from coachbot.tui.world import LoadingView, WorldView, world_view_for
+
+if TYPE_CHECKING:  # the log writer brings numpy and mcap: imported once a session is there
+    from coachbot.session.driver import SessionRunner
 
 #: Autoplay speeds, seconds per step, slowest first; ``+`` moves right, ``-`` left.
 SPEEDS = (2.0, 1.0, 0.5, 0.25, 0.1)
@@ -180,6 +182,8 @@ class CoachApp(App[Path | None]):
         self.log_path = Path(log_path) if log_path is not None else None
         self._make_session = session if callable(session) and not hasattr(session, "step") else None
         if self._make_session is None:
+            from coachbot.session.driver import SessionRunner  # noqa: PLC0415
+
             self.runner: SessionRunner | None = SessionRunner(session, log_path)
         else:
             self.session, self.runner = None, None
@@ -552,7 +556,8 @@ def warm_up(session: Any) -> None:
     """Load the slow, lazily imported pieces a session may need, so no turn waits for them.
 
     That is the modules the session names in ``warm_modules`` (pomegranate and torch for RARE take
-    several seconds) and the WordNet similarity behind name grounding. Only imports and caches are
+    several seconds), the WordNet similarity behind name grounding, and WordNet's hypernyms of
+    every name in the session's vocabulary (the first grounding would walk them inside a turn). Only imports and caches are
     filled; nothing a session computes depends on whether this has run, so sessions stay
     deterministic.
     """
@@ -560,9 +565,13 @@ def warm_up(session: Any) -> None:
 
     for module in getattr(session, "warm_modules", ()):
         importlib.import_module(module)
-    from coachbot.dialogue.vocabulary import wordnet_similarity
+    from coachbot.dialogue.vocabulary import vocabulary_for, wordnet_similarity  # noqa: PLC0415
 
-    wordnet_similarity()
+    if wordnet_similarity() is None:
+        return
+    # The names the person may type: the session's own domain, as its parser grounds them.
+    domain = getattr(session, "domain", None) or getattr(session, "building", None)
+    vocabulary_for(session.scenario, domain).warm_wordnet()
 
 
 def run_app(session: Any, log_path: Path) -> tuple[Path | None, int]:

@@ -9,8 +9,6 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-import numpy as np
-
 from coachbot.dialogue.templates import Templates, load_templates
 
 
@@ -26,6 +24,5 @@ def line(key: str, **fields: Any) -> str:
     Raises:
         KeyError: ``key`` is not in ``dialogues/tui.toml``.
     """
-    # A fresh fixed generator: with one variant per key nothing random happens, and nothing is
-    # shared with a session's own generators.
-    return tui_templates().render(key, np.random.default_rng(0), **fields).text
+    # Each key has one variant: the fixed phrase (no generator, so numpy is not needed to paint).
+    return tui_templates().fixed(key, **fields)

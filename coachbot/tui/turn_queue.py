@@ -16,14 +16,16 @@ from __future__ import annotations
 import threading
 from collections import deque
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from textual.message import Message
 from textual.message_pump import MessagePump
 
-from coachbot.session.driver import SessionRunner
 from coachbot.session.events import Event
 from coachbot.session.turns import UserTurn
+
+if TYPE_CHECKING:  # imported on the worker thread: the log writer brings numpy and mcap
+    from coachbot.session.driver import SessionRunner
 
 
 class TurnPlayed(Message):
@@ -174,6 +176,8 @@ class TurnQueue:
         make_session, log_path = job
         try:
             session = make_session()
+            from coachbot.session.driver import SessionRunner  # noqa: PLC0415
+
             with self._wake:  # close() takes this too: either the runner exists for it to close, or none is made
                 if self._closed:
                     return
