@@ -311,7 +311,7 @@ async def test_tui_shows_the_run_and_pauses_for_questions(tmp_path):
         await pilot.pause()
         assert app.runner.finished and "upright(cup)" in app.world.render().plain
         assert isinstance(app.focused, ChatInput)  # the focus stays in the input after the repair (issue 16)
-        await pilot.press("escape", "q")
+        await pilot.press("escape", "ctrl+q")
     assert read_log(log).complete and replay_log(log).identical
     # The view fits any size it is given.
     s = open_scenario("tabletop:cleaning", seed=0)

@@ -233,7 +233,7 @@ async def test_tui_plays_minesweeper_with_typed_moves(tmp_path):
         screen = app.screen.region
         for selector in ("#world", "#chat", "#say", "#status"):
             assert screen.contains_region(app.query_one(selector).region)
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
     assert read_log(tmp_path / "m.mcap").complete
 
 

@@ -461,7 +461,7 @@ async def test_tui_plays_the_scenario_in_80x24(tmp_path, target):
         world = app.world
         rows = world.render().split("\n")
         assert len(rows) <= world.size.height and all(r.cell_len <= world.size.width for r in rows)
-        await pilot.press("escape", "q")
+        await pilot.press("escape", "ctrl+q")
     assert replay_log(tmp_path / "t.mcap").identical
 
 

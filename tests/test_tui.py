@@ -120,8 +120,8 @@ async def test_app_keys_chat_status_and_quit(tmp_path):
         assert app.playing is False and app._timer is None
         assert line("state_paused") in app.status.parts
 
-        # q quits and the app's result is the log path.
-        await pilot.press("q")
+        # ctrl+q quits and the app's result is the log path.
+        await pilot.press("ctrl+q")
         await pilot.pause()
     assert app.return_value == log
     contents = read_log(log)
@@ -144,7 +144,7 @@ async def test_nonsense_gets_didnt_catch_and_session_continues(tmp_path):
         await pilot.press("escape", "n", "n")
         assert sum(e.kind == "world_step" for e in runner.events) == 2
         assert line("status_step", step=2) in app.status.parts
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
     assert read_log(tmp_path / "t.mcap").complete
 
 
@@ -203,7 +203,7 @@ async def test_autoplay_stops_at_the_end_and_chat_still_works(tmp_path):
         before = len(app.runner.events)
         await pilot.press("slash", *"where are you?", "enter")
         assert any(e.data.get("intent") == "where_are_you" for e in coach_lines(app.runner.events[before:]))
-        await pilot.press("escape", "q")
+        await pilot.press("escape", "ctrl+q")
 
 
 async def test_layout_fits_80x24_with_a_40x40_building(tmp_path):
@@ -220,7 +220,7 @@ async def test_layout_fits_80x24_with_a_40x40_building(tmp_path):
         text = world.render()
         assert "@" in text.plain
         assert_fits(text, world.size.width, world.size.height)
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
 
 
 @pytest.mark.parametrize("scenario", ["evacuation", "navigation", "minesweeper"])
@@ -371,7 +371,7 @@ async def test_unknown_scenario_gets_the_placeholder(tmp_path):
         assert isinstance(app.world, PlaceholderView)
         assert line("no_world_view", scenario="mystery") in app.world.render().plain
         assert "hello from nowhere" in chat_text(app)
-        await pilot.press("n", "q")
+        await pilot.press("n", "ctrl+q")
     assert read_log(tmp_path / "m.mcap").complete
 
 

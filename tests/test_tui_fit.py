@@ -23,7 +23,7 @@ async def test_the_status_bar_keeps_the_log_names_ends_at_80_columns(tmp_path):
         shown = app.status.render().plain
         assert len(shown) <= app.status.size.width
         assert shown.endswith("seed0.mcap") and "…" in shown  # shortened in the middle, not cut at the end
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
 
 
 def test_the_tabletop_tilt_line_is_shortened_not_cut():

@@ -94,7 +94,7 @@ async def test_a_slow_turn_does_not_block_the_ui(tmp_path):
         coach = [e.data.get("intent") for e in app.events if e.kind == "coach_utterance"]
         assert coach.index("why") < coach.index("where_are_you")
         assert line("status_step", step=1) in app.status.parts
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
     assert read_log(tmp_path / "t.mcap").complete
     assert replay_log(tmp_path / "t.mcap").identical  # same seed, same turns: the same events
 
@@ -210,7 +210,7 @@ async def test_a_conversation_in_every_scenario(tmp_path, scenario):
             if expected is not None:
                 assert expected in intents(replies), (what, [e.data.get("template") for e in replies])
         assert app.events == app.runner.events
-        await press_on_map(pilot, app, "q")
+        await press_on_map(pilot, app, "ctrl+q")
     assert read_log(log).complete and replay_log(log).identical
 
 
@@ -236,7 +236,7 @@ async def test_a_tabletop_conversation_explain_then_answer(tmp_path):
             answers.append("yes" if session.oracle.answer(session.pending) else "no")
             await say(pilot, app, answers[-1])
         assert answers and app.world.snapshot.phase != "asking"
-        await press_on_map(pilot, app, "q")
+        await press_on_map(pilot, app, "ctrl+q")
     assert read_log(log).complete and replay_log(log).identical
 
 

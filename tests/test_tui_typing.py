@@ -85,7 +85,7 @@ async def test_a_line_typed_on_the_map_goes_to_the_chat_in_every_scenario(tmp_pa
         assert isinstance(app.focused, WorldView)
         await pilot.press("n")
         assert sum(e.kind == "user_turn" and e.data.get("kind") == "tick" for e in app.runner.events) == 1
-        await pilot.press("q")
+        await send(pilot, "q")  # "q" starts a line; the line "q" quits
     assert not app.is_running
 
 
@@ -102,6 +102,27 @@ async def test_map_keys_work_on_the_map_and_never_inside_a_started_line(tmp_path
         assert app.say.value == "where q"
         await pilot.press("enter")
         assert said(app) == ["where q"] and app.say.value == ""
+
+
+@pytest.mark.parametrize("scenario", ["evacuation", "tabletop", "sudoku", "minesweeper"])
+async def test_a_line_whose_first_key_is_q_typed_on_the_map_does_not_quit(tmp_path, scenario):
+    app = CoachApp(open_scenario(scenario, seed=0), tmp_path / "t.mcap")
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        assert isinstance(app.focused, WorldView)
+        await send(pilot, QUESTION)  # "quick question: ...", straight on the map
+        await pilot.pause()
+        assert app.is_running
+        assert isinstance(app.focused, ChatInput)
+        assert said(app) == [QUESTION]
+        assert QUESTION in chat_text(app)
+        await pilot.press("escape")
+        assert isinstance(app.focused, WorldView)
+        await send(pilot, "q")  # the line "q" is the parser's quit: the session says goodbye and ends
+        await pilot.pause()
+    assert not app.is_running
+    assert said(app) == [QUESTION, "q"]
+    assert read_log(tmp_path / "t.mcap").complete
 
 
 async def test_a_line_sent_during_a_slow_turn_shows_at_once_and_is_played_after_it(tmp_path):

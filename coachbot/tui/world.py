@@ -66,7 +66,8 @@ class WorldView(Widget, can_focus=True):
         Binding("minus", "app.slower", line("key_slower"), key_display="-", id="slower"),
         Binding("slash", "app.talk", line("key_talk"), key_display="/", id="talk"),
         Binding("i,enter", "app.talk", line("key_talk"), show=False),
-        Binding("q", "app.quit", line("key_quit"), id="quit_map"),
+        # Not shown in the footer: a printable quit key starts a typed line (see map_key), ctrl+q is shown.
+        Binding("q", "app.quit", line("key_quit"), id="quit_map", show=False),
     ]
 
     def __init__(self, session: Any, **kwargs: Any):
@@ -77,12 +78,17 @@ class WorldView(Widget, can_focus=True):
         self.snapshot: Any = None
 
     def map_key(self, key: str) -> bool:
-        """Whether ``key`` is one of this view's own (map) keys, as remapped by the keymap."""
+        """Whether ``key`` is one of this view's own (map) keys, as remapped by the keymap.
+
+        Not the map's quit key when it is a printable one (``q``): a line such as "quick question"
+        typed on the map starts with it, so it starts a line like any other letter; the line "q"
+        still quits (the parser's ``quit``), and so does ctrl+q anywhere.
+        """
         try:
             active = self.screen.active_bindings.get(key)
         except Exception:  # noqa: BLE001  (no screen yet)
             return False
-        return active is not None and active.node is self
+        return active is not None and active.node is self and active.binding.action != "app.quit"
 
     async def _on_key(self, event: events.Key) -> None:
         # A typed line is never taken as map keys. A printable key that is not a map key starts a
