@@ -37,6 +37,9 @@ HELDOUT = _rows("intents_heldout.tsv")  # text, scenario, intent
 HELDOUT_B = _rows("intents_heldout_b.tsv")
 #: A third batch for the eight other scenarios, written blind after their vocabularies landed.
 HELDOUT_C = _rows("intents_heldout_c.tsv")
+#: A fourth batch (issue 16): the follow-ups (details, thanks, rules, meaning, where_goal), guess and
+#: swapped letters, committed before the rules for them were written.
+HELDOUT_D = _rows("intents_heldout_d.tsv")
 
 
 @pytest.mark.parametrize("scenario,text,intent", TRAIN)
@@ -46,8 +49,8 @@ def test_tuning_phrases(scenario, text, intent):
 
 def test_heldout_accuracy_is_at_least_90_percent():
     assert len(HELDOUT) >= 60
-    assert {i for _, _, i in HELDOUT} == set(ALL_INTENTS)  # every intent is represented
-    rows = HELDOUT + HELDOUT_B + HELDOUT_C
+    assert {i for _, _, i in HELDOUT + HELDOUT_D} == set(ALL_INTENTS)  # every intent is represented
+    rows = HELDOUT + HELDOUT_B + HELDOUT_C + HELDOUT_D
     misses = [(t, s, i, parser(s).parse(t).name) for t, s, i in rows if parser(s).parse(t).name != i]
     accuracy = 1 - len(misses) / len(rows)
     assert accuracy >= 0.9, misses
@@ -58,7 +61,7 @@ def test_heldout_is_not_in_the_tuning_list():
         return " ".join(t.lower().replace("?", " ").split())
 
     train = {(s, key(t)) for s, t, _ in TRAIN}
-    assert not [t for t, s, _ in HELDOUT + HELDOUT_B + HELDOUT_C if (s, key(t)) in train]
+    assert not [t for t, s, _ in HELDOUT + HELDOUT_B + HELDOUT_C + HELDOUT_D if (s, key(t)) in train]
 
 
 def test_parse_without_vocabulary_keeps_the_shared_intents():

@@ -31,8 +31,12 @@ KEYWORDS: tuple[str, ...] = (
     "what", "when", "where", "why", "happens", "happen", "happened", "would", "didnt", "doesnt", "wouldnt",
     "through", "going", "repeat", "again", "help", "quit", "instead", "explain", "evacuee", "exit", "door",
     "about", "should", "could", "there", "usually", "pardon", "position", "location", "suppose", "warn",
-    "wrong", "rather", "reason", "policy",
+    "wrong", "rather", "reason", "policy", "thanks", "details", "rules",
 )  # Only words unlikely to be another real word's neighbour: "safer" would turn "safe" into it.
+
+#: Real words one letter away from a keyword, never corrected towards it ("thank" is not "thanks",
+#: "than" not "thank").
+KEEP: frozenset[str] = frozenset({"thank", "than", "then", "rule", "detail"})
 
 _SUBJ = (r"(you|the evacuee|evacuee|they|he|she|it|the robot|robot|the agent|agent|the person|i|we|them|your agent"
          r"|the coach|coach|the drone|drone|the player)")
@@ -49,6 +53,30 @@ RULES: tuple[tuple[str, re.Pattern[str]], ...] = (
     ("repeat", re.compile(r"^(repeat|again|say (that|it) again|pardon|come again|what did you (just )?say|sorry what"
                           r"|once more|one more time|huh|what was that|say again|can you repeat|could you repeat"
                           r"|please repeat|i missed that|i didnt (catch|get|hear) (that|it)|what did you tell)\b")),
+    ("thanks", re.compile(r"^((ok|okay|great|cool|nice|awesome|perfect|got it|good|brilliant|lovely) )?"
+                          r"(thanks|thank you|thankyou|thank u|thx|ty|cheers|ta|many thanks|much appreciated"
+                          r"|appreciated|that helps|that helped)( (a lot|so much|very much|again|mate|coach))?$")),
+    ("details", re.compile(r"^(details?|more details?|in detail|in numbers|numbers( please)?|the numbers|figures"
+                           r"|(give|show|tell) me (the |more |your |some )?(details?|numbers|figures|maths?|working)"
+                           r"|(any|some|more|the) (details?|numbers|figures)"
+                           r"|how (do|did|can|would) you know|how sure are you|how certain are you"
+                           r"|how (did|do) you (work|figure|calculate|compute|get|come to|reach|decide)"
+                           r"|(can|could|would) you show (me )?(your|the|me) (working|work|numbers|maths?|details?)"
+                           r"|show (your|the) (working|work|numbers|maths?)|what (are|were) the (numbers|figures)"
+                           r"|(go|going) into (more )?detail|explain in detail|elaborate|be more specific"
+                           r"|whats? the (maths?|evidence|data)|what is the (maths?|evidence|data))\b")),
+    ("rules", re.compile(r"^(what are|what is|tell me|explain|remind me of|give me|show me|state|say) (the |your )?"
+                         r"(rules?|goal|aim|objective|point|object)( of (this|the) (game|task|puzzle|board))?\b"
+                         r"|^(rules|the rules|game rules)$|^how do (the )?rules work\b")),
+    ("guess", re.compile(r"^(what do(es)? (you think |you reckon |you believe )?(i|the player|they|he|she|the agent|it)"
+                         r" know|what am i missing|which (rules?|rewards?|factors?) do you think (i|the player|they"
+                         r"|the agent) (dont|do not|doesnt|does not|dont yet) know|your guess|whats your guess)\b")),
+    ("where_goal", re.compile(r"^where (is|are|might|could|would|do you think|do you reckon|would you say|should)"
+                              r"( be)? (the )?(mines?|treasures?|bombs?|target|gold|chest)\b")),
+    ("meaning", re.compile(r"^what (does|do|is|are|did) (the |this |that |a |an |those |these )?((?!you\b|i\b)\w+ ){0,3}"
+                           r"(mean|means|stand for|stands for|represent|represents|signify|signifies|indicate)\b"
+                           r"|^what (is|are) (the |this |that |those |these )?(symbols?|signs?|marks?|icons?|characters?"
+                           r"|letters?|legend)\b")),
     ("why_didnt_you", re.compile(rf"^((why|how come|y) ({_NEG} {_SUBJ}|{_SUBJ} {_NEG}|did {_SUBJ} not)"
                                  rf"|what stopped {_SUBJ}|what kept {_SUBJ} from)\b")),
     ("why_not", re.compile(rf"^((why|how come|y) not\b|(why|how come) (dont|doesnt|wont|wouldnt|shouldnt|cant|couldnt"
@@ -84,7 +112,7 @@ RULES: tuple[tuple[str, re.Pattern[str]], ...] = (
         r"^(why|how come|what for|explain( (that|yourself|why|it|please|this))?$|reason|y$|y though|why though"
         r"|whats the reason|what is the reason|what makes you (say|think)|how so|justify|what do you mean"
         r"|what was that (about|for)|why did you|why do you|why would|why is|because of what|on what (grounds|basis)"
-        r"|care to explain|can you explain|could you explain|please explain|how do you know|whats that about"
+        r"|care to explain|can you explain|could you explain|please explain|whats that about"
         r"|what is that about|really$|what for|and why)\b")),
     ("yes", re.compile(r"^(yes|y|yeah|yep|sure|ok|okay|correct|right|yes please|absolutely|of course|definitely"
                        r"|affirmative|indeed|exactly|thats right|that is right|true|i think so|sounds good|go ahead"

@@ -22,7 +22,8 @@ import re
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from coachbot.dialogue.intent_rules import CELL_PATTERNS, KEYWORDS, RULES, SLANG, alternative_span, condition_span
+from coachbot.dialogue.intent_rules import (CELL_PATTERNS, KEEP, KEYWORDS, RULES, SLANG, alternative_span,
+                                            condition_span)
 
 if TYPE_CHECKING:
     from coachbot.dialogue.vocabulary import Vocabulary
@@ -52,9 +53,13 @@ class Intent:
 INTENTS = ("why", "where_are_you", "help", "repeat", "quit", "yes", "no")
 #: The contrastive and policy questions each scenario's ``*_questions`` module answers.
 QUESTION_INTENTS = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
-#: Every intent name; evaluations name these.
+#: Follow-ups every scenario answers (issue 16): the figures behind the last answer ("details", "how
+#: do you know?"), thanks, the rules of the task, what a map symbol means, where the search target
+#: probably is. Answered by :mod:`coachbot.scenarios.follow_ups`.
+FOLLOW_UP_INTENTS = ("details", "thanks", "rules", "meaning", "where_goal")
+#: Every intent name; evaluations name these. ``guess``: "what do you think I know?" (RARE).
 ALL_INTENTS = ("why", *QUESTION_INTENTS, "where_are_you",
-               "yes", "no", "help", "repeat", "quit", "explain", "move", "unknown")
+               "yes", "no", "help", "repeat", "quit", "explain", "move", *FOLLOW_UP_INTENTS, "guess", "unknown")
 
 _PATTERNS: tuple[tuple[str, re.Pattern[str]], ...] = (
     ("quit", re.compile(r"^(quit|exit|bye|goodbye|q|stop the session|end( the)? session)$")),
@@ -108,7 +113,7 @@ def canonical(text: str) -> str:
     out: list[str] = []
     for w in re.findall(r"[a-z0-9]+", raw):
         w = SLANG.get(w, w)
-        if " " not in w and w not in KEYWORDS and len(w) >= 4 and not w.isdigit():
+        if " " not in w and w not in KEYWORDS and w not in KEEP and len(w) >= 3 and not w.isdigit():
             w = _correct(w)
         out.extend(w.split())
     return " ".join(drop_fillers(out))
@@ -116,11 +121,22 @@ def canonical(text: str) -> str:
 
 def _correct(word: str) -> str:
     # A swapped pair keeps the letters and the first letter ("waht", "wehre"); otherwise difflib.
+    # Three-letter words ("wyh", "hwy") only by one swap of neighbours, anywhere: difflib would
+    # turn too many short words into "why".
+    if len(word) == 3:
+        return next((k for k in KEYWORDS if len(k) == 3 and _one_swap(word, k)), word)
     for k in KEYWORDS:
         if len(k) == len(word) and k[0] == word[0] and sorted(k) == sorted(word) and k != word:
             return k
     close = difflib.get_close_matches(word, KEYWORDS, n=1, cutoff=0.84)
     return close[0] if close else word
+
+
+def _one_swap(word: str, keyword: str) -> bool:
+    """Whether ``word`` is ``keyword`` with two neighbouring letters swapped ("wyh" / "why")."""
+    diff = [i for i, (a, b) in enumerate(zip(word, keyword)) if a != b]
+    return len(diff) == 2 and diff[1] == diff[0] + 1 and word[diff[0]] == keyword[diff[1]] \
+        and word[diff[1]] == keyword[diff[0]]
 
 
 def parse(text: str, vocabulary: "Vocabulary | None" = None) -> Intent:
@@ -170,6 +186,9 @@ class Parser:
         move = self._move(text)
         if move is not None:
             return Intent("move", move, text)
+        symbol = _symbol(text)
+        if symbol is not None and re.match(r"^what (is|are|does|do)\b", canon):  # "what is the ! on the map?"
+            return Intent("meaning", {"symbol": symbol}, text)
         for name, pattern in RULES:
             if pattern.search(canon):
                 return Intent(name, self._slots(name, text, canon), text)
@@ -216,6 +235,8 @@ class Parser:
     def _slots(self, name: str, text: str, canon: str) -> dict[str, str]:
         v = self.vocabulary
         canon = _without_cells(canon)  # "row 2, column 3": its numbers name a cell, not a digit or a reward
+        if name == "meaning":
+            return self._meaning(canon)
         if name == "why_not":
             span = alternative_span(canon)
             kinds = tuple({e.kind for e in v.entities} - {"action"})  # a domain's verbs go in their own slot
@@ -253,6 +274,13 @@ class Parser:
             return slots | self._cell(text, True)
         return {}
 
+    def _meaning(self, canon: str) -> dict[str, str]:
+        # "what do the arrows mean" -> "arrows"; "what does the red colour mean" -> "red colour".
+        m = re.match(r"^what (?:does|do|is|are|did) (?:the |this |that |a |an |those |these )?(.*?) ?"
+                     r"(?:mean|means|stand for|stands for|represent|represents|signify|signifies|indicate)\b", canon)
+        words = m.group(1).strip() if m else ""
+        return {"symbol": words} if words else {}
+
     def _action(self, canon: str) -> dict[str, str]:
         # A domain's own verbs (cleaning: "throw away", "leave"), named alongside the thing they act on.
         ent = self.vocabulary.ground(canon, ("action",), wordnet=False)
@@ -282,6 +310,18 @@ def _number(digits: str) -> str:
     if len(digits) <= MAX_DIGITS:
         return str(int(digits))
     return digits.lstrip("0") or "0"
+
+
+#: A map mark typed on its own: one character that is neither a letter nor a digit ("!", "○", "#"),
+#: or a single letter in quotes ("'X'"). Sentence punctuation at the end is not one.
+_MARK = re.compile(r"(?:^|\s)[\"'`“‘]?([^\w\s\"'`“”‘’?.,]|\w(?=[\"'`”’]))[\"'`”’]?(?=\s|[?.!]*$)")
+
+
+def _symbol(text: str) -> str | None:
+    """The map mark a question names, if any: "what does ! mean?" -> "!"; "thanks!" -> None."""
+    body = text.strip()
+    m = _MARK.search(body)
+    return m.group(1) if m else None
 
 
 def _without_cells(canon: str) -> str:

@@ -7,6 +7,17 @@ A dialogue file maps a template key to a list of variant strings with ``{field}`
 
 A slot spelled with a capital first letter (``{Region}``) gets the value with its first letter
 capitalised, for use at the start of a sentence.
+
+Plain by default, numbers on request: a key ``K`` may have a companion ``K_details`` saying the
+same with its figures. Rendering ``K`` fills the companion too (same fields, the variant of the same
+index or the first, no randomness spent), kept as :attr:`Templates.last_details`, which the
+"details" / "how do you know?" follow-up says (``coachbot/scenarios/follow_ups.py``)::
+
+    [why_justified]
+    text = ["I explained the change because the new route is much better than the old one."]
+
+    [why_justified_details]
+    text = ["The reward gap D was {D} and the path gap T {T}, so V(J) = {V} beat its cost C(J) = {C}."]
 """
 
 from __future__ import annotations
@@ -50,6 +61,8 @@ class Templates:
     variants: dict[str, tuple[str, ...]]
     sources: dict[str, str] = field(default_factory=dict)
     _last: str | None = field(default=None, repr=False)
+    #: The figures behind the last line rendered from a key with a ``_details`` companion: (key, text).
+    last_details: tuple[str, str] | None = field(default=None, repr=False)
 
     def render(self, key: str, rng: np.random.Generator, **fields: Any) -> Utterance:
         """Fill a variant of ``key`` chosen with ``rng``, never the variant used just before.
@@ -68,6 +81,14 @@ class Templates:
             text = _FORMATTER.format(options[index], **fields)
         except (KeyError, IndexError) as exc:
             raise DomainError(self.sources.get(key, "<dialogues>"), f"template needs slot {exc}", key=template_id) from exc
+        details = self.variants.get(f"{key}_details")
+        if details:
+            figures = details[index] if index < len(details) else details[0]
+            try:
+                self.last_details = (key, _FORMATTER.format(figures, **fields))
+            except (KeyError, IndexError) as exc:
+                raise DomainError(self.sources.get(key, "<dialogues>"), f"template needs slot {exc}",
+                                  key=f"{key}_details") from exc
         return Utterance(text, template_id)
 
     def has(self, key: str) -> bool:
