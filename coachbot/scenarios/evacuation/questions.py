@@ -26,12 +26,13 @@ from coachbot.scenarios.answers import record as _record
 from coachbot.scenarios.answers import steps as _steps
 from coachbot.sim.evacuation import alternatives as alt
 from coachbot.sim.evacuation import policy_questions as pq
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.evacuation.session import EvacuationSession
 
 #: Intents answered here (the rest stay in EvacuationSession._on_say).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 
 
 @lru_cache(maxsize=16)
@@ -43,6 +44,9 @@ def parser_for(building) -> Parser:
 def answer(s: "EvacuationSession", intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     if name == "why_didnt_you" and not _has_target(slots):
         _why_didnt(s)
         return

@@ -35,12 +35,13 @@ from coachbot.sim.sudoku.alternatives import (
     safe_colours,
 )
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.rare_games.sudoku import SudokuSession
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS, "guess")
 
 
 @lru_cache(maxsize=8)
@@ -52,6 +53,16 @@ def parser_for(domain) -> Parser:
 def answer(s: SudokuSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name == "rules":  # the board's own rules, as its factors word them
+        rules = [f.factor.phrase for f in s.domain.factors if not f.factor.imagined]
+        s._say("rules_sudoku", intent=name, rules="; ".join(rules))
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
+    if name == "guess":  # the phrasings parse_question does not know ("which rule do you think I don't know?")
+        s._say("guess_reply", intent="guess", guess=s._guess())
+        return
     if name in ("when_do_you", "what_do_you_do_when"):
         _policy(s, name)
     elif name == "why_didnt_you" and "colour" not in slots and slots.get("kind") != "colour":

@@ -32,12 +32,13 @@ from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
 from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.gridworld import questions as q
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.rare_games.two_rewards import TwoRewardsSession
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS, "guess")
 
 
 @lru_cache(maxsize=8)
@@ -49,6 +50,12 @@ def parser_for(domain) -> Parser:
 def answer(s: TwoRewardsSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
+    if name == "guess":  # the phrasings parse_question does not know ("which reward do you think I don't know?")
+        s._say("guess_reply", intent="guess", guess=s._guess())
+        return
     unknown = _unknown_reward(s, intent.text)
     if unknown is not None:  # "the +1000" is not the +100, "the -10" not the +10
         s._say("grid_no_such_reward", intent=name, reward=unknown, rewards=_rewards(s))

@@ -28,12 +28,13 @@ from coachbot.planning import grid_mdp, value_iteration
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.reward_tasks.session import SpearTaskSession
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 #: Within this much of the recommendation's expected score, an alternative "does as well".
 SAME = 0.5
 
@@ -74,6 +75,9 @@ def parser_for(scenario: str, domain: Any) -> Parser:
 def answer(s: SpearTaskSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     named = any(k in slots for k in ("alternative", "object", "place", "region"))
     if s.agent is not None and not s.finished and not named and s.answer_unknown_name(intent):
         return  # the question names something this world has not got ("there's no laptop on this table")

@@ -34,6 +34,7 @@ from coachbot.search import alternatives as alt
 from coachbot.scenarios.search_games import questions as sq
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.search_games.session import SearchGameSession
@@ -57,6 +58,12 @@ def why(s: SearchGameSession) -> None:
 def answer(s: SearchGameSession, intent: Intent) -> None:
     """Answer one of :data:`coachbot.scenarios.search_games.questions.HANDLED` from the map."""
     name = intent.name
+    if name == "where_goal":
+        sq.where_goal(s)
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     target = sq.target_of(s, intent)
     if name == "why_didnt_you" and target is None:
         s._say("map_why_didnt", intent=name)

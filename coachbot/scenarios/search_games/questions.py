@@ -31,12 +31,13 @@ from coachbot.scenarios.answers import dnf as _dnf
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import join as _join
 from coachbot.scenarios.answers import over as _over
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.search_games.session import SearchGameSession
 
 #: Intents answered here (the rest stay in SearchGameSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 #: Words that make a question about the coach's explanations rather than its suggestions.
 ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
 
@@ -49,6 +50,12 @@ def parser_for(scenario: str) -> Parser:
 def answer(s: SearchGameSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name = intent.name
+    if name == "where_goal":
+        where_goal(s)
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     target = target_of(s, intent)
     if name == "why_didnt_you" and target is None:
         s._why_justification(intent="why_didnt_you", didnt=True)
@@ -424,3 +431,16 @@ def pct(p: float) -> str:
 
 def _level(p: float) -> str:
     return f"{100 * p:g}"
+
+
+def where_goal(s: SearchGameSession) -> None:
+    """"Where is the mine?": the likeliest square on the shared map, its chance, and how many share it."""
+    pmf = s.world.pmf
+    if not pmf.any():
+        s._say("where_goal_none", intent="where_goal", target=s.target_word)
+        return
+    tied = np.flatnonzero(np.isclose(pmf, pmf.max()))
+    state = int(tied[np.argmin(s.world.map.hops(s.world.human)[tied])])  # of equals, the nearest
+    ties = len(tied)
+    key = "where_goal" if ties == 1 else "where_goal_tied"
+    s._say(key, intent="where_goal", target=s.target_word, p=pct(pmf[state]), ties=ties, **s._spoken(state))

@@ -30,12 +30,13 @@ from coachbot.scenarios.tabletop.words import (
     outcome_line,
     thing,
 )
+from coachbot.scenarios import follow_ups
 
 if TYPE_CHECKING:
     from coachbot.scenarios.tabletop.session import TabletopSession
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 
 
 def parser_for(s: TabletopSession) -> Parser:
@@ -50,7 +51,7 @@ def handles(s: TabletopSession, intent: Intent) -> bool:
     question it is a plain "why"); so is a "why didn't you ...?" that names nothing I know."""
     if intent.name not in HANDLED:
         return False
-    if intent.name in ("when_do_you", "what_do_you_do_when"):
+    if intent.name in ("when_do_you", "what_do_you_do_when", *follow_ups.FOLLOW_UP_INTENTS):
         return True
     if s.repair.processor.process(intent.text).informative:
         return True
@@ -59,6 +60,9 @@ def handles(s: TabletopSession, intent: Intent) -> bool:
 
 def answer(s: TabletopSession, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``; an open question stays open."""
+    if intent.name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         _procedure(s, intent.name)
         return
