@@ -24,7 +24,7 @@ def test_render_fits_any_size_and_shows_the_belief():
         rows = text.plain.split("\n")
         assert len(rows) <= h and all(len(r) <= w for r in rows)
     plain = render_sudoku(s.view(), max_width=60, max_height=30).plain
-    assert "Belief after" in plain and "P(knows)" in plain and "robot" in plain
+    assert "Belief after" in plain and "known:" in plain and "robot" in plain
     g = open_scenario("two-rewards:pit", seed=0)
     g.start()
     g.step(UserTurn.tick())
@@ -107,7 +107,7 @@ def test_control_conditions_hide_the_belief_panel():
             s.start()
             plain = render(s.view(), max_width=60, max_height=30).plain
             hidden = condition != "justification"
-            assert ("P(knows)" not in plain and "hidden" in plain) == hidden, (scenario, condition)
+            assert ("known:" not in plain and "hidden" in plain) == hidden, (scenario, condition)
 
 
 def test_control_conditions_do_not_draw_the_warned_route():

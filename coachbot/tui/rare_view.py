@@ -53,17 +53,26 @@ def _fit(text: str, width: int) -> str:
     return text if len(text) <= width else text[:max(0, width - 1)] + "…"
 
 
-def compact_label(hyp: dict) -> str:
-    """``lacks row, victory +column``; ``knows all`` for the expert's comprehension."""
+def factor_word(factor: str, names: dict[str, str] | None = None) -> str:
+    """A factor as the belief panel names it: ``names`` (the two-rewards' "+10"), else its
+    ``tui_factor_<id>`` word ("row rule"), else its id."""
+    if names and factor in names:
+        return names[factor]
+    key = f"tui_factor_{factor}"
+    return _w(key) if _words().has(key) else factor
+
+
+def compact_label(hyp: dict, names: dict[str, str] | None = None) -> str:
+    """``misses row rule, finish rule, imagines column rule``; ``knows all`` for the expert's comprehension."""
     parts = []
     if hyp.get("lacks"):
-        parts.append(_w("tui_lacks", factors=", ".join(hyp["lacks"])))
+        parts.append(_w("tui_lacks", factors=", ".join(factor_word(f, names) for f in hyp["lacks"])))
     if hyp.get("imagines"):
-        parts.append(" ".join("+" + f for f in hyp["imagines"]))
-    return " ".join(parts) or _w("tui_knows_all")
+        parts.append(_w("tui_imagines", factors=", ".join(factor_word(f, names) for f in hyp["imagines"])))
+    return ", ".join(parts) or _w("tui_knows_all")
 
 
-def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
+def belief_lines(belief: dict, width: int, rows: int, names: dict[str, str] | None = None) -> list[Text]:
     """The belief panel: a title, the top hypotheses with bars, then P(knows) per factor."""
     if rows <= 0 or width <= 0:
         return []
@@ -72,14 +81,15 @@ def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
     label_w = max(1, width - bar_w - 6)
     for hyp in belief["hypotheses"][:max(0, rows - 2)]:
         filled = int(round(hyp["p"] * bar_w))
-        line = Text(_fit(compact_label(hyp), label_w).ljust(label_w) + " ")
+        line = Text(_fit(compact_label(hyp, names), label_w).ljust(label_w) + " ")
         line.append(BAR * filled, "cyan")
         line.append(" " * (bar_w - filled))
         line.append(f" {hyp['p']:.2f}"[: max(0, width - line.cell_len)])
         line.truncate(width)
         out.append(line)
     if len(out) < rows and belief["marginals"]:
-        knows = _w("tui_knows") + " " + "  ".join(f"{k}\u00a0{v:.2f}" for k, v in belief["marginals"].items())
+        knows = _w("tui_knows") + " " + "  ".join(f"{factor_word(k, names).replace(' ', chr(160))}\u00a0{v:.0%}"
+                                                 for k, v in belief["marginals"].items())
         out.extend(Text(t.plain.replace("\u00a0", " "), style="dim") for t in _wrapped(knows, width))
     return out[:rows]
 
@@ -89,11 +99,12 @@ def belief_lines(belief: dict, width: int, rows: int) -> list[Text]:
 HIDDEN_BELIEF = ("none", "control")
 
 
-def belief_panel(belief: dict, condition: str | None, width: int, rows: int) -> list[Text]:
+def belief_panel(belief: dict, condition: str | None, width: int, rows: int,
+                 names: dict[str, str] | None = None) -> list[Text]:
     """:func:`belief_lines`, or one line saying the belief is hidden in a control condition."""
     if condition in HIDDEN_BELIEF:
         return _wrapped(_w("tui_belief_hidden", condition=condition), width, "dim")[:rows]
-    return belief_lines(belief, width, rows)
+    return belief_lines(belief, width, rows, names)
 
 
 def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
@@ -192,7 +203,8 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
     room = max_height - len(lines) - 1
     if room > 1:
         lines.append(Text(""))
-        lines.extend(belief_panel(view["belief"], view.get("condition"), max_width, room))
+        names = {f.factor.id: f"{f.reward:+g}" for f in view["factors"]}  # "+10", not its id "r1"
+        lines.extend(belief_panel(view["belief"], view.get("condition"), max_width, room, names))
     return _assemble(lines, max_width, max_height)
 
 
