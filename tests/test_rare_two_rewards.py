@@ -135,7 +135,8 @@ def test_loader_error_gives_the_line():
 
 def test_once_over_the_control_conditions_offer_no_why_and_share_the_reason_questions():
     for module in (sudoku_questions, two_rewards_questions):
-        assert REASON_QUESTIONS == ("why", "guess", *module.HANDLED)
+        assert set(REASON_QUESTIONS) - {"why"} <= set(module.HANDLED)
+        assert set(module.HANDLED) - set(REASON_QUESTIONS) == {"thanks", "rules", "meaning", "where_goal"}
     for condition, key in (("none", "grid_session_over_observing"), ("control", "grid_session_over_observing"),
                            ("justification", "grid_session_over")):
         s, _ = run("two-rewards", condition, [UserTurn.tick()] * 40)

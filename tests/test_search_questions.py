@@ -220,6 +220,9 @@ def test_why_didnt_you_explains_the_silence_from_the_decision():
     decision = s.assessment
     _, said = _ask(s, "why didn't you explain?")
     assert said[0].data["intent"] == "why_didnt_you"
+    assert "V(J)" not in said[0].data["text"]  # plain words by default (issue 16)
+    _, said = _ask(s, "how do you know?")  # the numbers on request
+    assert said[0].data["intent"] == "details"
     assert f"V(J) = {decision.v:.2f}" in said[0].data["text"] and f"C(J) = {decision.cost:.2f}" in said[0].data["text"]
 
 

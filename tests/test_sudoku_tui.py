@@ -24,7 +24,7 @@ def test_render_fits_any_size_and_shows_the_belief():
         rows = text.plain.split("\n")
         assert len(rows) <= h and all(len(r) <= w for r in rows)
     plain = render_sudoku(s.view(), max_width=60, max_height=30).plain
-    assert "Belief after" in plain and "known:" in plain and "robot" in plain
+    assert "My guesses after" in plain and "known:" in plain and "robot" in plain
     g = open_scenario("two-rewards:pit", seed=0)
     g.start()
     g.step(UserTurn.tick())
@@ -52,7 +52,7 @@ async def test_play_sudoku_with_keys(tmp_path):
         await pilot.press("p")  # place it
         await pilot.pause()
         assert app.session.game.human_placed == 1
-        assert "Belief after 2 moves" in app.world.render().plain
+        assert "My guesses after 2 moves" in app.world.render().plain
 
 
 async def test_watch_two_rewards(tmp_path):
@@ -63,7 +63,7 @@ async def test_watch_two_rewards(tmp_path):
             await pilot.press("n")
         await pilot.pause()
         plain = app.world.render().plain
-        assert "@" in plain and "+100" in plain and "Belief after 3 moves" in plain
+        assert "@" in plain and "+100" in plain and "My guesses after 3 moves" in plain
         await pilot.press("left")
         await pilot.pause()
         assert app.session.mode == "play"

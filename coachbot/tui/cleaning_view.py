@@ -30,9 +30,12 @@ def render_cleaning(view, session, *, max_width: int, max_height: int) -> Text:
     if max_width < 1 or max_height < 1:
         return Text("")
     d = view.domain
-    status_words = {"table": word(session, "view_on_table"), "trash": word(session, "view_in_trash"),
-                    "left": word(session, "view_left")}
     name_width = max(len(o.phrase) for o in d.objects)
+    keys = {"table": "view_on_table", "trash": "view_in_trash", "left": "view_left", "reaching": "view_reaching"}
+    words = {k: word(session, v) for k, v in keys.items()}
+    if 4 + name_width + max(len(w) for w in words.values()) > max_width:  # the short words, never a cut one
+        words = {k: word(session, v + "_short") for k, v in keys.items()}
+    status_words = {k: v for k, v in words.items() if k != "reaching"}
     rows: list[Text] = []
     for i, obj in enumerate(d.objects):
         status = view.status[i]
@@ -40,7 +43,7 @@ def render_cleaning(view, session, *, max_width: int, max_height: int) -> Text:
         line = Text.assemble((mark[0], mark[1]), (NOT_TRASH[0] if not obj.trash else " ", NOT_TRASH[1]), " ")
         line.append(obj.phrase.ljust(name_width), "bold" if i == view.current else "")
         line.append("  ")
-        said = word(session, "view_reaching") if i == view.current and view.phase == 0 else status_words[status]
+        said = words["reaching"] if i == view.current and view.phase == 0 else status_words[status]
         line.append(said, "dim" if status == "table" and i != view.current else "")
         if i in view.named:
             line.stylize(NAMED_BG)

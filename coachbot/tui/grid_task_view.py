@@ -57,6 +57,20 @@ def word(session, key: str, **fields) -> str:
     return session.templates.fixed(key, **fields)
 
 
+def fit_label(label: str, room: int) -> str:
+    """``label`` in at most ``room`` columns, shortened by whole words, never cut mid-word:
+    "third floor" -> "third" -> "" (nothing rather than "third floo").
+
+    Example:
+        >>> fit_label("third floor", 20), fit_label("third floor", 9), fit_label("third floor", 3)
+        ('third floor', 'third', '')
+    """
+    words = label.split()
+    while words and len(" ".join(words)) > room:
+        words.pop()
+    return " ".join(words)
+
+
 def wrap_legend(items: Sequence[tuple[str, str, str]], max_width: int) -> list[Text]:
     """Legend items (glyph, style, label) wrapped into lines of at most ``max_width`` cells."""
     lines: list[Text] = []
@@ -112,11 +126,15 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
         lines.append(Text(title[:max_width], style=TITLE_STYLE))
     if extra[1]:
         row = Text()
-        for col, label in labels:
-            x = (col - c0) * cell_width
-            if 0 <= x < max_width and x >= row.cell_len:
+        shown = [((col - c0) * cell_width, label) for col, label in labels if 0 <= (col - c0) * cell_width < max_width]
+        for i, (x, label) in enumerate(shown):
+            if x < row.cell_len:
+                continue
+            end = shown[i + 1][0] - 1 if i + 1 < len(shown) else max_width  # up to the next label, one space apart
+            fitted = fit_label(label, end - x)
+            if fitted:
                 row.append(" " * (x - row.cell_len))
-                row.append(label[: max_width - x], style="bold")
+                row.append(fitted, style="bold")
         lines.append(row)
     for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
         texts = [Text() for _ in range(cell_height)]

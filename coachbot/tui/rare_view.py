@@ -77,8 +77,10 @@ def belief_lines(belief: dict, width: int, rows: int, names: dict[str, str] | No
     if rows <= 0 or width <= 0:
         return []
     out = [Text(_fit(_w("tui_belief", moves=belief["moves"], observation=belief["observation"]), width), style="bold")]
-    bar_w = max(4, min(12, width // 4))
-    label_w = max(1, width - bar_w - 6)
+    labels = [compact_label(hyp, names) for hyp in belief["hypotheses"][:max(0, rows - 2)]]
+    # The labels as long as they need (up to all but a 4-cell bar), the bars get the rest.
+    label_w = max(1, min(width - 10, max((len(x) for x in labels), default=1)))
+    bar_w = max(4, min(12, width - label_w - 6))
     for hyp in belief["hypotheses"][:max(0, rows - 2)]:
         filled = int(round(hyp["p"] * bar_w))
         line = Text(_fit(compact_label(hyp, names), label_w).ljust(label_w) + " ")
@@ -88,7 +90,7 @@ def belief_lines(belief: dict, width: int, rows: int, names: dict[str, str] | No
         line.truncate(width)
         out.append(line)
     if len(out) < rows and belief["marginals"]:
-        knows = _w("tui_knows") + " " + "  ".join(f"{factor_word(k, names).replace(' ', chr(160))}\u00a0{v:.0%}"
+        knows = _w("tui_knows") + " " + " ".join(f"{factor_word(k, names).replace(' ', chr(160))}\u00a0{v:.0%}"
                                                  for k, v in belief["marginals"].items())
         out.extend(Text(t.plain.replace("\u00a0", " "), style="dim") for t in _wrapped(knows, width))
     return out[:rows]
@@ -174,7 +176,7 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
     trail = set(view["trail"])
     route = set(view["route"]) if view.get("condition") not in HIDDEN_BELIEF else set()
     steps = _w("tui_steps", steps=view["steps"], score=format(view["score"], "g"))
-    lines = [Text(f"{view['name']} · {steps}"[:max_width], style="bold")]
+    lines = _wrapped(f"{view['name']} · {steps}", max_width, "bold")  # wrapped, never cut (80x24)
     labels = [f"{f.reward:+g}" if not f.factor.imagined else "?" for f in view["factors"]]
     cw = max(3, max((len(x) for x in labels), default=1) + 1)
     cw = cw if w * cw <= max_width else 1

@@ -10,8 +10,10 @@ from __future__ import annotations
 from coachbot.dialogue.intents import QUESTION_INTENTS
 
 #: Questions about the coach's reasons, answered only in the justification condition: why, the
-#: best guess, and every intent the ``sudoku_questions`` / ``two_rewards_questions`` modules handle.
-REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS)
+#: best guess, the figures behind an answer ("details"), and every question intent the
+#: ``sudoku_questions`` / ``two_rewards_questions`` modules handle (not the other follow-ups:
+#: thanks, the rules, a mark's meaning give nothing of the coach's reasoning away).
+REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS, "details")
 
 
 def condition_key(s, key: str) -> str:
