@@ -272,6 +272,13 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
         console.print(f"[yellow]updated expected lines in {escape(str(path))}: all {_counted(total, 'turn')} "
                       f"kept, {changed} changed[/yellow]")
         failed = None
+    if args.check and not args.update:  # the result in one line, last, whatever scrolled above it
+        played = len(results) - 1
+        if failed is None:
+            console.print(f"[green]check passed: all {_counted(played, 'turn')} matched the transcript[/green]")
+        else:
+            console.print(f"[red]check failed: turn {failed.number} of {len(transcript.turns)} differs "
+                          f"({escape(failed.label)})[/red]")
     console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if args.json:
         _print_json({"transcript": str(path), "ok": failed is None, "turns": len(results) - 1, "log": str(log),

@@ -29,11 +29,25 @@ def picker_targets() -> list[tuple[str, str]]:
     out = []
     for sid, scenario in SCENARIOS.items():
         out.append((sid, line("picker_option", target=sid, title=scenario.title)))
-        for name in scenario.domain_files():
+        for name, path in scenario.domain_files().items():
             if name != scenario.default_domain:
                 target = f"{sid}:{name}"
-                out.append((target, line("picker_domain", target=target, scenario=sid)))
+                about = domain_about(path)
+                out.append((target, line("picker_domain_about", target=target, about=about) if about
+                            else line("picker_domain", target=target, scenario=sid)))
     return out
+
+
+def domain_about(path) -> str:
+    """What a domain file says it is: its ``[scenario]`` name and description ("" if it has none)."""
+    import tomllib  # noqa: PLC0415
+
+    try:
+        head = tomllib.loads(path.read_text(encoding="utf-8")).get("scenario", {})
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return ""
+    name, description = str(head.get("name", "")).strip(), str(head.get("description", "")).strip()
+    return f"{name}: {description}" if name and description else name or description
 
 
 class PickerApp(App[str | None]):
