@@ -26,6 +26,7 @@ ROOT = Path(coachbot.__file__).parent / "scenarios"
 #: answering module -> the scenarios whose sessions answer through it.
 USERS = {
     "coachbot.scenarios.answers": tuple(SCENARIOS),
+    "coachbot.scenarios.follow_ups": tuple(SCENARIOS),
     "coachbot.scenarios.rare_games.observing": ("sudoku", "two-rewards"),
     "coachbot.scenarios.evacuation.questions": ("evacuation",),
     "coachbot.scenarios.reward_tasks.questions": ("navigation", "fire-rescue", "cleaning"),

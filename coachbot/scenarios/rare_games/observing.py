@@ -12,8 +12,10 @@ from coachbot.dialogue.intents import QUESTION_INTENTS
 from coachbot.scenarios.answers import Speaker
 
 #: Questions about the coach's reasons, answered only in the justification condition: why, the
-#: best guess, and every intent the ``sudoku_questions`` / ``two_rewards_questions`` modules handle.
-REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS)
+#: best guess, the figures behind an answer ("details"), and every question intent the
+#: ``sudoku_questions`` / ``two_rewards_questions`` modules handle (not the other follow-ups:
+#: thanks, the rules, a mark's meaning give nothing of the coach's reasoning away).
+REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS, "details")
 
 
 def condition_key(s: Speaker, key: str) -> str:

@@ -34,6 +34,7 @@ from coachbot.sim.sudoku.alternatives import (
     safe_colours,
 )
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
+from coachbot.scenarios import follow_ups
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -43,12 +44,22 @@ USES = ("cell_words", "colour_words", "colours_words", "completions", "decisions
 
 
 #: Intents answered here (the rest stay in SudokuSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS, "guess")
 
 
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name == "rules":  # the board's own rules, as its factors word them
+        rules = [f.factor.phrase for f in s.domain.factors if not f.factor.imagined]
+        s.say("rules_sudoku", intent=name, rules="; ".join(rules))
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
+    if name == "guess":  # the phrasings parse_question does not know ("which rule do you think I don't know?")
+        s.say("guess_reply", intent="guess", guess=s.guess())
+        return
     if name in ("when_do_you", "what_do_you_do_when"):
         _policy(s, name)
     elif name == "why_didnt_you" and "colour" not in slots and slots.get("kind") != "colour":

@@ -32,6 +32,7 @@ from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
 from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.gridworld import questions as q
+from coachbot.scenarios import follow_ups
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -41,12 +42,18 @@ USES = ("cell_words", "dir_words", "guess", "key_for", "last_decision", "last_wa
 
 
 #: Intents answered here (the rest stay in TwoRewardsSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS, "guess")
 
 
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
+    if name == "guess":  # the phrasings parse_question does not know ("which reward do you think I don't know?")
+        s.say("guess_reply", intent="guess", guess=s.guess())
+        return
     unknown = _unknown_reward(s, intent.text)
     if unknown is not None:  # "the +1000" is not the +100, "the -10" not the +10
         s.say("grid_no_such_reward", intent=name, reward=unknown, rewards=_rewards(s))

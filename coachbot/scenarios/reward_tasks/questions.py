@@ -27,6 +27,7 @@ from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import cover_numbers as _cover_numbers
 from coachbot.scenarios.answers import over as _over
 from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios import follow_ups
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -37,7 +38,7 @@ USES = ("action_word", "agent", "alternative", "answer_unknown_name", "answer_un
 
 
 #: Intents answered here (the shared ones stay in SpearTaskSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 #: Within this much of the recommendation's expected score, an alternative "does as well".
 SAME = 0.5
 
@@ -72,6 +73,9 @@ class Target:
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     named = any(k in slots for k in ("alternative", "object", "place", "region"))
     if s.agent is not None and not s.finished and not named and s.answer_unknown_name(intent):
         return  # the question names something this world has not got ("there's no laptop on this table")

@@ -35,6 +35,7 @@ from coachbot.scenarios.search_games import questions as sq
 from coachbot.scenarios.answers import Speaker
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import record as _record
+from coachbot.scenarios import follow_ups
 
 
 
@@ -61,6 +62,12 @@ def why(s: Speaker) -> None:
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`coachbot.scenarios.search_games.questions.HANDLED` from the map."""
     name = intent.name
+    if name == "where_goal":
+        sq.where_goal(s)
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     target = sq.target_of(s, intent)
     if name == "why_didnt_you" and target is None:
         s.say("map_why_didnt", intent=name)

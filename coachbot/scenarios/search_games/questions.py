@@ -31,6 +31,7 @@ from coachbot.scenarios.answers import dnf as _dnf
 from coachbot.scenarios.answers import fixed as _fixed
 from coachbot.scenarios.answers import join as _join
 from coachbot.scenarios.answers import over as _over
+from coachbot.scenarios import follow_ups
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -40,7 +41,7 @@ USES = ("decision_count", "example_square", "goal", "goal_past", "human_model", 
 
 
 #: Intents answered here (the rest stay in SearchGameSession._answer).
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 #: Words that make a question about the coach's explanations rather than its suggestions.
 ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me why|say why)\b")
 
@@ -48,6 +49,12 @@ ABOUT_EXPLAINING = re.compile(r"\b(justif\w*|explain\w*|explanation\w*|tell me w
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name = intent.name
+    if name == "where_goal":
+        where_goal(s)
+        return
+    if name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     target = target_of(s, intent)
     if name == "why_didnt_you" and target is None:
         s.why_justification(intent="why_didnt_you", didnt=True)
@@ -423,3 +430,16 @@ def pct(p: float) -> str:
 
 def _level(p: float) -> str:
     return f"{100 * p:g}"
+
+
+def where_goal(s: Speaker) -> None:
+    """"Where is the mine?": the likeliest square on the shared map, its chance, and how many share it."""
+    pmf = s.world.pmf
+    if not pmf.any():
+        s.say("where_goal_none", intent="where_goal", target=s.target_word)
+        return
+    tied = np.flatnonzero(np.isclose(pmf, pmf.max()))
+    state = int(tied[np.argmin(s.world.map.hops(s.world.human)[tied])])  # of equals, the nearest
+    ties = len(tied)
+    key = "where_goal" if ties == 1 else "where_goal_tied"
+    s.say(key, intent="where_goal", target=s.target_word, p=pct(pmf[state]), ties=ties, **s.spoken(state))

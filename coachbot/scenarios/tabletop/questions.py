@@ -30,6 +30,7 @@ from coachbot.scenarios.tabletop.words import (
     outcome_line,
     thing,
 )
+from coachbot.scenarios import follow_ups
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -38,7 +39,7 @@ USES = ("answered", "asked", "describe", "pending", "ranking", "repair", "result
 
 
 #: Intents answered here; the rest stay in TabletopSession._hear.
-HANDLED = QUESTION_INTENTS
+HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS)
 
 
 def handles(s: Speaker, intent: Intent) -> bool:
@@ -46,7 +47,7 @@ def handles(s: Speaker, intent: Intent) -> bool:
     question it is a plain "why"); so is a "why didn't you ...?" that names nothing I know."""
     if intent.name not in HANDLED:
         return False
-    if intent.name in ("when_do_you", "what_do_you_do_when"):
+    if intent.name in ("when_do_you", "what_do_you_do_when", *follow_ups.FOLLOW_UP_INTENTS):
         return True
     if s.repair.processor.process(intent.text).informative:
         return True
@@ -55,6 +56,9 @@ def handles(s: Speaker, intent: Intent) -> bool:
 
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``; an open question stays open."""
+    if intent.name in follow_ups.FOLLOW_UP_INTENTS:
+        follow_ups.answer(s, intent)
+        return
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         _procedure(s, intent.name)
         return
