@@ -89,7 +89,7 @@ def test_justifications_appear_exactly_when_voi_says_so():
     assert end.data["outcome"] == "timeout" and end.data["steps"] == 60
 
 
-def test_why_is_answered_from_the_recorded_numbers():
+def test_why_is_answered_in_plain_words_and_details_from_the_recorded_numbers():
     s = open_scenario("treasure", seed=2)
     s.start()
     for _ in range(30):
@@ -99,13 +99,17 @@ def test_why_is_answered_from_the_recorded_numbers():
             break
     n = d.data["numbers"]
     answer = " ".join(lines(s.step(UserTurn.say("why?"))))
-    assert f"V(J) = {n['V']:.2f}" in answer and f"C(J) = {n['C']:.2f}" in answer
+    assert "V(J)" not in answer and "C(J)" not in answer  # plain by default
     assert n["kind"].replace("_", " ") in answer
-    events = s.step(UserTurn.tick())
-    d = next(e for e in events if e.kind == "decision")
-    if not d.data["speak"]:
-        answer = " ".join(lines(s.step(UserTurn.say("why?"))))
-        assert "didn't explain" in answer and f"{d.data['numbers']['V']:.2f}" in answer
+    details = " ".join(lines(s.step(UserTurn.say("details"))))
+    assert f"V(J) = {n['V']:.2f}" in details and f"C(J) = {n['C']:.2f}" in details
+    for _ in range(30):  # a turn the coach stayed silent: the follow-up gives the numbers that kept it so
+        d = next((e for e in s.step(UserTurn.tick()) if e.kind == "decision"), None)
+        if d is not None and not d.data["speak"]:
+            answer = " ".join(lines(s.step(UserTurn.say("why?"))))
+            details = " ".join(lines(s.step(UserTurn.say("how do you know?"))))
+            assert "said nothing more" in answer and f"{d.data['numbers']['V']:.2f}" in details
+            break
 
 
 @pytest.mark.parametrize("condition", ["global_policy", "local_policy", "global_environment", "local_environment"])
