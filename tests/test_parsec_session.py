@@ -155,7 +155,7 @@ def test_bad_distances_are_asked_again():
     said = {}
     for text in ("-5 cm", "3 km", "I don't know", "banana", "half a metre"):
         said[text] = templates(s.step(UserTurn.say(text)))
-    assert said["-5 cm"][:2] == ["value_out_of_range", "value_min_distance"]
+    assert said["-5 cm"] == ["value_out_of_range"]  # it says what to give; the question is not asked again
     assert said["3 km"][0] == "value_out_of_range"
     assert said["I don't know"][0] == "value_dont_know"
     assert said["banana"][0] == "value_unparsed"
@@ -320,3 +320,27 @@ async def test_tui_shows_the_run_and_pauses_for_questions(tmp_path):
         text = render_tabletop(s.view(), max_width=w, max_height=h)
         rows = text.plain.split("\n")
         assert len(rows) <= h and all(len(r) <= w for r in rows)
+
+
+def test_a_number_no_motion_keeps_is_said_once_and_the_question_is_not_repeated():
+    """handoff_limited: the distance question is asked once; each number planning cannot keep is
+    said, the re-ask asks for another number, and after the last try nothing is called "still wrong"."""
+    from coachbot.parsec.loop import AskValue
+
+    s = open_scenario("tabletop:handoff_limited", seed=0)
+    s.start()
+    while s.phase == "watching" or s.pending is None:
+        s.step(UserTurn.tick())
+    lines: list[str] = []
+    keys: list[str] = []
+    for text in ("keep the cup upright", "yes", "yes", "30 cm", "30 cm", "30 cm"):
+        if text == "30 cm":
+            assert isinstance(s.pending, AskValue)
+        for e in s.step(UserTurn.say(text)):
+            if e.kind == "coach_utterance":
+                lines.append(e.data["text"])
+                keys.append(e.data["template"].split(".")[0])
+    assert keys.count("value_min_distance") == 1
+    assert keys.count("value_infeasible") == 3 and keys.count("value_try_another") == 2
+    assert keys[-1] == "what_else" and "still_wrong" not in keys
+    assert all(lines)

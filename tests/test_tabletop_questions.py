@@ -186,7 +186,7 @@ def test_a_confirmed_constraint_no_motion_can_keep_is_left_out():
     s.step(UserTurn.say("no"))  # to the cup above the bowl: the tie goes on to the bowl above the cup
     assert s.pending.node.id == "above(receptacle, cup)"
     lines = [key(x) for x in said(s.step(UserTurn.say("yes")))]
-    assert lines[:2] == ["infeasible", "still_wrong"]  # no motion keeps the bowl above the cup: not added
+    assert lines[:2] == ["infeasible", "what_else"]  # no motion keeps the bowl above the cup: not added
 
 
 def test_why_not_in_the_tree_condition_and_during_the_number():

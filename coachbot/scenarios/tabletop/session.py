@@ -206,8 +206,12 @@ class TabletopSession(TabletopTalk, Conversation):
             self._emit("parsec_constraint", {"constraint": self.describe(c), "signature": c.signature,
                                              "numbers": [[p, n] for p, n in c.numbers]})
             self.say("added", action=action(self.templates, self.domain, c))
-        elif note.kind == "infeasible" and not c.numbers:
-            self.say("infeasible")  # a lifted value is asked again instead, saying why
+        elif note.kind == "infeasible" and c.numbers:  # each number planning cannot keep is said once
+            units = self.domain.vocabulary.units()
+            self.say("value_infeasible", value=joined([_num(n) for _, n in c.numbers]),
+                     unit=units.get(c.args[c.numbers[0][0]], ""))
+        elif note.kind == "infeasible":
+            self.say("infeasible")
         elif note.kind == "withdrawn":
             self.say("withdrawn", action=action(self.templates, self.domain, c))
         elif note.kind == "exhausted":
@@ -218,7 +222,9 @@ class TabletopSession(TabletopTalk, Conversation):
     def _ask(self, item: Any) -> None:
         if isinstance(item, Explain):
             self._emit("parsec_question", {"kind": "explain", "round": item.round, "number": self.asked})
-            self.say("what_went_wrong" if item.round == 1 else "still_wrong")
+            ran = self.run is not None and self.run.round == item.round - 1
+            # after a round with no new run (a "yes" taken back, numbers no motion keeps) nothing was retried
+            self.say("what_went_wrong" if item.round == 1 else "still_wrong" if ran else "what_else")
             return
         self.asked += 1
         if isinstance(item, Confirm):
@@ -235,10 +241,15 @@ class TabletopSession(TabletopTalk, Conversation):
         if item.problem == "out_of_range":
             self.say("value_out_of_range", said=item.said, value=_num(item.parsed), unit=t.unit,
                       low=_num(t.minimum), high=_num(t.maximum))
-        elif item.problem == "infeasible":
-            self.say("value_infeasible", value=_num(item.parsed), unit=t.unit)
-        elif item.problem in ("unparsed", "dont_know"):
-            self.say(f"value_{item.problem}")
+            return  # it says what to give: the question is not asked a second time
+        if item.problem == "infeasible":  # why was said with the number (the infeasible note)
+            self.say("value_try_another", type=t.name)
+            return
+        if item.problem == "unparsed":
+            self.say("value_unparsed")
+            return
+        if item.problem == "dont_know":
+            self.say("value_dont_know")
         key, fields = value_question(self.domain, item.constraint, item.position)
         self.say(key, **fields)
 
