@@ -47,7 +47,9 @@ from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from typing import Any, Protocol, cast
 
+from coachbot.parsec.bayes import BayesSearch
 from coachbot.parsec.language import Evidence, FeedbackProcessor
+from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, softmax_prior, tree_prior
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
 from coachbot.parsec.tree import ParsecTree
@@ -84,6 +86,7 @@ class Ranked:
     Attributes:
         useful: The constraints that could change the plan, which win ties (None when nothing is
             ranked, or ties are left shuffled).
+        entropy: The ``bayes`` method's prior entropy in bits (None for the other methods).
     """
 
     round: int
@@ -93,6 +96,7 @@ class Ranked:
     top: tuple[tuple[str, float], ...]
     scores: dict[str, float] = field(default_factory=dict)
     useful: frozenset[str] | None = None
+    entropy: float | None = None
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,7 @@ class ParsecResult:
             ``rounds`` (``max_rounds`` rounds without success).
         questions: Yes/no questions plus value questions asked.
         value_questions: Of those, the value questions.
+        entropy: The ``bayes`` method's prior entropy (bits) in the first round (None otherwise).
     """
 
     constraints: tuple[Constraint, ...]
@@ -137,13 +142,14 @@ class ParsecResult:
     questions: int
     value_questions: int
     rounds: int
+    entropy: float | None = None
 
 
 def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constraint, ...]], CheckResult],
            processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
            known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
            useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None,
-           ) -> Generator[Any, Any, ParsecResult]:
+           temperature: float = TEMPERATURE, base_weight: float = BASE_WEIGHT) -> Generator[Any, Any, ParsecResult]:
     """Algorithm 4. See the module docstring for what is yielded and sent.
 
     Args:
@@ -151,7 +157,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         vocab: The vocabulary the tree was built from.
         check: Plans and executes the skill under the given constraints.
         processor: Feedback processing for explanations.
-        method: ``tree-nlp``, ``tree`` or ``nlp``.
+        method: ``bayes``, ``tree-nlp``, ``tree`` or ``nlp``.
         epsilon: The epsilon of the scoring rule.
         known: Known constraints K.
         max_rounds: Rounds (explanations) before giving up.
@@ -159,17 +165,20 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         useless: Given the constraints so far and candidate constraints, the signatures of those
             that cannot change the plan. The ranking methods then break ties in favour of the
             others (see :mod:`coachbot.parsec.search`); None keeps the thesis's shuffled ties.
+        temperature: The ``bayes`` prior's softmax temperature (:mod:`coachbot.parsec.prior`).
     """
     if method not in METHODS:
         raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
     count = {"questions": 0, "values": 0}
+    first_entropy: list[float] = []
+    rejected: set[str] = set()  # bayes: the "no" answers of every round (several missing constraints)
     constraints = tuple(known)
     outcome = check(constraints)
     yield Run(0, constraints, outcome)
 
     def done(reason: str, rounds: int) -> ParsecResult:
         return ParsecResult(constraints, reason in ("repaired", "already_fine"), reason, count["questions"],
-                            count["values"], rounds)
+                            count["values"], rounds, first_entropy[0] if first_entropy else None)
 
     if outcome.planned and outcome.success:
         return done("already_fine", 0)
@@ -184,10 +193,18 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         useful = None  # only a ranking breaks ties: not the tree method, not a guess (tree order)
         if useless is not None and method != "tree" and not guessing:
             useful = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
-        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful)
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
-        search = Search(tree, vocab, scores, method, guessing, skip, useful)
-        walk = search.run()
+        walk: Generator[Confirm, str, Constraint | None]
+        entropy = None
+        if method == "bayes":
+            leaf_scores = {c.signature: 0.0 if guessing else scores[c.signature] for c in leaves}
+            prior = softmax_prior(leaf_scores, temperature, skip, tree_prior(tree), 1.0 if guessing else base_weight)
+            entropy = entropy_bits(prior)
+            first_entropy.append(entropy)
+            walk = BayesSearch(tree, prior, scores, useful, rejected).run()
+        else:
+            walk = Search(tree, vocab, scores, method, guessing, skip, useful).run()
+        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful, entropy)
         answer: Any = None  # the first send starts the walk
         try:
             while True:

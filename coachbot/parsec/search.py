@@ -38,7 +38,10 @@ from coachbot.parsec.tree import ROOT, Node, ParsecTree
 from coachbot.parsec.vocabulary import Constraint, Vocabulary
 
 YES, NO, UNSURE = "yes", "no", "unsure"
-METHODS = ("tree-nlp", "tree", "nlp")
+#: The thesis's three methods (4.4.1), walked by :class:`Search`.
+THESIS_METHODS = ("tree-nlp", "tree", "nlp")
+#: Every method: ``bayes`` (ours, :mod:`coachbot.parsec.bayes`, the best on every task) first.
+METHODS = ("bayes", *THESIS_METHODS)
 
 
 @dataclass(frozen=True)
@@ -49,11 +52,13 @@ class Confirm:
         node: The node asked about.
         score: Its relevance score (None for the tree method, which does not rank).
         again: A leaf the user was unsure about, asked once more at the end of the walk.
+        probability: The ``bayes`` method's probability that the answer is yes (None for the others).
     """
 
     node: Node
     score: float | None
     again: bool = False
+    probability: float | None = None
 
 
 class Search:
@@ -63,7 +68,7 @@ class Search:
         tree: The (shuffled) PARSEC tree.
         vocab: Its vocabulary (for types with a single value).
         scores: Node scores from :func:`~coachbot.parsec.scoring.score_tree`.
-        method: One of :data:`METHODS`.
+        method: One of :data:`THESIS_METHODS`.
         guessing: The explanation matched nothing: rank in tree order.
         skip: Leaves not to offer (constraints already applied that have no number to change).
         useful: Leaves that could change the plan, to break ties in their favour (None: no such
@@ -72,8 +77,8 @@ class Search:
 
     def __init__(self, tree: ParsecTree, vocab: Vocabulary, scores: dict[str, float], method: str,
                  guessing: bool, skip: frozenset[str] = frozenset(), useful: frozenset[str] | None = None):
-        if method not in METHODS:
-            raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
+        if method not in THESIS_METHODS:
+            raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(THESIS_METHODS)}")
         self.tree, self.scores, self.method = tree, scores, method
         self.ordered = method != "tree" and not guessing
         self.skip = skip
