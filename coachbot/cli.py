@@ -614,11 +614,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
                  'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
-                 'coachbot parsec pouring --explanation "pour slower" --method tree --trials 20 --json')
+                 'coachbot parsec pouring --explanation "pour slower" --method tree --trials 20 --json',
+                 'coachbot parsec cleaning --explanation "too close to me" --method tree-nlp --ties shuffle')
     ps.add_argument("task", metavar="TASK", help="handoff, pouring or cleaning (or a tabletop domain .toml file)")
     ps.add_argument("--explanation", required=True, help="what the user says went wrong (required)")
-    ps.add_argument("--method", default="tree-nlp", choices=["tree-nlp", "tree", "nlp"],
-                    help="how questions are ranked: the tree and the words, the tree only, or the words only")
+    ps.add_argument("--method", default="bayes", choices=["bayes", "tree-nlp", "tree", "nlp"],
+                    help="how questions are chosen: the most informative question under a prior from the words "
+                    "(bayes, ours), or the thesis's three: the tree and the words, the tree only, the words only")
     _trial_options(ps, "trials, each with the tree's children shuffled")
     ps.set_defaults(func=_parsec)
 

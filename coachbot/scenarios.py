@@ -101,7 +101,7 @@ SCENARIOS: dict[str, Scenario] = {
         default_domain="handoff",
         loader="coachbot.sim.tabletop.domain:parse_tabletop",
         session="coachbot.session.tabletop:TabletopSession",
-        conditions=("tree-nlp", "tree", "nlp"),
+        conditions=("bayes", "tree-nlp", "tree", "nlp"),
         family="parsec", world_view="coachbot.tui.tabletop_view:TabletopWorldView",
         vocabulary="coachbot.dialogue.vocabulary:tabletop_vocabulary", free_text="explain", human_moves=False,
         grid="",

@@ -2,7 +2,8 @@
 
 Both answer PARSEC's questions with the truthful oracle of the task's target, over trials with
 the tree's child order shuffled (4.4.2), and count the questions asked (yes/no questions plus
-the value question of a lifted constraint).
+the value question of a lifted constraint). The ``bayes`` method's rows also give the entropy H
+of its prior (bits) and the ratio of its mean yes/no questions to H.
 """
 
 from __future__ import annotations
@@ -16,6 +17,13 @@ from typing import Any
 from coachbot.errors import CoachbotError, DomainError, read_text
 
 QUALITIES = ("high", "low")
+#: Every method, ours first (the same tuple as coachbot.parsec.search.METHODS, which is not imported here:
+#: the CLI's help must not load the PARSEC package).
+METHODS = ("bayes", "tree-nlp", "tree", "nlp")
+THESIS = ("tree-nlp", "tree", "nlp")
+#: The issue-19 goals for the bayes method.
+BAYES_HIGH_MAX = 3.0
+BAYES_ABOVE_TREE_NLP_MAX = 0.2
 DEFAULT_TRIALS = 100
 
 
@@ -79,11 +87,18 @@ def parsec_command(args) -> int:
 
     row = {k: result[k] for k in ("task", "method", "trials", "mean_questions", "sd", "min", "max",
                                   "value_questions", "repaired_trials")}
+    if "entropy_bits" in result:
+        row.update(entropy_bits=result["entropy_bits"], ratio=result["ratio"])
     matched = ", ".join(f"{k.split(':')[1]}={m.value:.2f} ({m.word})"
                         for k, m in (*evidence.values.items(), *evidence.functions.items()) if m.value > 0)
     notes = notes + [f"explanation: {args.explanation!r}; matched: {matched or 'nothing (guessing)'}",
                      f"target {result['target']}; the repaired plan succeeds in {result['repaired_trials']} of "
                      f"{result['trials']} trials"]
+    if "entropy_bits" in result:
+        notes.append(f"entropy bound: the prior's H = {result['entropy_bits']:.2f} bits, so any strategy needs at least "
+                     f"{result['entropy_bits']:.2f} yes/no questions on average over targets drawn from it; this run "
+                     f"asked {result['yes_no_questions']:.2f} yes/no questions, ratio "
+                     + (f"{result['ratio']:.2f}" if result["ratio"] is not None else "n/a (H = 0)"))
     print_rows("coachbot parsec", {"rows": [row], "settings": {"seed": args.seed, "ties": ties}, "notes": notes})
     return 0
 
@@ -118,7 +133,7 @@ def read_explanations(path: str | Path) -> list[tuple[str, str, str | None, int]
 
 
 def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int = 0,
-                  methods: tuple[str, ...] = ("tree-nlp", "tree", "nlp"), ties: str = "plan") -> dict:
+                  methods: tuple[str, ...] = METHODS, ties: str = "plan") -> dict:
     """Every explanation x method over shuffled trials, binned by task x method x quality.
 
     ``ties``: ``plan`` (equal scores: first what could change the plan) or ``shuffle`` (the thesis's).
@@ -127,7 +142,7 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
         raise CoachbotError(f"ties must be plan or shuffle, got {ties!r}")
     import numpy as np  # noqa: PLC0415
 
-    from coachbot.parsec.evaluate import run_trials, trial_rng  # noqa: PLC0415
+    from coachbot.parsec.evaluate import entropy_fields, run_trials, trial_rng  # noqa: PLC0415
     from coachbot.pool import iterate  # noqa: PLC0415
 
     rows = read_explanations(path)
@@ -135,6 +150,7 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
     per: list[dict] = []
     questions: dict[tuple[str, str, str], list[int]] = {}
     repaired: dict[tuple[str, str, str], list[bool]] = {}
+    entropy: dict[tuple[str, str, str], list[tuple[float, int]]] = {}  # (H, yes/no questions) per trial
     for index, (task, text, quality, line) in iterate(enumerate(rows), "eval parsec: explanations", len(rows)):
         try:
             repair = _repair_for(task, cache)
@@ -145,23 +161,35 @@ def evaluate_file(path: str | Path, *, trials: int = DEFAULT_TRIALS, seed: int =
                                  trial_rng(seed, index))
             q = [r.questions for r in results]
             per.append({"task": repair.domain.task, "explanation": text, "quality": quality, "method": method,
-                        "mean_questions": round(float(np.mean(q)), 4), "line": line})
+                        "mean_questions": round(float(np.mean(q)), 4), "line": line, **entropy_fields(results)})
             for bin_ in ("all", quality) if quality else ("all",):
                 questions.setdefault((repair.domain.task, method, bin_), []).extend(q)
                 repaired.setdefault((repair.domain.task, method, bin_), []).extend(r.repaired for r in results)
+                if results and results[0].entropy is not None:
+                    entropy.setdefault((repair.domain.task, method, bin_), []).extend(
+                        (float(r.entropy or 0.0), r.questions - r.value_questions) for r in results)
     table = []
     for (task, method, bin_), q in questions.items():
         arr = np.array(q, float)
         table.append({"task": task, "method": method, "quality": bin_, "explanations": len(q) // trials,
                       "mean_questions": round(float(arr.mean()), 3), "sd": round(float(arr.std(ddof=1)), 3)
                       if len(arr) > 1 else 0.0, "min": int(arr.min()), "max": int(arr.max()),
-                      "repaired": all(repaired[(task, method, bin_)])})
+                      "repaired": all(repaired[(task, method, bin_)]), **_entropy_row(entropy.get((task, method, bin_)))})
     order = {m: i for i, m in enumerate(methods)}
     bins = {"high": 0, "low": 1, "all": 2}
     table.sort(key=lambda r: (r["task"], bins[r["quality"]], order[r["method"]]))
     wordnet = all(r.wordnet for r in cache.values())
     return {"file": str(path), "trials": trials, "seed": seed, "ties": ties, "wordnet": wordnet, "rows": table,
             "explanations": per, "goals": _goals(table), "tests": _tests(questions, trials, methods)}
+
+
+def _entropy_row(pairs: list[tuple[float, int]] | None) -> dict:
+    """The bin's mean prior entropy H (bits) and mean yes/no questions over H, for a method with a prior."""
+    if not pairs:
+        return {}
+    h = float(sum(p[0] for p in pairs) / len(pairs))
+    yes_no = float(sum(p[1] for p in pairs) / len(pairs))
+    return {"entropy_bits": round(h, 3), "ratio": round(yes_no / h, 3) if h > 0 else None}
 
 
 def _tests(questions: dict[tuple[str, str, str], list[int]], trials: int, methods: tuple[str, ...]) -> list[dict]:
@@ -213,10 +241,25 @@ def _test_line(t: dict) -> str:
 
 
 def _goals(table: list[dict]) -> list[dict]:
-    """The issue's goals, checked: Tree-NLP below both baselines per task; <= 4 for high quality."""
+    """The goals, checked: Tree-NLP below both baselines per task and <= 4 for high quality (the
+    thesis's); bayes below the best of the thesis's three per task, <= 3 for high quality, and
+    never more than 0.2 above Tree-NLP in a task x quality bin (issue 19)."""
     got = {(r["task"], r["method"], r["quality"]): r["mean_questions"] for r in table}
     out = []
     for task in sorted({r["task"] for r in table}):
+        ours = got.get((task, "bayes", "all"))
+        best = [got.get((task, m, "all")) for m in THESIS]
+        if ours is not None and all(b is not None for b in best):
+            out.append({"task": task, "goal": "bayes fewer than the best of tree-nlp, tree and nlp",
+                        "ok": ours < min(b for b in best if b is not None)})
+        high = got.get((task, "bayes", "high"))
+        if high is not None:
+            out.append({"task": task, "goal": f"bayes <= {BAYES_HIGH_MAX:g} for high quality", "ok": high <= BAYES_HIGH_MAX})
+        gaps = [got[(task, "bayes", b)] - got[(task, "tree-nlp", b)] for b in ("high", "low", "all")
+                if (task, "bayes", b) in got and (task, "tree-nlp", b) in got]
+        if gaps:
+            out.append({"task": task, "goal": f"bayes at most {BAYES_ABOVE_TREE_NLP_MAX:g} above tree-nlp in every bin",
+                        "ok": max(gaps) <= BAYES_ABOVE_TREE_NLP_MAX + 1e-9})
         ours = got.get((task, "tree-nlp", "all"))
         others = [got.get((task, m, "all")) for m in ("tree", "nlp")]
         if ours is not None and all(o is not None for o in others):

@@ -62,9 +62,14 @@ def run_trials(setup: Setup, oracle: Oracle, method: str, trials: int, rng: np.r
 
 
 def summarize(results: Sequence[ParsecResult]) -> dict:
-    """Mean, sd, min and max questions over trials, and whether every trial's repaired plan succeeded."""
+    """Mean, sd, min and max questions over trials, and whether every trial's repaired plan succeeded.
+
+    For the ``bayes`` method also the prior's entropy H (bits, first round) and ``ratio``: the mean
+    number of yes/no questions (value questions left out) over H, the bound they cannot beat on
+    average when the target is drawn from the prior.
+    """
     q = np.array([r.questions for r in results], dtype=float)
-    return {
+    return {**entropy_fields(results),
         "mean_questions": round(float(q.mean()), 4) if len(q) else None,
         "sd": round(float(q.std(ddof=1)), 4) if len(q) > 1 else 0.0,
         "min": int(q.min()) if len(q) else None,
@@ -74,6 +79,17 @@ def summarize(results: Sequence[ParsecResult]) -> dict:
         "repaired_trials": sum(r.repaired for r in results),
         "value_questions": round(float(np.mean([r.value_questions for r in results])), 4) if results else None,
     }
+
+
+def entropy_fields(results: Sequence[ParsecResult]) -> dict:
+    """``entropy_bits``, ``yes_no_questions`` and ``ratio`` when the results carry a prior's entropy, else {}."""
+    h = [r.entropy for r in results if r.entropy is not None]
+    if not h:
+        return {}
+    yes_no = float(np.mean([r.questions - r.value_questions for r in results]))
+    mean_h = float(np.mean(h))
+    return {"entropy_bits": round(mean_h, 4), "yes_no_questions": round(yes_no, 4),
+            "ratio": round(yes_no / mean_h, 4) if mean_h > 0 else None}
 
 
 def trial_rng(seed: int, row: int) -> np.random.Generator:

@@ -9,7 +9,8 @@ The generator yields what the robot does or asks, and is sent the user's answers
     Confirm   a yes/no question about a tree node (send YES, NO or UNSURE)
     AskValue  the number for a lifted parameter (send the text typed, e.g. "about 30 cm", UNSURE, or
               NO to withdraw the confirmation: the constraint is dropped and the next round begins)
-    Note      something worth saying: added, infeasible, withdrawn, exhausted, gave_up (send None)
+    Note      something worth saying: added, infeasible, withdrawn, exhausted, gave_up, stated (the
+              ``bayes`` method took a lifted number from the explanation) (send None)
 
 and returns a :class:`ParsecResult`. One constraint is added per round, then the skill is planned
 again (``check``); the loop ends when the plan succeeds, when a round confirms nothing (the
@@ -53,7 +54,7 @@ from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, softma
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
 from coachbot.parsec.tree import ParsecTree
-from coachbot.parsec.units import ground
+from coachbot.parsec.units import ground, stated_quantity
 from coachbot.parsec.vocabulary import Constraint, ParamType, Vocabulary
 
 __all__ = ["METHODS", "YES", "NO", "UNSURE", "Run", "Explain", "Ranked", "Confirm", "AskValue", "Note",
@@ -217,8 +218,10 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
             yield Note("exhausted", {"round": rnd})
             return done("exhausted", rnd)
         tries, reask = 0, cast("dict[int, float]", {})
+        stated = str(text or "") if method == "bayes" else None  # bayes: a number the explanation gives is not asked
         while True:
-            grounded = yield from _ground(found, vocab, count, reask)
+            grounded = yield from _ground(found, vocab, count, reask, stated)
+            stated = None  # a stated number that cannot be planned is asked for
             if grounded is None:  # the user took back the "yes": nothing to add this round
                 yield Note("withdrawn", {"constraint": found})
                 break
@@ -243,20 +246,30 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
     return done("rounds", max_rounds)
 
 
-def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int],
-            reask: dict[int, float]) -> Generator[AskValue, str, Constraint | None]:
+def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int], reask: dict[int, float],
+            stated: str | None = None) -> Generator[AskValue | Note, Any, Constraint | None]:
     """Ask for each lifted argument's number until it parses and is in range.
 
     ``reask`` holds numbers that made planning impossible: those are asked again, saying why.
     Sent ``NO``, it returns None: the user withdraws the constraint (a "yes" given by mistake
-    must not trap them in a question only a number can end).
+    must not trap them in a question only a number can end). ``stated``: the explanation, whose
+    number with a unit of the argument's type ("at least 40 cm") is taken without asking, when it
+    is in range and the constraint has one lifted argument (a ``stated`` note says so).
     """
     out = Constraint(found.function, found.args)
+    lifted = [p for p, name in enumerate(found.args) if vocab.value(name).lifted]
     for position, name in enumerate(found.args):
         value = vocab.value(name)
         if not value.lifted:
             continue
         ptype = vocab.type(value.type)
+        if stated is not None and len(lifted) == 1 and ptype.unit:
+            number = stated_quantity(stated, ptype.unit)
+            if number is not None and (ptype.minimum is None or number >= ptype.minimum) and (
+                    ptype.maximum is None or number <= ptype.maximum):
+                out = out.grounded(position, number)
+                yield Note("stated", {"constraint": out, "position": position, "value": number})
+                continue
         problem, parsed = ("infeasible", reask[position]) if position in reask else (None, None)
         said = None
         while True:

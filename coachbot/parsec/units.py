@@ -126,6 +126,28 @@ def parse_quantity(text: str, base: str) -> float | None:
     return None
 
 
+def stated_quantity(text: str, base: str) -> float | None:
+    """A quantity that ``text`` states with a unit word of ``base`` ("keep 40 cm away", "about a foot").
+
+    Stricter than :func:`parse_quantity`: a bare number, or a unit with no number before it ("a
+    few inches"), is not a stated quantity, so an explanation's other numbers are left alone.
+
+    Example:
+        >>> stated_quantity("keep the cup at least 40 cm from me", "cm"), stated_quantity("it came within inches", "cm")
+        (40.0, None)
+        >>> round(stated_quantity("leave about a foot of space", "cm"), 2), stated_quantity("step 2 was bad", "cm")
+        (30.48, None)
+    """
+    units = {u: f for u, f in UNITS[base].items() if u.isalpha() or u == "°"}
+    toks = _tokens(text)
+    for i, tok in enumerate(toks):
+        if tok in units:
+            number = _number_before(toks[:i])
+            if number is not None:
+                return number * units[tok]
+    return None
+
+
 def ground(text: str, base: str, minimum: float | None, maximum: float | None) -> tuple[float | None, str | None, float | None]:
     """Parse and range-check a lifted value.
 

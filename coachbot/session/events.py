@@ -137,12 +137,14 @@ EVENT_SCHEMAS: dict[str, dict[str, Any]] = {
     "parsec_ranking": _obj(
         {"round": {"type": "integer"}, "explanation": {"type": "string"}, "guessing": {"type": "boolean"},
          "wordnet": {"type": "boolean"}, "matches": {"type": "object"}, "top": {"type": "array"},
-         "could_change_plan": {"anyOf": [{"type": "null"}, {"type": "array", "items": {"type": "string"}}]}},
+         "could_change_plan": {"anyOf": [{"type": "null"}, {"type": "array", "items": {"type": "string"}}]},
+         "entropy_bits": {"type": "number", "minimum": 0}},
         ["round", "explanation", "guessing", "matches"],
     ),
     "parsec_question": _obj(
         {"kind": {"enum": ["explain", "confirm", "value"]}, "number": {"type": "integer"},
-         "node": {"type": "string"}, "score": {"type": ["number", "null"]}},
+         "node": {"type": "string"}, "score": {"type": ["number", "null"]},
+         "probability": {"type": "number", "minimum": 0, "maximum": 1}},
         ["kind", "number"],
     ),
     "parsec_answer": _obj(

@@ -7,7 +7,9 @@ for a lifted constraint, the value question; then the repaired run plays. A ``ti
 question is open lets the simulated person at the table (the task's oracle) answer instead, so
 ``tick`` alone plays the whole repair (the headless demo, and ``n`` in the TUI).
 
-Conditions are the three methods of thesis 4.4.1: ``tree-nlp`` (PARSEC), ``tree`` and ``nlp``.
+Conditions: ``bayes`` (the default: ours, the most informative question under a prior from the
+words, :mod:`coachbot.parsec.bayes`) and the three methods of thesis 4.4.1, ``tree-nlp`` (PARSEC),
+``tree`` and ``nlp``.
 The tree's child order is shuffled once from the seed (ties between equal scores), and the
 template variants come from a second generator: same seed and turns, same events.
 """
@@ -84,7 +86,7 @@ class TabletopSession(EventStream):
     scenario = "tabletop"
     capability = "parsec"
 
-    def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
+    def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "bayes",
                  templates: Templates | None = None):
         super().__init__()  # the turn counter, output buffer and turn manager
         self._check_condition(condition, CONDITIONS)
@@ -214,11 +216,12 @@ class TabletopSession(EventStream):
             "matches": {k: {"value": round(m.value, 4), "word": m.word, "how": m.how}
                         for k, m in ev.values.items() if m.value > 0},
             "top": [[n, round(s, 4)] for n, s in item.top],
-            "could_change_plan": None if item.useful is None else sorted(item.useful)})
+            "could_change_plan": None if item.useful is None else sorted(item.useful),
+            **({} if item.entropy is None else {"entropy_bits": round(item.entropy, 4)})})
         if not item.uses_explanation:
             self._say("tree_order")
         elif item.guessing:
-            self._say("guessing")
+            self._say("guessing_bayes" if self.condition == "bayes" else "guessing")
 
     def _note(self, note: Note) -> None:
         c = note.data.get("constraint")
@@ -230,6 +233,9 @@ class TabletopSession(EventStream):
             self._say("infeasible")  # a lifted value is asked again instead, saying why
         elif note.kind == "withdrawn":
             self._say("withdrawn", action=action(self.templates, self.domain, c))
+        elif note.kind == "stated":
+            unit = self.domain.vocabulary.units().get(c.args[note.data["position"]], "")
+            self._say("value_stated", value=_num(note.data["value"]), unit=unit)
         elif note.kind == "exhausted":
             self._say("exhausted")
         elif note.kind == "gave_up":
@@ -244,7 +250,8 @@ class TabletopSession(EventStream):
         if isinstance(item, Confirm):
             self._emit("parsec_question", {"kind": "confirm", "number": self.asked, "node": item.node.id,
                                            "score": None if item.score is None else round(item.score, 4),
-                                           "again": item.again})
+                                           "again": item.again,
+                                           **({} if item.probability is None else {"probability": item.probability})})
             key, fields = question(self.templates, self.domain, item.node, item.again)
             self._say(key, **fields)
             return
@@ -399,7 +406,8 @@ class TabletopSession(EventStream):
         elif self.condition == "tree":
             self._say("why_tree", intent="why")
         elif self.ranking is None or self.ranking.guessing:
-            self._say("why_guessing", intent="why")
+            self._say("why_guessing_bayes" if self.condition == "bayes" else "why_guessing", intent="why")
+            self._why_probability(item)
         else:
             node_id = item.node.id if isinstance(item, Confirm) else item.constraint.signature
             node = self.repair.tree.nodes[node_id]
@@ -408,6 +416,7 @@ class TabletopSession(EventStream):
             score = self.ranking.scores.get(node_id, 0.0)
             if not hits:
                 self._say("why_low_score", intent="why", score=f"{score:.2f}")
+                self._why_probability(item)
                 return
             # a leaf's function word ("level" for upright) counts too (PARSEC's function entries)
             fn = node.constraint.function if node.constraint is not None else None
@@ -417,6 +426,12 @@ class TabletopSession(EventStream):
             words = joined([f"“{m.word}”" for _, m in hits])
             things = joined([self._entry_phrase(k) for k, _ in hits])
             self._say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
+            self._why_probability(item)
+
+    def _why_probability(self, item: Any) -> None:
+        """The bayes method's reason: how likely a yes is (its questions split what is left)."""
+        if isinstance(item, Confirm) and item.probability is not None:
+            self._say("why_bayes", intent="why", percent=f"{100 * item.probability:.0f}")
 
     def _where(self) -> None:
         """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""

@@ -221,7 +221,8 @@ def _procedure(s, name: str) -> None:
     added = len(s.result.constraints) if s.result is not None else len(s.run.constraints) if s.run else 0
     _record(s, name, {"leaf": None, "things": [], "functions": []}, questions=asked, constraints=added,
             round=s.run.round if s.run else 0, condition=s.condition)
-    s._say("tt_procedure_tree" if s.condition == "tree" else "tt_procedure", intent=name, questions=asked,
+    key = {"tree": "tt_procedure_tree", "bayes": "tt_procedure_bayes"}.get(s.condition, "tt_procedure")
+    s._say(key, intent=name, questions=asked,
            constraints=added)
 
 
