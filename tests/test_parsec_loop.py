@@ -52,7 +52,8 @@ def test_every_method_repairs_every_task(repairs, task, method):
     assert isinstance(items[1], Explain)
     asked = [i for i in items if isinstance(i, (Confirm, AskValue))]
     assert len(asked) == result.questions
-    assert result.value_questions == (1 if task == "cleaning" else 0)
+    # bayes takes the 40 cm from the explanation instead of asking for it
+    assert result.value_questions == (1 if task == "cleaning" and method != "bayes" else 0)
     final = [i for i in items if isinstance(i, Run)][-1]
     assert final.outcome.success
     # A question is never asked twice in a round.

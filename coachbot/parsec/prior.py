@@ -35,7 +35,7 @@ from coachbot.parsec.tree import ROOT, ParsecTree
 
 #: Fitted on domains/tabletop/explanations.tsv (the tuning set) by :func:`fit_temperature`; see
 #: docs/tabletop.md, "The bayes method". Held-out sets were never used for it.
-TEMPERATURE = 0.35
+TEMPERATURE = 0.4
 #: The weight of :func:`tree_prior` under the words (an exponent), fitted with the temperature.
 BASE_WEIGHT = 0.2
 
