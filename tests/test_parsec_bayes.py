@@ -326,3 +326,11 @@ def test_bayes_needs_fewer_questions_than_tree_nlp_and_tree_here(repairs, ties):
         # (NLP can win one explanation: with plan ties it asks the one useful leaf among 14 tied ones)
         assert got["bayes"]["mean_questions"] <= min(got[m]["mean_questions"] for m in ("tree-nlp", "tree")), (task, got)
         assert got["bayes"]["entropy_bits"] > 0 and got["bayes"]["ratio"] > 0
+
+
+def test_the_commands_and_the_scenario_know_every_method():
+    from coachbot.evaluate.parsec_commands import METHODS as COMMAND_METHODS
+    from coachbot.scenarios import SCENARIOS
+
+    assert COMMAND_METHODS == METHODS
+    assert SCENARIOS["tabletop"].conditions == METHODS  # the TUI's default (the first) is bayes

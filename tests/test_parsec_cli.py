@@ -26,6 +26,22 @@ def test_the_issue_example_finds_upright_cup_in_few_questions(capsys):
     assert r["value_questions"] == 0 and not r["guessing"]
 
 
+def test_method_bayes_is_the_default_and_reports_the_entropy_bound(capsys):
+    r = run_json(capsys, "parsec", "cleaning", "--explanation", "you came too close to me", "--trials", "20", "--json")
+    assert r["method"] == "bayes" and r["repaired"] and r["trials"] == 20
+    assert r["entropy_bits"] > 0 and r["yes_no_questions"] == pytest.approx(r["mean_questions"] - r["value_questions"])
+    assert r["ratio"] == pytest.approx(r["yes_no_questions"] / r["entropy_bits"], rel=1e-3)
+    assert r["yes_no_questions"] >= 1
+    named = run_json(capsys, "parsec", "cleaning", "--explanation", "you came too close to me", "--trials", "20",
+                     "--method", "bayes", "--json")
+    assert named == r
+    assert main(["parsec", "handoff", "--explanation", "keep the mug level", "--trials", "5", "--method", "bayes"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "bayes" in out and "entropy bound" in out and "ratio" in out
+    assert main(["parsec", "handoff", "--explanation", "x", "--method", "magic"]) == 2
+    assert "invalid choice" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("method", ["tree", "nlp"])
 def test_baselines_and_seeds(capsys, method):
     a = run_json(capsys, "parsec", "cleaning", "--explanation", "too close", "--method", method, "--trials", "20",
@@ -53,20 +69,27 @@ def test_eval_parsec_json_rows(tmp_path, capsys):
     assert ("handoff", "tree-nlp", "high") in got and ("handoff", "nlp", "low") in got
     assert ("cleaning", "tree", "all") in got and ("cleaning", "tree", "high") not in got  # no quality column
     assert all(x["repaired"] for x in rows) and r["trials"] == 100
-    assert len(r["explanations"]) == 3 * 3
-    assert {g["goal"] for g in r["goals"]} >= {"tree-nlp fewer than tree and nlp"}
+    assert len(r["explanations"]) == 3 * 4  # three explanations x four methods
+    assert {g["goal"] for g in r["goals"]} >= {"tree-nlp fewer than tree and nlp",
+                                               "bayes fewer than the best of tree-nlp, tree and nlp",
+                                               "bayes <= 3 for high quality",
+                                               "bayes at most 0.2 above tree-nlp in every bin"}
+    bayes = [x for x in rows if x["method"] == "bayes"]
+    assert bayes and all(x["entropy_bits"] > 0 and x["ratio"] > 0 for x in bayes)
+    assert all("entropy_bits" not in x for x in rows if x["method"] != "bayes")
     by = {(x["task"], x["method"], x["quality"]): x["mean_questions"] for x in rows}
     assert by[("handoff", "tree-nlp", "high")] < by[("handoff", "tree", "high")]
     # the thesis's ANOVA + Tukey: by skill over the 100 trial means, by explanation per bin
     tests = {(t["task"], t["by"], t["quality"]): t for t in r["tests"]}
     skill = tests[("handoff", "skill", "all")]
-    assert skill["df"] == [2, 297] and 0 <= skill["p"] <= 1 and skill["F"] > 0
-    assert [(x["a"], x["b"]) for x in skill["tukey"]] == [("tree-nlp", "tree"), ("tree-nlp", "nlp"), ("tree", "nlp")]
-    tree_vs_ours = skill["tukey"][0]
+    assert skill["df"] == [3, 396] and 0 <= skill["p"] <= 1 and skill["F"] > 0
+    assert [(x["a"], x["b"]) for x in skill["tukey"]] == [("bayes", "tree-nlp"), ("bayes", "tree"), ("bayes", "nlp"),
+                                                          ("tree-nlp", "tree"), ("tree-nlp", "nlp"), ("tree", "nlp")]
+    tree_vs_ours = skill["tukey"][3]
     assert tree_vs_ours["diff"] == pytest.approx(by[("handoff", "tree-nlp", "all")] - by[("handoff", "tree", "all")],
                                                  abs=2e-3)
     assert tests[("handoff", "explanation", "high")]["skipped"] == "too few values"  # one explanation
-    assert tests[("handoff", "explanation", "all")]["df"] == [2, 3]
+    assert tests[("handoff", "explanation", "all")]["df"] == [3, 4]
 
 
 @pytest.mark.parametrize("text,needle", [

@@ -49,7 +49,7 @@ def answer_truthfully(session, explanation):
 
 def test_registered_with_handoff_as_default():
     s = SCENARIOS["tabletop"]
-    assert s.default_domain == "handoff" and s.conditions[0] == "tree-nlp"
+    assert s.default_domain == "handoff" and s.conditions[0] == "bayes"  # the best method by default
     assert {"handoff", "pouring", "cleaning"} <= set(s.domain_files())
     assert resolve("tabletop:pouring")[1].name == "pouring.toml"
 
@@ -112,28 +112,32 @@ def test_same_seed_same_events_and_ticks_alone_play_the_whole_repair():
     assert tree.result.questions > a.result.questions
 
 
-def test_nonsense_explanation_says_it_is_guessing():
+@pytest.mark.parametrize("condition,line", [("tree-nlp", "guessing"), ("bayes", "guessing_bayes")])
+def test_nonsense_explanation_says_it_is_guessing(condition, line):
     for text in ("blorp zzz", ""):
-        s = open_scenario("tabletop:handoff", seed=0)
+        s = open_scenario("tabletop:handoff", seed=0, condition=condition)
         s.start()
         watch(s)
         events = s.step(UserTurn.say(text))
-        assert templates(events)[:1] == ["guessing"] and s.phase == "asking"
+        assert templates(events)[:1] == [line] and s.phase == "asking"
         ranking = next(e for e in events if e.kind == "parsec_ranking")
         assert ranking.data["guessing"] and ranking.data["matches"] == {}
 
 
-def test_dont_know_and_non_answers_and_why():
-    s = open_scenario("tabletop:cleaning", seed=0)
+@pytest.mark.parametrize("condition,unsure", [("tree-nlp", "unsure_node"), ("bayes", "unsure_leaf")])
+def test_dont_know_and_non_answers_and_why(condition, unsure):
+    # Tree-NLP first confirms "you and a distance" (a node); bayes asks one of the four tied constraints
+    s = open_scenario("tabletop:cleaning", seed=0, condition=condition)
     s.start()
     watch(s)
     s.step(UserTurn.say("You came too close to me"))
     q = s.pending
     why = s.step(UserTurn.say("why?"))
     assert "“close”" in lines(why, "why_question")[0] and s.pending is q
+    assert bool(lines(why, "why_bayes")) == (condition == "bayes")
     assert templates(s.step(UserTurn.say("banana"))) == ["answer_yes_no"] and s.pending is q
     events = s.step(UserTurn.say("I don't know"))
-    assert templates(events)[0] == "unsure_node"
+    assert templates(events)[0] == unsure
     answer = next(e for e in events if e.kind == "parsec_answer")
     assert answer.data["answer"] == "unsure"
     assert s.phase == "asking" and s.pending is not q
@@ -149,7 +153,7 @@ def test_bad_distances_are_asked_again():
     s = open_scenario("tabletop:cleaning", seed=0)
     s.start()
     watch(s)
-    s.step(UserTurn.say("keep the cup 40 cm away from me"))
+    s.step(UserTurn.say("keep the cup farther away from me"))  # no number in it (bayes would take "40 cm")
     while s.phase == "asking" and s.pending.__class__.__name__ == "Confirm":
         s.step(UserTurn.say(str(s.oracle.answer(s.pending))))
     said = {}
@@ -163,6 +167,20 @@ def test_bad_distances_are_asked_again():
     while not s.finished:
         s.step(UserTurn.tick())
     assert s.result.repaired and s.result.constraints[0].number(2) == 50.0
+
+
+def test_bayes_takes_the_number_from_the_explanation():
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    watch(s)
+    events = s.step(UserTurn.say("keep the cup 40 cm away from me"))
+    while s.phase == "asking":
+        assert s.pending.__class__.__name__ == "Confirm"  # never asked for the number
+        events += s.step(UserTurn.say(str(s.oracle.answer(s.pending))))
+    assert lines(events, "value_stated") and "40 cm" in lines(events, "value_stated")[0]
+    while not s.finished:
+        s.step(UserTurn.tick())
+    assert s.result.repaired and s.result.constraints[0].number(2) == 40.0 and s.result.value_questions == 0
 
 
 def test_a_mistaken_yes_to_a_distance_can_be_taken_back():
@@ -199,7 +217,7 @@ def test_limited_vocabulary_ends_with_a_clear_message():
 def test_quit_and_typing_during_the_run():
     s = open_scenario("tabletop:handoff", seed=0)
     s.start()
-    events = s.step(UserTurn.say("you spilled it"))  # typed while the run plays: the run is shown to its end
+    events = s.step(UserTurn.say("you spilled the coffee"))  # typed while the run plays: the run is shown to its end
     assert templates(events)[0] == "watching" and s.phase == "asking"
     events = s.step(UserTurn.say("quit"))
     said = [e for e in events if e.kind == "coach_utterance"]
