@@ -15,6 +15,8 @@ from ``dialogues/tabletop.toml``; every answer with numbers logs a ``question`` 
 
 from __future__ import annotations
 
+import re
+
 from typing import TYPE_CHECKING, Any
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent, Parser
@@ -82,6 +84,23 @@ def answer(s: TabletopSession, intent: Intent) -> None:
 
 
 # ---------------------------------------------------------------------- which constraint is meant
+_PRONOUN = re.compile(r"\b(it|its|it's)\b", re.IGNORECASE)
+
+
+def _resolve_pronoun(s, text: str) -> str:
+    """"Keep *it* away from the laptop": in a question about the robot's motion, "it" is what the
+    robot holds, when the question names nothing the robot holds. (The domain files no longer list
+    "it" as a word of the cup: in an explanation it names the robot, the run or the bowl as often.)"""
+    held = s.domain.vocabulary.value(s.domain.world.held)
+    words = held.entry.exact
+    if not words or not _PRONOUN.search(text):
+        return text
+    ev = s.repair.processor.process(text)
+    if ev.value(f"value:{held.name}") > 0:
+        return text
+    return _PRONOUN.sub(words[0], text)
+
+
 def find_constraint(s, text: str) -> dict[str, Any]:
     """The constraint leaf ``text`` names, by PARSEC's node score of ``text`` among the leaves of
     the functions its relation words name (all functions if it names none).
@@ -91,6 +110,7 @@ def find_constraint(s, text: str) -> dict[str, Any]:
     object left out when only a pronoun named it), ``functions`` (function names matched).
     """
     d = s.domain
+    text = _resolve_pronoun(s, text)
     ev = s.repair.processor.process(text)
     scores = score_tree(s.repair.tree, ev, d.epsilon)
     functions = [f.name for f in d.vocabulary.functions if ev.function_value(f.name) > 0]
