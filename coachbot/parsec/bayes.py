@@ -86,7 +86,7 @@ class BayesSearch:
         out = set().union(*(tree.below[n] for n in self.rejected)) if self.rejected else set()
         self.alive: dict[str, float] = {k: p for k, p in prior.items() if p > 0 and k not in out}
         self.asked: set[str] = set()
-        self.unsure_sets: list[frozenset[str]] = []
+        self.unsure_sets: list[tuple[frozenset[str], int]] = []  # (yes-set, how many were possible then)
         self.deferred: list[str] = []
 
     # ------------------------------------------------------------------ the posterior
@@ -105,31 +105,39 @@ class BayesSearch:
             self.rejected.add(nid)
             self.alive = {k: p for k, p in self.alive.items() if k not in below}
         elif answer == UNSURE:
-            self.unsure_sets.append(frozenset(below) & frozenset(self.alive))
-            if self.tree.nodes[nid].is_leaf and nid in self.alive:
+            self.unsure_sets.append((frozenset(below) & frozenset(self.alive), len(self.alive)))
+            if self.tree.nodes[nid].is_leaf and nid in self.alive and nid not in self.deferred:
                 self.deferred.append(nid)
         else:
             raise ValueError(f"an answer is yes, no or unsure, got {answer!r}")
 
     # ------------------------------------------------------------------ the question
     def candidates(self) -> dict[frozenset[str], str]:
-        """Each distinct informative yes-set with the node that asks it (a lone leaf asks itself)."""
+        """Each distinct informative yes-set with the node that asks it (a lone leaf asks itself).
+
+        What the user was not sure about is not offered again until other answers have narrowed
+        the search (then a constraint they were unsure of may come back, once: ``again``).
+        """
         alive = frozenset(self.alive)
         seen: dict[frozenset[str], str] = {}
         for nid in self.order:
-            if nid in self.asked or nid == ROOT:
+            if nid == ROOT or (nid in self.asked and not self._again(nid)):
                 continue
             ys = self.tree.below[nid] & alive
-            if not ys or ys in seen or any(ys == u & alive for u in self.unsure_sets):
+            if not ys or ys in seen or any(ys == u & alive and n == len(alive) for u, n in self.unsure_sets):
                 continue
             if len(ys) == 1:
                 leaf = next(iter(ys))
-                if leaf in self.asked:
+                if leaf in self.asked and not self._again(leaf):
                     continue
                 seen[ys] = leaf
             elif ys != alive:
                 seen[ys] = nid
         return seen
+
+    def _again(self, nid: str) -> bool:
+        """A constraint answered "not sure", not yet asked again, with fewer possible since."""
+        return nid in self.deferred and any(n > len(self.alive) for u, n in self.unsure_sets if nid in u)
 
     def value(self, ys: frozenset[str]) -> float:
         """The question criterion: h(P(yes)), plus P(yes) when "yes" names one constraint."""
@@ -157,7 +165,10 @@ class BayesSearch:
             nid = self.choose()
             if nid is None:
                 break
-            answer = yield self._confirm(nid)
+            again = nid in self.deferred
+            if again:
+                self.deferred.remove(nid)
+            answer = yield self._confirm(nid, again=again)
             self.update(nid, answer)
             node = self.tree.nodes[nid]
             if answer == YES and node.is_leaf:

@@ -54,7 +54,7 @@ def handles(s: TabletopSession, intent: Intent) -> bool:
         return False
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         return True
-    if s.repair.processor.process(intent.text).informative:
+    if s.repair.processor.process(_resolve_pronoun(s, intent.text)).informative:
         return True
     return intent.name != "why_didnt_you" and len(intent.text.split()) > 2
 
@@ -64,7 +64,8 @@ def answer(s: TabletopSession, intent: Intent) -> None:
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         _procedure(s, intent.name)
         return
-    if not s.repair.processor.process(intent.text).informative:
+    text = _resolve_pronoun(s, intent.text)
+    if not s.repair.processor.process(text).informative:
         _record(s, intent.name, {"leaf": None, "things": [], "functions": []}, expressible=False)
         d = s.domain
         names = joined(sorted({thing(d, v.name) for v in d.vocabulary.values if not v.lifted}))
@@ -73,11 +74,11 @@ def answer(s: TabletopSession, intent: Intent) -> None:
         s._say("tt_alt_unknown", intent=intent.name, things=names, can=can)
         _remind(s)
         return
-    found = find_constraint(s, intent.text)
+    found = find_constraint(s, text)
     if found["leaf"] is None:
         _not_expressible(s, intent.name, found)
     elif intent.name == "what_if":
-        _what_if(s, intent.text, found)
+        _what_if(s, text, found)
     else:
         _why_not(s, intent.name, found)
     _remind(s)
