@@ -161,10 +161,10 @@ def test_a_question_while_the_run_plays_does_not_change_the_episode():
 
 
 def test_why_not_a_tie_that_would_not_change_the_motion():
-    s = open_scenario("tabletop:pouring", seed=2)
+    s = open_scenario("tabletop:pouring", seed=2, condition="tree-nlp")  # a tie in Tree-NLP's ranking
     s.start()
     ticks(s, 10)
-    ranked = s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    ranked = s.step(UserTurn.say("You poured the water on the table, the bowl is over there now"))
     assert isinstance(s.pending, Confirm) and s.pending.node.id == "above(cup, receptacle)"
     events = s.step(UserTurn.say("why not keep the bowl above the cup?"))
     q, line = asked(events)[0], said(events)[0]
@@ -179,10 +179,10 @@ def test_why_not_a_tie_that_would_not_change_the_motion():
 
 
 def test_a_confirmed_constraint_no_motion_can_keep_is_left_out():
-    s = open_scenario("tabletop:pouring", seed=2)
+    s = open_scenario("tabletop:pouring", seed=2, condition="tree-nlp")
     s.start()
     ticks(s, 10)
-    s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    s.step(UserTurn.say("You poured the water on the table, the bowl is over there now"))
     s.step(UserTurn.say("no"))  # to the cup above the bowl: the tie goes on to the bowl above the cup
     assert s.pending.node.id == "above(receptacle, cup)"
     lines = [key(x) for x in said(s.step(UserTurn.say("yes")))]
@@ -193,7 +193,7 @@ def test_why_not_in_the_tree_condition_and_during_the_number():
     s = open_scenario("tabletop:pouring", seed=2, condition="tree")
     s.start()
     ticks(s, 10)
-    s.step(UserTurn.say("You poured it on the table, the bowl is over there now"))
+    s.step(UserTurn.say("You poured the water on the table, the bowl is over there now"))
     events = s.step(UserTurn.say("why not keep the cup above the bowl?"))
     assert key(said(events)[0]) == "tt_why_not_tree_order"  # the tree does not rank by the words
     c = open_scenario("tabletop:cleaning", seed=0)
