@@ -104,8 +104,8 @@ def _logs_folder(folder: str | None, overwrite: bool) -> None:
 
 # --------------------------------------------------------------------------- play / demo
 def _play(args: argparse.Namespace) -> int:
-    from coachbot.scenarios import DEFAULT_SCENARIO, open_scenario
-    from coachbot.session.driver import default_log_path
+    from coachbot.paths import default_log_path
+    from coachbot.registry import DEFAULT_SCENARIO, open_scenario
 
     target = args.scenario or DEFAULT_SCENARIO
     if getattr(args, "pick", False):
@@ -124,8 +124,10 @@ def _play(args: argparse.Namespace) -> int:
         return _headless(session, log, json_output=getattr(args, "json", False))
     from coachbot.tui.app import run_app
 
-    # The domain file is read and checked here (its errors before the TUI opens); the session,
-    # whose models may take seconds to load, is made by the TUI behind a "getting ready…" screen.
+    # The scenario, the domain file's name and the condition are checked here (their errors before the
+    # TUI opens); the domain is parsed and the session made by the TUI once its first frame is on
+    # screen, behind "getting ready…" (a domain loader imports numpy and scipy, a session its models;
+    # a bad domain file then ends the TUI with the same one-line error).
     make_session, scenario_id = tui_session_maker(target, args.seed, args.condition)
     log = _log_target(_log_arg(args) or default_log_path(scenario_id, args.seed), args.overwrite)
     path, code = run_app(make_session, log)
@@ -138,17 +140,28 @@ def _play(args: argparse.Namespace) -> int:
 
 
 def tui_session_maker(target: str, seed: int, condition: str | None):
-    """A function making the session of ``target`` (domain already loaded and checked) and its scenario id."""
+    """A function making the session of ``target``, and its scenario id.
+
+    The scenario, the file (found, readable, UTF-8) and the condition are checked now; the domain is
+    parsed by the function, on the TUI's worker thread (its loader imports numpy, often scipy).
+    """
     from coachbot.errors import CoachbotError as _Error
     from coachbot.errors import read_text
-    from coachbot.scenarios import create_session, load_domain, resolve
+    from coachbot.registry import resolve
 
     scenario, path = resolve(target)
-    domain = load_domain(scenario, read_text(path), str(path))
+    text = read_text(path)
     if condition is not None and condition not in scenario.conditions:
         raise _Error(f"unknown condition {condition!r} for {scenario.id}; expected one of "
                      f"{', '.join(scenario.conditions)}")
-    return (lambda: create_session(scenario, domain, seed=seed, condition=condition)), scenario.id
+
+    def make():
+        from coachbot.registry import create_session, load_domain
+
+        domain = load_domain(scenario, text, str(path))
+        return create_session(scenario, domain, seed=seed, condition=condition)
+
+    return make, scenario.id
 
 
 def _headless(session, log: Path, *, json_output: bool = False) -> int:
@@ -156,7 +169,7 @@ def _headless(session, log: Path, *, json_output: bool = False) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from coachbot.session.driver import SessionRunner
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.printer import print_events
     from coachbot.session.turns import UserTurn
 
@@ -226,7 +239,7 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.markup import escape
 
-    from coachbot.session.driver import default_log_path
+    from coachbot.paths import default_log_path
     from coachbot.session.printer import print_events
     from coachbot.session.replay import run_transcript
     from coachbot.session.transcript import dump_transcript, load_transcript
@@ -259,6 +272,13 @@ def _replay_transcript(path: Path, args: argparse.Namespace) -> int:
         console.print(f"[yellow]updated expected lines in {escape(str(path))}: all {_counted(total, 'turn')} "
                       f"kept, {changed} changed[/yellow]")
         failed = None
+    if args.check and not args.update:  # the result in one line, last, whatever scrolled above it
+        played = len(results) - 1
+        if failed is None:
+            console.print(f"[green]check passed: all {_counted(played, 'turn')} matched the transcript[/green]")
+        else:
+            console.print(f"[red]check failed: turn {failed.number} of {len(transcript.turns)} differs "
+                          f"({escape(failed.label)})[/red]")
     console.print(f"[dim]session log: {escape(str(log))}[/dim]")
     if args.json:
         _print_json({"transcript": str(path), "ok": failed is None, "turns": len(results) - 1, "log": str(log),
@@ -279,8 +299,14 @@ def _bench(args: argparse.Namespace) -> int:
     from coachbot import progress
     from coachbot.bench import run_benchmark
 
+    after = None
+    if args.plot:
+        from coachbot.figures.command import check_plot, plot
+
+        check_plot("bench", args.name)
+        after = lambda result: plot("bench", args.name, result, to_stderr=args.json)  # noqa: E731
     with progress.task(f"bench {args.name}"):  # a spinner and the elapsed time (terminal only)
-        return run_benchmark(args.name, json_output=args.json, quick=args.quick)
+        return run_benchmark(args.name, json_output=args.json, quick=args.quick, after=after)
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -292,10 +318,16 @@ def _study(args: argparse.Namespace) -> int:
     if args.logs is not None and args.name not in WRITES_LOGS:
         raise CoachbotError(f"--logs: the {args.name} study writes no session logs (only "
                             f"{' and '.join(sorted(WRITES_LOGS))} do)")
+    if args.plot:
+        from coachbot.figures.command import check_plot
+
+        check_plot("study", args.name)
     _logs_folder(args.logs, args.overwrite)
     module, _, func = STUDIES[args.name][0].partition(":")
     try:
-        result = getattr(importlib.import_module(module), func)(args)
+        from coachbot.scenarios.study_args import StudyArgs
+
+        result = getattr(importlib.import_module(module), func)(StudyArgs.of(args))
     except KeyboardInterrupt:
         from coachbot.pool import remove_parts
 
@@ -310,6 +342,10 @@ def _study(args: argparse.Namespace) -> int:
         _print_json(result)
     else:
         print_rows(f"coachbot study {args.name}", result)
+    if args.plot:
+        from coachbot.figures.command import plot
+
+        plot("study", args.name, result, to_stderr=args.json)
     return 1 if result.get("ok") is False else 0
 
 
@@ -336,12 +372,23 @@ def _eval_parsec(args: argparse.Namespace) -> int:
     from coachbot.paths import shipped
 
     args.explanations = str(shipped(args.explanations))
-    return eval_command(args)
+    after = None
+    if getattr(args, "plot", False):
+        from coachbot.figures.command import plot
+
+        after = lambda result: plot("eval", "parsec", result, to_stderr=args.json)  # noqa: E731
+    return eval_command(args, after=after)
+
+
+def _figures(args: argparse.Namespace) -> int:
+    from coachbot.figures.command import figures_command
+
+    return figures_command(args)
 
 
 def _scenarios(args: argparse.Namespace) -> int:
     from coachbot.paths import MissingData, domains_dir, where
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     if not domains_dir().is_dir():
         raise MissingData(f"{domains_dir()}: no domains folder{where(domains_dir())}")
@@ -529,6 +576,7 @@ CSV_HELP = "print CSV on stdout instead of tables: the rows of --json's object, 
 QUIET_HELP = "no progress bar (there is none anyway with --json, or when stderr is not a terminal)"
 CLUSTER_HELP = ("run the tasks on the Dask scheduler at tcp://HOST:PORT, see docs/scale.md (default: "
                 "$COACHBOT_CLUSTER, else local processes)")
+PLOT_HELP = "also draw the thesis's figure from this run in the terminal (plotext; on stderr with --json)"
 SHARED_FS_HELP = "with --cluster: the workers see this machine's files at the same absolute paths (--logs, LOG...)"
 
 
@@ -588,6 +636,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--json", action="store_true", help=JSON_HELP)
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
     bench.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    bench.add_argument("--plot", action="store_true", help=PLOT_HELP + " (spear, spear-reward, mars)")
     bench.set_defaults(func=_bench)
 
     from coachbot.studies import STUDIES
@@ -610,7 +659,23 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
     st.add_argument("--json", action="store_true", help=JSON_HELP)
     st.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    st.add_argument("--plot", action="store_true", help=PLOT_HELP + " (rare, voi-timing, hmars, spear-scenarios)")
     st.set_defaults(func=_study)
+
+    fig = command("figures", "the thesis's figures as SVGs, computed by the benchmarks and studies in this run",
+                  "coachbot figures --quick --out figures/",
+                  "coachbot figures --quick --json > figures.json",
+                  "coachbot figures --only fig-4.5,table-6.1 --workers 2")
+    fig.add_argument("--quick", action="store_true", help="small sizes and few participants (well under a minute)")
+    fig.add_argument("--out", default="figures", help="folder for the SVGs, one <id>.svg per figure")
+    fig.add_argument("--only", default=None, help="comma-separated figure ids (default: all six: fig-3.11, fig-3.12, "
+                     "rare-3.1.5, fig-4.5, fig-5.6, table-6.1)")
+    fig.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    fig.add_argument("--seed", type=_seed, default=0, help="random seed of the studies behind the figures")
+    fig.add_argument("--json", action="store_true", help="print one JSON object: each figure's id, title, path, "
+                     "thesis reference, caption and the data behind it")
+    fig.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    fig.set_defaults(func=_figures)
 
     ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
                  'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
@@ -656,6 +721,7 @@ def build_parser() -> argparse.ArgumentParser:
     evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
                      "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
     _trial_options(evp, "trials per explanation and method")
+    evp.add_argument("--plot", action="store_true", help=PLOT_HELP + " (Fig. 4.5)")
     evp.set_defaults(func=_eval_parsec)
 
     sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",

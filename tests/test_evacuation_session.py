@@ -3,17 +3,17 @@
 import numpy as np
 import pytest
 
-from coachbot.dialogue.coach import decide
+from coachbot.scenarios.evacuation.coach import decide
 from coachbot.errors import CoachbotError
-from coachbot.scenarios import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.registry import open_scenario
+from coachbot.session.runner import SessionRunner
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.sim.evacuation.building import load_building
 from coachbot.sim.evacuation.evacuee import explore
 from coachbot.sim.evacuation.world import Belief, EvacuationWorld
-from coachbot.scenarios import SCENARIOS
+from coachbot.registry import SCENARIOS
 
 
 def play(seed=0, target="evacuation", condition=None, says=("why?",)):
@@ -126,11 +126,13 @@ def test_exploration_is_seeded_and_finds_exits():
 
 
 def test_spear_update_steers_the_plan_away_from_fire():
+    from coachbot.dialogue.templates import spear_templates
     from coachbot.explain.predicates import building_predicates, with_composites
 
     b = load_building(SCENARIOS["evacuation"].default_path())
     world = EvacuationWorld(b)
-    preds = with_composites(building_predicates(b, world.grid), 2)
+    spear = spear_templates()
+    preds = with_composites(building_predicates(b, world.grid, templates=spear), 2, templates=spear)
     believed = Belief(frozenset(e.id for e in b.exits))  # knows every exit, no fires
     d = decide(world, preds, believed, b.start)
     assert d.speak and d.targets and all(world.is_fire(c) for c in d.targets)
@@ -219,10 +221,12 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
     assert 0 < report.compared < len(runner.events)
 
 
-def test_registry_lists_the_session_conditions():
-    from coachbot.session.evacuation import CONDITIONS
+def test_the_session_takes_its_conditions_from_the_registry():
+    from coachbot.scenarios.evacuation.session import EvacuationSession
 
-    assert SCENARIOS["evacuation"].conditions == CONDITIONS
+    assert EvacuationSession.conditions() == SCENARIOS["evacuation"].conditions
+    with pytest.raises(CoachbotError, match="expected one of coach, baseline"):
+        open_scenario("evacuation", seed=0, condition="loud")
 
 
 def test_once_over_the_silent_condition_does_not_offer_why():

@@ -330,7 +330,7 @@ def test_bayes_needs_fewer_questions_than_tree_nlp_and_tree_here(repairs, ties):
 
 def test_the_commands_and_the_scenario_know_every_method():
     from coachbot.evaluate.parsec_commands import METHODS as COMMAND_METHODS
-    from coachbot.scenarios import SCENARIOS
+    from coachbot.registry import SCENARIOS
 
     assert COMMAND_METHODS == METHODS
     assert SCENARIOS["tabletop"].conditions == METHODS  # the TUI's default (the first) is bayes

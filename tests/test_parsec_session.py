@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from coachbot.scenarios import SCENARIOS, open_scenario, resolve
-from coachbot.session import tabletop as tabletop_module
-from coachbot.session.driver import SessionRunner
+from coachbot.registry import SCENARIOS, open_scenario, resolve
+from coachbot.scenarios.tabletop import session as tabletop_module
+from coachbot.session.runner import SessionRunner
 from coachbot.session.events import EVENT_SCHEMAS
 from coachbot.session.reader import read_log
 from coachbot.session.replay import replay_log
@@ -329,7 +329,7 @@ async def test_tui_shows_the_run_and_pauses_for_questions(tmp_path):
         await pilot.pause()
         assert app.runner.finished and "upright(cup)" in app.world.render().plain
         assert isinstance(app.focused, ChatInput)  # the focus stays in the input after the repair (issue 16)
-        await pilot.press("escape", "q")
+        await pilot.press("escape", "ctrl+q")
     assert read_log(log).complete and replay_log(log).identical
     # The view fits any size it is given.
     s = open_scenario("tabletop:cleaning", seed=0)

@@ -6,10 +6,11 @@ import pytest
 from coachbot.errors import DomainError
 from coachbot.mind.comprehension import ComprehensionFilter
 from coachbot.paths import domains_dir
-from coachbot.scenarios import open_scenario
-from coachbot.session import sudoku_questions, two_rewards_questions
-from coachbot.session.driver import SessionRunner
-from coachbot.session.observing import REASON_QUESTIONS
+from coachbot.registry import open_scenario
+from coachbot.scenarios.rare_games import sudoku_questions
+from coachbot.scenarios.rare_games import two_rewards_questions
+from coachbot.session.runner import SessionRunner
+from coachbot.scenarios.rare_games.observing import REASON_QUESTIONS
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.sim.gridworld.domain import load_two_rewards, parse_two_rewards
@@ -134,7 +135,8 @@ def test_loader_error_gives_the_line():
 
 def test_once_over_the_control_conditions_offer_no_why_and_share_the_reason_questions():
     for module in (sudoku_questions, two_rewards_questions):
-        assert REASON_QUESTIONS == ("why", "guess", *module.HANDLED)
+        assert set(REASON_QUESTIONS) - {"why"} <= set(module.HANDLED)
+        assert set(module.HANDLED) - set(REASON_QUESTIONS) == {"thanks", "rules", "meaning", "where_goal"}
     for condition, key in (("none", "grid_session_over_observing"), ("control", "grid_session_over_observing"),
                            ("justification", "grid_session_over")):
         s, _ = run("two-rewards", condition, [UserTurn.tick()] * 40)

@@ -10,8 +10,8 @@ import pytest
 from coachbot.cli import main
 from coachbot.dialogue.search_moves import Move, parse_move
 from coachbot.errors import CoachbotError
-from coachbot.scenarios import open_scenario
-from coachbot.session.driver import SessionRunner
+from coachbot.registry import open_scenario
+from coachbot.session.runner import SessionRunner
 from coachbot.session.replay import replay_log
 from coachbot.session.turns import UserTurn
 from coachbot.tui.search_view import heat_colour, render_search
@@ -127,7 +127,7 @@ def test_no_justification_condition_records_voi_but_never_justifies():
 
 
 def test_timing_strategies_in_a_session():
-    from coachbot.session.search_studies import _treasure
+    from coachbot.scenarios.search_games.studies import _treasure
 
     for timing, expected in (("always", 21), ("every", 5)):
         s = _treasure(1, "auto", timing)
@@ -233,7 +233,7 @@ async def test_tui_plays_minesweeper_with_typed_moves(tmp_path):
         screen = app.screen.region
         for selector in ("#world", "#chat", "#say", "#status"):
             assert screen.contains_region(app.query_one(selector).region)
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
     assert read_log(tmp_path / "m.mcap").complete
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from coachbot.scenarios import open_scenario
+from coachbot.registry import open_scenario
 from coachbot.tui.app import CoachApp
 from coachbot.tui.evacuation_view import crop_sign, render_evacuation
 from coachbot.tui.tabletop_view import render_tabletop
@@ -23,7 +23,7 @@ async def test_the_status_bar_keeps_the_log_names_ends_at_80_columns(tmp_path):
         shown = app.status.render().plain
         assert len(shown) <= app.status.size.width
         assert shown.endswith("seed0.mcap") and "…" in shown  # shortened in the middle, not cut at the end
-        await pilot.press("q")
+        await pilot.press("ctrl+q")
 
 
 def test_the_tabletop_tilt_line_is_shortened_not_cut():

@@ -29,7 +29,7 @@ DEFAULT_TRIALS = 100
 
 def _repair_for(task: str, cache: dict[str, Any] | None = None):
     """The PARSEC pieces for a task name (``handoff``) or a task file path; WordNet checked for CI."""
-    from coachbot.scenarios import load_domain, resolve  # noqa: PLC0415
+    from coachbot.registry import load_domain, resolve  # noqa: PLC0415
     from coachbot.sim.tabletop.repair import prepare  # noqa: PLC0415
     from coachbot.wordnet_setup import truthy  # noqa: PLC0415
 
@@ -270,8 +270,8 @@ def _goals(table: list[dict]) -> list[dict]:
     return out
 
 
-def eval_command(args) -> int:
-    """``coachbot eval parsec --explanations FILE [--json]``."""
+def eval_command(args, after=None) -> int:
+    """``coachbot eval parsec --explanations FILE [--json]``; then ``after(result)`` if given (``--plot``)."""
     if not getattr(args, "explanations", None):
         raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
     trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
@@ -280,6 +280,8 @@ def eval_command(args) -> int:
     result = evaluate_file(args.explanations, trials=trials, seed=seed, ties=ties)
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
+        if after is not None:
+            after(result)
         return 0
     from coachbot.tables import print_rows  # noqa: PLC0415
 
@@ -290,4 +292,6 @@ def eval_command(args) -> int:
         notes.insert(0, "WordNet unavailable: exact matches only")
     print_rows(f"coachbot eval parsec · {args.explanations}",
                {"rows": result["rows"], "settings": {"trials": trials, "seed": seed, "ties": ties}, "notes": notes})
+    if after is not None:
+        after(result)
     return 0

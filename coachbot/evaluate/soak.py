@@ -1,12 +1,12 @@
 """``coachbot study soak --sessions N [--workers W] [--seed S]``: many headless sessions, no errors, flat memory.
 
-Session ``i`` plays scenario ``i mod k`` (all k scenarios in :data:`coachbot.scenarios.SCENARIOS`)
+Session ``i`` plays scenario ``i mod k`` (all k scenarios in :data:`coachbot.registry.SCENARIOS`)
 in a random condition with a random seed, and feeds it random but deterministic user turns
 (``default_rng([seed, i])``): mostly ticks, questions ("why?", "help", "where are you?"..., and
 every line typed in the scenario's transcripts: its own why-not, what-if and policy questions),
 nonsense, empty text, and the moves the scenario takes (directions, "dig", "stage red",
 explanations and yes/no for the tabletop). Every session runs through
-:class:`~coachbot.session.driver.SessionRunner` into an MCAP log, which is read back and
+:class:`~coachbot.session.runner.SessionRunner` into an MCAP log, which is read back and
 compared with the events returned (then deleted, so disk use stays flat).
 
 Any exception is an error: it is counted, with the scenario, seed, turn and a traceback summary.
@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from coachbot.errors import read_text
+from coachbot.scenarios.study_args import StudyArgs
 
 MAX_TURNS = 60  # turns per session at most (most sessions end sooner)
 AFTER_END = 2  # turns typed after the session finished: they must be answered, not crash
@@ -40,7 +41,7 @@ OTHER_MOVES = ("north", "south", "east", "west", "up", "left", "wait", "go to th
 
 def _soak_turns(scenario: str) -> tuple[str, ...]:
     """The scenario's typed moves for the soak (the registry's ``soak_turns``; empty: none)."""
-    from coachbot.scenarios import spec
+    from coachbot.registry import spec
 
     entry = spec(scenario)
     return entry.soak_turns if entry is not None else ()
@@ -98,8 +99,8 @@ def _turn(rng: np.random.Generator, scenario: str):
 
 def run_one(task: tuple[int, int, str]) -> dict[str, Any]:
     """One soak session (runs in a worker): returns its counts, any error, and the worker's memory."""
-    from coachbot.scenarios import SCENARIOS, open_scenario
-    from coachbot.session.driver import SessionRunner
+    from coachbot.registry import SCENARIOS, open_scenario
+    from coachbot.session.runner import SessionRunner
     from coachbot.session.reader import read_log
 
     index, seed, folder = task
@@ -177,7 +178,7 @@ def memory_rows(results: list[dict[str, Any]], fractions=(0.25, 0.5, 0.75, 1.0))
     return rows
 
 
-def soak(args) -> dict[str, Any]:
+def soak(args: StudyArgs) -> dict[str, Any]:
     """The ``coachbot study soak`` entry (STUDIES registry)."""
     import time
 
@@ -206,5 +207,7 @@ def soak(args) -> dict[str, Any]:
                   f"warnings: {sum(len(r['warnings']) for r in results)}" + ("" if not warned else
                                                                            " (distinct: " + "; ".join(warned) + ")"),
                   f"current RSS of the worst worker from 25% to 100% of the sessions: {growth:+.1f} MB "
-                  "(peak RSS is a high-water mark: flat rows mean no growth)"],
+                  "(peak RSS is a high-water mark: flat rows mean no growth)",
+                  "Inputs of the participant model: none is used; the turns are random (a stress test), and "
+                  "nothing here is a result to compare with the thesis."],
     }

@@ -1,6 +1,6 @@
 """The scenario picker of ``coachbot play --pick``: a list of every playable target, from the registry.
 
-Each scenario of :data:`coachbot.scenarios.SCENARIOS` is listed by its id and title (its default
+Each scenario of :data:`coachbot.registry.SCENARIOS` is listed by its id and title (its default
 domain), followed by its other domain files as ``id:name``. Enter returns the chosen target (what
 ``coachbot play`` takes), Escape or q returns None.
 """
@@ -24,16 +24,30 @@ def picker_targets() -> list[tuple[str, str]]:
         >>> picker_targets()[0][0]
         'evacuation'
     """
-    from coachbot.scenarios import SCENARIOS  # noqa: PLC0415
+    from coachbot.registry import SCENARIOS  # noqa: PLC0415
 
     out = []
     for sid, scenario in SCENARIOS.items():
         out.append((sid, line("picker_option", target=sid, title=scenario.title)))
-        for name in scenario.domain_files():
+        for name, path in scenario.domain_files().items():
             if name != scenario.default_domain:
                 target = f"{sid}:{name}"
-                out.append((target, line("picker_domain", target=target, scenario=sid)))
+                about = domain_about(path)
+                out.append((target, line("picker_domain_about", target=target, about=about) if about
+                            else line("picker_domain", target=target, scenario=sid)))
     return out
+
+
+def domain_about(path) -> str:
+    """What a domain file says it is: its ``[scenario]`` name and description ("" if it has none)."""
+    import tomllib  # noqa: PLC0415
+
+    try:
+        head = tomllib.loads(path.read_text(encoding="utf-8")).get("scenario", {})
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return ""
+    name, description = str(head.get("name", "")).strip(), str(head.get("description", "")).strip()
+    return f"{name}: {description}" if name and description else name or description
 
 
 class PickerApp(App[str | None]):

@@ -1,6 +1,6 @@
 """World views of the search games (minesweeper, treasure): heatmap, arrows, or both.
 
-:func:`render_search` is a pure function from a :class:`~coachbot.session.search_game.SearchView`
+:func:`render_search` is a pure function from a :class:`~coachbot.scenarios.search_games.session.SearchView`
 to a Rich :class:`~rich.text.Text` no larger than the size it is given.
 
 - The heatmap (``heatmap`` and ``combined`` guidance, and every environment-based justification)
@@ -28,8 +28,8 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.dialogue.templates import Templates, load_templates
-from coachbot.scenarios import spec
-from coachbot.session.search_game import SearchView
+from coachbot.registry import spec
+from coachbot.scenarios.search_games.session import SearchView
 from coachbot.tui.world import WorldView
 from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
 
@@ -189,8 +189,12 @@ def _legend(view: SearchView, heat: bool, justified: bool, width: int) -> list[T
     if justified:
         items.append((OLD_PATH[0], OLD_PATH[1], _w("legend_old_path")))
     items.append((SETTLED["hit"][0], SETTLED["hit"][1], _w("legend_hit")))
+    if "miss" in view.settled.values():  # every mark on the map is in the legend (issue 16)
+        items.append((SETTLED["miss"][0], SETTLED["miss"][1], _w("legend_miss")))
     if _detonates(view):
         items.append((SETTLED["boom"][0], SETTLED["boom"][1], _w("legend_boom")))
+    if view.revealed:
+        items.append((REVEALED[0], REVEALED[1], _w("legend_revealed")))
     lines, cur = [], Text()
     if heat:
         cur.append("  ", f"on {heat_colour(0.0)}")

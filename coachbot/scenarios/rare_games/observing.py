@@ -1,0 +1,36 @@
+"""What the RARE sessions (``sudoku``, ``two-rewards``) say differently in their control conditions.
+
+In ``control`` and ``none`` the coach keeps its reasoning to itself: every question about its
+reasons gets "I'm only observing" (``<prefix>why_<condition>``), and intros, help and "it's over"
+promise only what it does there. A session ``s`` here has ``condition``, ``templates`` and ``say``.
+"""
+
+from __future__ import annotations
+
+
+from coachbot.dialogue.intents import QUESTION_INTENTS
+from coachbot.scenarios.answers import Speaker
+
+#: Questions about the coach's reasons, answered only in the justification condition: why, the
+#: best guess, the figures behind an answer ("details"), and every question intent the
+#: ``sudoku_questions`` / ``two_rewards_questions`` modules handle (not the other follow-ups:
+#: thanks, the rules, a mark's meaning give nothing of the coach's reasoning away).
+REASON_QUESTIONS = ("why", "guess", *QUESTION_INTENTS, "details")
+
+
+def condition_key(s: Speaker, key: str) -> str:
+    """The template for this condition: ``key_<condition>`` when the dialogue files have one, else
+    ``key_observing`` (shared by both control conditions) in a control condition, else ``key``."""
+    if s.templates.has(f"{key}_{s.condition}"):
+        return f"{key}_{s.condition}"
+    if s.condition != "justification" and s.templates.has(f"{key}_observing"):
+        return f"{key}_observing"
+    return key
+
+
+def observing(s: Speaker, intent: str, prefix: str = "") -> bool:
+    """In a control condition, say the coach keeps its reasons to itself (True if it did)."""
+    if s.condition == "justification":
+        return False
+    s.say(f"{prefix}why_{s.condition}", intent=intent)
+    return True
