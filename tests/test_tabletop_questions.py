@@ -196,11 +196,14 @@ def test_why_not_in_the_tree_condition_and_during_the_number():
     s.step(UserTurn.say("You poured the water on the table, the bowl is over there now"))
     events = s.step(UserTurn.say("why not keep the cup above the bowl?"))
     assert key(said(events)[0]) == "tt_why_not_tree_order"  # the tree does not rank by the words
-    c = open_scenario("tabletop:cleaning", seed=0)
+    # Tree-NLP asks for the number (bayes takes the stated 40 cm without asking)
+    c = open_scenario("tabletop:cleaning", seed=0, condition="tree-nlp")
     c.start()
     ticks(c, 9)
     c.step(UserTurn.say("Keep the cup at least 40 cm away from me."))
-    while not isinstance(c.pending, AskValue):
+    for _ in range(40):
+        if isinstance(c.pending, AskValue):
+            break
         c.step(UserTurn.say("yes"))
     events = c.step(UserTurn.say("why not keep the cup away from me?"))
     assert key(said(events)[0]) == "tt_why_not_number" and isinstance(c.pending, AskValue)
