@@ -9,7 +9,8 @@ The generator yields what the robot does or asks, and is sent the user's answers
     Confirm   a yes/no question about a tree node (send YES, NO or UNSURE)
     AskValue  the number for a lifted parameter (send the text typed, e.g. "about 30 cm", UNSURE, or
               NO to withdraw the confirmation: the constraint is dropped and the next round begins)
-    Note      something worth saying: added, infeasible, withdrawn, exhausted, gave_up (send None)
+    Note      something worth saying: added, infeasible, withdrawn, exhausted, gave_up, stated (the
+              ``bayes`` method took a lifted number from the explanation) (send None)
 
 and returns a :class:`ParsecResult`. One constraint is added per round, then the skill is planned
 again (``check``); the loop ends when the plan succeeds, when a round confirms nothing (the
@@ -47,11 +48,13 @@ from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from typing import Any, Protocol, cast
 
+from coachbot.parsec.bayes import BayesSearch
 from coachbot.parsec.language import Evidence, FeedbackProcessor
+from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, softmax_prior, tree_prior
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
 from coachbot.parsec.tree import ParsecTree
-from coachbot.parsec.units import ground
+from coachbot.parsec.units import ground, stated_quantity
 from coachbot.parsec.vocabulary import Constraint, ParamType, Vocabulary
 
 __all__ = ["METHODS", "YES", "NO", "UNSURE", "Run", "Explain", "Ranked", "Confirm", "AskValue", "Note",
@@ -84,6 +87,7 @@ class Ranked:
     Attributes:
         useful: The constraints that could change the plan, which win ties (None when nothing is
             ranked, or ties are left shuffled).
+        entropy: The ``bayes`` method's prior entropy in bits (None for the other methods).
     """
 
     round: int
@@ -93,6 +97,7 @@ class Ranked:
     top: tuple[tuple[str, float], ...]
     scores: dict[str, float] = field(default_factory=dict)
     useful: frozenset[str] | None = None
+    entropy: float | None = None
 
 
 @dataclass(frozen=True)
@@ -129,6 +134,7 @@ class ParsecResult:
             ``rounds`` (``max_rounds`` rounds without success).
         questions: Yes/no questions plus value questions asked.
         value_questions: Of those, the value questions.
+        entropy: The ``bayes`` method's prior entropy (bits) in the first round (None otherwise).
     """
 
     constraints: tuple[Constraint, ...]
@@ -137,13 +143,14 @@ class ParsecResult:
     questions: int
     value_questions: int
     rounds: int
+    entropy: float | None = None
 
 
 def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constraint, ...]], CheckResult],
            processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
            known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
            useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None,
-           ) -> Generator[Any, Any, ParsecResult]:
+           temperature: float = TEMPERATURE, base_weight: float = BASE_WEIGHT) -> Generator[Any, Any, ParsecResult]:
     """Algorithm 4. See the module docstring for what is yielded and sent.
 
     Args:
@@ -151,7 +158,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         vocab: The vocabulary the tree was built from.
         check: Plans and executes the skill under the given constraints.
         processor: Feedback processing for explanations.
-        method: ``tree-nlp``, ``tree`` or ``nlp``.
+        method: ``bayes``, ``tree-nlp``, ``tree`` or ``nlp``.
         epsilon: The epsilon of the scoring rule.
         known: Known constraints K.
         max_rounds: Rounds (explanations) before giving up.
@@ -159,17 +166,20 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         useless: Given the constraints so far and candidate constraints, the signatures of those
             that cannot change the plan. The ranking methods then break ties in favour of the
             others (see :mod:`coachbot.parsec.search`); None keeps the thesis's shuffled ties.
+        temperature: The ``bayes`` prior's softmax temperature (:mod:`coachbot.parsec.prior`).
     """
     if method not in METHODS:
         raise ValueError(f"unknown PARSEC method {method!r}; expected one of {', '.join(METHODS)}")
     count = {"questions": 0, "values": 0}
+    first_entropy: list[float] = []
+    rejected: set[str] = set()  # bayes: the "no" answers of every round (several missing constraints)
     constraints = tuple(known)
     outcome = check(constraints)
     yield Run(0, constraints, outcome)
 
     def done(reason: str, rounds: int) -> ParsecResult:
         return ParsecResult(constraints, reason in ("repaired", "already_fine"), reason, count["questions"],
-                            count["values"], rounds)
+                            count["values"], rounds, first_entropy[0] if first_entropy else None)
 
     if outcome.planned and outcome.success:
         return done("already_fine", 0)
@@ -184,10 +194,18 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         useful = None  # only a ranking breaks ties: not the tree method, not a guess (tree order)
         if useless is not None and method != "tree" and not guessing:
             useful = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
-        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful)
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
-        search = Search(tree, vocab, scores, method, guessing, skip, useful)
-        walk = search.run()
+        walk: Generator[Confirm, str, Constraint | None]
+        entropy = None
+        if method == "bayes":
+            leaf_scores = {c.signature: 0.0 if guessing else scores[c.signature] for c in leaves}
+            prior = softmax_prior(leaf_scores, temperature, skip, tree_prior(tree), 1.0 if guessing else base_weight)
+            entropy = entropy_bits(prior)
+            first_entropy.append(entropy)
+            walk = BayesSearch(tree, prior, scores, useful, rejected).run()
+        else:
+            walk = Search(tree, vocab, scores, method, guessing, skip, useful).run()
+        yield Ranked(rnd, evidence, guessing, method != "tree", top, scores, useful, entropy)
         answer: Any = None  # the first send starts the walk
         try:
             while True:
@@ -200,8 +218,10 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
             yield Note("exhausted", {"round": rnd})
             return done("exhausted", rnd)
         tries, reask = 0, cast("dict[int, float]", {})
+        stated = str(text or "") if method == "bayes" else None  # bayes: a number the explanation gives is not asked
         while True:
-            grounded = yield from _ground(found, vocab, count, reask)
+            grounded = yield from _ground(found, vocab, count, reask, stated)
+            stated = None  # a stated number that cannot be planned is asked for
             if grounded is None:  # the user took back the "yes": nothing to add this round
                 yield Note("withdrawn", {"constraint": found})
                 break
@@ -226,20 +246,30 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
     return done("rounds", max_rounds)
 
 
-def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int],
-            reask: dict[int, float]) -> Generator[AskValue, str, Constraint | None]:
+def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int], reask: dict[int, float],
+            stated: str | None = None) -> Generator[AskValue | Note, Any, Constraint | None]:
     """Ask for each lifted argument's number until it parses and is in range.
 
     ``reask`` holds numbers that made planning impossible: those are asked again, saying why.
     Sent ``NO``, it returns None: the user withdraws the constraint (a "yes" given by mistake
-    must not trap them in a question only a number can end).
+    must not trap them in a question only a number can end). ``stated``: the explanation, whose
+    number with a unit of the argument's type ("at least 40 cm") is taken without asking, when it
+    is in range and the constraint has one lifted argument (a ``stated`` note says so).
     """
     out = Constraint(found.function, found.args)
+    lifted = [p for p, name in enumerate(found.args) if vocab.value(name).lifted]
     for position, name in enumerate(found.args):
         value = vocab.value(name)
         if not value.lifted:
             continue
         ptype = vocab.type(value.type)
+        if stated is not None and len(lifted) == 1 and ptype.unit:
+            number = stated_quantity(stated, ptype.unit)
+            if number is not None and (ptype.minimum is None or number >= ptype.minimum) and (
+                    ptype.maximum is None or number <= ptype.maximum):
+                out = out.grounded(position, number)
+                yield Note("stated", {"constraint": out, "position": position, "value": number})
+                continue
         problem, parsed = ("infeasible", reask[position]) if position in reask else (None, None)
         said = None
         while True:

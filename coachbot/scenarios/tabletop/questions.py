@@ -15,6 +15,7 @@ from ``dialogues/tabletop.toml``; every answer with numbers logs a ``question`` 
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from coachbot.dialogue.intents import QUESTION_INTENTS, Intent
@@ -49,7 +50,7 @@ def handles(s: Speaker, intent: Intent) -> bool:
         return False
     if intent.name in ("when_do_you", "what_do_you_do_when", *follow_ups.FOLLOW_UP_INTENTS):
         return True
-    if s.repair.processor.process(intent.text).informative:
+    if s.repair.processor.process(_resolve_pronoun(s, intent.text)).informative:
         return True
     return intent.name != "why_didnt_you" and len(intent.text.split()) > 2
 
@@ -62,7 +63,8 @@ def answer(s: Speaker, intent: Intent) -> None:
     if intent.name in ("when_do_you", "what_do_you_do_when"):
         _procedure(s, intent.name)
         return
-    if not s.repair.processor.process(intent.text).informative:
+    text = _resolve_pronoun(s, intent.text)
+    if not s.repair.processor.process(text).informative:
         _record(s, intent.name, {"leaf": None, "things": [], "functions": []}, expressible=False)
         d = s.domain
         names = joined(sorted({thing(d, v.name) for v in d.vocabulary.values if not v.lifted}))
@@ -71,17 +73,34 @@ def answer(s: Speaker, intent: Intent) -> None:
         s.say("tt_alt_unknown", intent=intent.name, things=names, can=can)
         _remind(s)
         return
-    found = find_constraint(s, intent.text)
+    found = find_constraint(s, text)
     if found["leaf"] is None:
         _not_expressible(s, intent.name, found)
     elif intent.name == "what_if":
-        _what_if(s, intent.text, found)
+        _what_if(s, text, found)
     else:
         _why_not(s, intent.name, found)
     _remind(s)
 
 
 # ---------------------------------------------------------------------- which constraint is meant
+_PRONOUN = re.compile(r"\b(it|its|it's)\b", re.IGNORECASE)
+
+
+def _resolve_pronoun(s: Speaker, text: str) -> str:
+    """"Keep *it* away from the laptop": in a question about the robot's motion, "it" is what the
+    robot holds, when the question names nothing the robot holds. (The domain files no longer list
+    "it" as a word of the cup: in an explanation it names the robot, the run or the bowl as often.)"""
+    held = s.domain.vocabulary.value(s.domain.world.held)
+    words = held.entry.exact
+    if not words or not _PRONOUN.search(text):
+        return text
+    ev = s.repair.processor.process(text)
+    if ev.value(f"value:{held.name}") > 0:
+        return text
+    return _PRONOUN.sub(words[0], text)
+
+
 def find_constraint(s: Speaker, text: str) -> dict[str, Any]:
     """The constraint leaf ``text`` names, by PARSEC's node score of ``text`` among the leaves of
     the functions its relation words name (all functions if it names none).
@@ -91,6 +110,7 @@ def find_constraint(s: Speaker, text: str) -> dict[str, Any]:
     object left out when only a pronoun named it), ``functions`` (function names matched).
     """
     d = s.domain
+    text = _resolve_pronoun(s, text)
     ev = s.repair.processor.process(text)
     scores = score_tree(s.repair.tree, ev, d.epsilon)
     functions = [f.name for f in d.vocabulary.functions if ev.function_value(f.name) > 0]
@@ -221,7 +241,8 @@ def _procedure(s: Speaker, name: str) -> None:
     added = len(s.result.constraints) if s.result is not None else len(s.run.constraints) if s.run else 0
     _record(s, name, {"leaf": None, "things": [], "functions": []}, questions=asked, constraints=added,
             round=s.run.round if s.run else 0, condition=s.condition)
-    s.say("tt_procedure_tree" if s.condition == "tree" else "tt_procedure", intent=name, questions=asked,
+    key = {"tree": "tt_procedure_tree", "bayes": "tt_procedure_bayes"}.get(s.condition, "tt_procedure")
+    s.say(key, intent=name, questions=asked,
            constraints=added)
 
 

@@ -7,7 +7,9 @@ for a lifted constraint, the value question; then the repaired run plays. A ``ti
 question is open lets the simulated person at the table (the task's oracle) answer instead, so
 ``tick`` alone plays the whole repair (the headless demo, and ``n`` in the TUI).
 
-Conditions are the three methods of thesis 4.4.1: ``tree-nlp`` (PARSEC), ``tree`` and ``nlp``.
+Conditions: ``bayes`` (the default: ours, the most informative question under a prior from the
+words, :mod:`coachbot.parsec.bayes`) and the three methods of thesis 4.4.1, ``tree-nlp`` (PARSEC),
+``tree`` and ``nlp``.
 The tree's child order is shuffled once from the seed (ties between equal scores), and the
 template variants come from a second generator: same seed and turns, same events.
 """
@@ -75,7 +77,7 @@ class TabletopSession(TabletopTalk, Conversation):
     scenario = "tabletop"
     capability = "parsec"
 
-    def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "tree-nlp",
+    def __init__(self, domain: TabletopDomain, *, seed: int, condition: str = "bayes",
                  templates: Templates | None = None):
         super().__init__(domain, seed=seed, condition=condition,
                          templates=templates or load_templates("common", "tabletop"))
@@ -194,11 +196,12 @@ class TabletopSession(TabletopTalk, Conversation):
             "matches": {k: {"value": round(m.value, 4), "word": m.word, "how": m.how}
                         for k, m in ev.values.items() if m.value > 0},
             "top": [[n, round(s, 4)] for n, s in item.top],
-            "could_change_plan": None if item.useful is None else sorted(item.useful)})
+            "could_change_plan": None if item.useful is None else sorted(item.useful),
+            **({} if item.entropy is None else {"entropy_bits": round(item.entropy, 4)})})
         if not item.uses_explanation:
             self.say("tree_order")
         elif item.guessing:
-            self.say("guessing")
+            self.say("guessing_bayes" if self.condition == "bayes" else "guessing")
 
     def _note(self, note: Note) -> None:
         c = note.data.get("constraint")
@@ -214,6 +217,9 @@ class TabletopSession(TabletopTalk, Conversation):
             self.say("infeasible")
         elif note.kind == "withdrawn":
             self.say("withdrawn", action=action(self.templates, self.domain, c))
+        elif note.kind == "stated":
+            unit = self.domain.vocabulary.units().get(c.args[note.data["position"]], "")
+            self.say("value_stated", value=_num(note.data["value"]), unit=unit)
         elif note.kind == "exhausted":
             self.say("exhausted")
         elif note.kind == "gave_up":
@@ -230,7 +236,8 @@ class TabletopSession(TabletopTalk, Conversation):
         if isinstance(item, Confirm):
             self._emit("parsec_question", {"kind": "confirm", "number": self.asked, "node": item.node.id,
                                            "score": None if item.score is None else round(item.score, 4),
-                                           "again": item.again})
+                                           "again": item.again,
+                                           **({} if item.probability is None else {"probability": item.probability})})
             key, fields = question(self.templates, self.domain, item.node, item.again)
             self.say(key, **fields)
             return

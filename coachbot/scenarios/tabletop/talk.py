@@ -131,7 +131,8 @@ class TabletopTalk:
         elif self.condition == "tree":
             self.say("why_tree", intent="why")
         elif self.ranking is None or self.ranking.guessing:
-            self.say("why_guessing", intent="why")
+            self.say("why_guessing_bayes" if self.condition == "bayes" else "why_guessing", intent="why")
+            self._why_probability(item)
         else:
             node_id = item.node.id if isinstance(item, Confirm) else item.constraint.signature
             node = self.repair.tree.nodes[node_id]
@@ -140,6 +141,7 @@ class TabletopTalk:
             score = self.ranking.scores.get(node_id, 0.0)
             if not hits:
                 self.say("why_low_score", intent="why", score=f"{score:.2f}")
+                self._why_probability(item)
                 return
             # a leaf's function word ("level" for upright) counts too (PARSEC's function entries)
             fn = node.constraint.function if node.constraint is not None else None
@@ -149,6 +151,12 @@ class TabletopTalk:
             words = joined([f"“{m.word}”" for _, m in hits])
             things = joined([self._entry_phrase(k) for k, _ in hits])
             self.say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
+            self._why_probability(item)
+
+    def _why_probability(self, item: Any) -> None:
+        """The bayes method's reason: how likely a yes is (its questions split what is left)."""
+        if isinstance(item, Confirm) and item.probability is not None:
+            self.say("why_bayes", intent="why", percent=f"{100 * item.probability:.0f}")
 
     def where(self) -> None:
         """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""
