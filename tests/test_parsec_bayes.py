@@ -183,6 +183,32 @@ def _check_needing(*targets):
     return lambda cs: NS(planned=True, success=need <= {c.signature for c in cs})
 
 
+def test_bayes_rules_out_what_cannot_change_the_plan_in_both_tie_modes_and_the_thesis_methods_do_not(toy):
+    """The planner's test (``useless``): bayes gives no prior mass to a constraint that cannot change
+    the failing plan, in both tie modes; Tree-NLP uses it only to break ties, so with the thesis's
+    shuffled ties it asks exactly what it asks without the test."""
+    v, tree = toy
+    proc = FeedbackProcessor(v, LanguageSettings())
+    target = Constraint("above", ("cup", "bowl"))
+    type_of = {x.name: x.type for x in v.values}
+    oracle = Oracle(target, type_of, "the cup")  # words that point at every constraint on the cup
+
+    def only_the_target_matters(constraints, candidates):
+        return frozenset(c.signature for c in candidates if c.signature != target.signature)
+
+    def run(method, useless, plan_ties):
+        loop = parsec(tree, v, _check_needing(target), proc, method=method, useless=useless, plan_ties=plan_ties)
+        return drive(loop, oracle.answer)
+
+    for plan_ties in (True, False):
+        ruled = run("bayes", only_the_target_matters, plan_ties)
+        assert ruled.repaired and ruled.questions == 1 and ruled.entropy == 0  # nothing else is possible
+        free = run("bayes", None, plan_ties)
+        assert free.repaired and free.questions > 1
+    plain = run("tree-nlp", None, True)
+    assert run("tree-nlp", only_the_target_matters, False).questions == plain.questions
+
+
 def test_several_missing_constraints_take_one_round_each_and_keep_the_noes(toy):
     v, tree = toy
     type_of = {x.name: x.type for x in v.values}

@@ -49,6 +49,7 @@ class Setup:
     epsilon: float = 0.01
     max_rounds: int = 4
     useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None
+    plan_ties: bool = True
 
 
 def run_trials(setup: Setup, oracle: Oracle, method: str, trials: int, rng: np.random.Generator) -> list[ParsecResult]:
@@ -56,7 +57,7 @@ def run_trials(setup: Setup, oracle: Oracle, method: str, trials: int, rng: np.r
     out = []
     for _ in range(trials):
         loop = parsec(setup.tree.shuffled(rng), setup.vocab, setup.check, setup.processor, method=method,
-                      epsilon=setup.epsilon, max_rounds=setup.max_rounds, useless=setup.useless)
+                      epsilon=setup.epsilon, max_rounds=setup.max_rounds, useless=setup.useless, plan_ties=setup.plan_ties)
         out.append(drive(loop, oracle.answer))
     return out
 

@@ -50,7 +50,7 @@ from typing import Any, Protocol, cast
 
 from coachbot.parsec.bayes import BayesSearch
 from coachbot.parsec.language import Evidence, FeedbackProcessor
-from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, softmax_prior, tree_prior
+from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, rule_out, softmax_prior, tree_prior
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
 from coachbot.parsec.tree import ParsecTree
@@ -150,6 +150,7 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
            processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
            known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
            useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None,
+           plan_ties: bool = True,
            temperature: float = TEMPERATURE, base_weight: float = BASE_WEIGHT) -> Generator[Any, Any, ParsecResult]:
     """Algorithm 4. See the module docstring for what is yielded and sent.
 
@@ -164,8 +165,11 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         max_rounds: Rounds (explanations) before giving up.
         value_tries: How often a lifted value that makes planning impossible is asked again.
         useless: Given the constraints so far and candidate constraints, the signatures of those
-            that cannot change the plan. The ranking methods then break ties in favour of the
-            others (see :mod:`coachbot.parsec.search`); None keeps the thesis's shuffled ties.
+            that cannot change the plan. With ``plan_ties`` the ranking methods break ties in favour
+            of the others (see :mod:`coachbot.parsec.search`); without, the thesis's shuffled ties
+            decide. ``bayes`` also rules them out of its prior in both tie modes: a constraint the
+            failing plan already keeps, or that no plan can keep, cannot be the one that repairs it.
+        plan_ties: Whether ``useless`` breaks ties (False: the thesis's shuffle).
         temperature: The ``bayes`` prior's softmax temperature (:mod:`coachbot.parsec.prior`).
     """
     if method not in METHODS:
@@ -191,15 +195,17 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
         scores = score_tree(tree, evidence, epsilon)
         guessing = not evidence.informative
         top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
-        useful = None  # only a ranking breaks ties: not the tree method, not a guess (tree order)
+        possible = None  # what could change the plan: only a ranking uses it, not the tree method nor a guess
         if useless is not None and method != "tree" and not guessing:
-            useful = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
+            possible = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
+        useful = possible if plan_ties else None  # ties
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
         walk: Generator[Confirm, str, Constraint | None]
         entropy = None
         if method == "bayes":
             leaf_scores = {c.signature: 0.0 if guessing else scores[c.signature] for c in leaves}
-            prior = softmax_prior(leaf_scores, temperature, skip, tree_prior(tree), 1.0 if guessing else base_weight)
+            prior = rule_out(softmax_prior(leaf_scores, temperature, skip, tree_prior(tree),
+                                           1.0 if guessing else base_weight), possible)
             entropy = entropy_bits(prior)
             first_entropy.append(entropy)
             walk = BayesSearch(tree, prior, scores, useful, rejected).run()

@@ -67,6 +67,26 @@ def softmax_prior(scores: Mapping[str, float], temperature: float = TEMPERATURE,
     return {k: v / total for k, v in w.items()}
 
 
+def rule_out(prior: Mapping[str, float], possible: Iterable[str] | None) -> dict[str, float]:
+    """``prior`` with no mass outside ``possible`` (renormalised); unchanged when ``possible`` is
+    None or would leave nothing.
+
+    ``possible`` are the constraints that could change the failing plan (the planner's test): one
+    the plan already keeps, or that no plan can keep, cannot be the constraint that repairs it.
+
+    Example:
+        >>> rule_out({"a": 0.5, "b": 0.25, "c": 0.25}, {"b", "c"})
+        {'a': 0.0, 'b': 0.5, 'c': 0.5}
+    """
+    if possible is None:
+        return dict(prior)
+    keep = set(possible)
+    total = sum(v for k, v in prior.items() if k in keep)
+    if total <= 0:
+        return dict(prior)
+    return {k: (v / total if k in keep else 0.0) for k, v in prior.items()}
+
+
 def tree_prior(tree: ParsecTree) -> dict[str, float]:
     """Algorithm 6's own prior: where a walk from the root ends that takes each child with equal chance.
 

@@ -36,10 +36,11 @@ class TabletopRepair:
     wordnet_message: str
 
     def setup(self, plan_ties: bool = True) -> Setup:
-        """The evaluation's pieces; ``plan_ties=False`` leaves ties to the shuffle, as the thesis does."""
+        """The evaluation's pieces; ``plan_ties=False`` leaves ties to the shuffle, as the thesis does
+        (the planner's test is still there for ``bayes``, which rules out what cannot change the plan)."""
         d = self.domain
         return Setup(self.tree, d.vocabulary, self.task.check, self.processor, d.epsilon, d.max_rounds,
-                     self.task.useless if plan_ties else None)
+                     self.task.useless, plan_ties)
 
     def oracle(self, explanation: str | None = None) -> Oracle:
         """The simulated person for this task. When the vocabulary cannot express the target, they
