@@ -347,11 +347,17 @@ def test_same_seed_same_events_byte_for_byte(target):
 
 @pytest.mark.parametrize("target", TARGETS)
 def test_why_is_answered_from_the_recorded_numbers(target):
-    session, events = play(target, says=("why?",))
-    why = next(e for e in events if e.kind == "coach_utterance" and e.data.get("intent") == "why")
+    # Plain by default (issue 16): "why?" gives the reason without figures; "how do you know?"
+    # gives the figures of the logged decision.
+    session, events = play(target, says=("why?", "how do you know?"))
+    said = [e.data for e in events if e.kind == "coach_utterance"]
+    why = next(d for d in said if d.get("intent") == "why")
+    details = next(d for d in said if d.get("intent") == "details")
     n = spoken(events)[0].data["numbers"]
-    assert f"{n['after_return']:g}" in why.data["text"] and f"{n['best_return']:g}" in why.data["text"]
-    assert f"{n['threshold']:g}" in why.data["text"]
+    assert "threshold" not in why["text"] and f"{n['threshold']:g}" not in why["text"]
+    assert details["template"].startswith("details.")
+    assert f"{n['after_return']:g}" in details["text"] and f"{n['best_return']:g}" in details["text"]
+    assert f"my threshold of {n['threshold']:g}" in details["text"]
 
 
 def test_shared_intents_and_nonsense():
@@ -381,7 +387,10 @@ def test_why_when_the_plan_is_fine_says_so():
     events = session.start()
     assert not spoken(events)
     why = [e for e in session.step(UserTurn.say("why?")) if e.kind == "coach_utterance"][0]
-    assert why.data["template"].startswith("why_quiet") and "94" in why.data["text"]
+    assert why.data["template"].startswith("why_quiet") and "threshold" not in why.data["text"]
+    assert "94" not in why.data["text"]
+    details = [e for e in session.step(UserTurn.say("details")) if e.kind == "coach_utterance"][0]
+    assert details.data["intent"] == "details" and "94" in details.data["text"]
 
 
 def test_silent_why_only_says_it_is_observing_and_the_log_keeps_the_withheld_update():
@@ -456,8 +465,10 @@ async def test_tui_plays_the_scenario_in_80x24(tmp_path, target):
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("n", "n")
         await pilot.press("slash", *"why?", "enter")
+        await pilot.press("slash", *"how do you know?", "enter")
         chat = " ".join(" ".join(s.text for s in app.chat.lines).split())
-        assert "my threshold of" in chat  # every why_* variant says the threshold it crossed
+        why, _, details = chat.rpartition("how do you know?")
+        assert "my threshold of" in details  # every why_*_details variant says the threshold it crossed
         world = app.world
         rows = world.render().split("\n")
         assert len(rows) <= world.size.height and all(r.cell_len <= world.size.width for r in rows)

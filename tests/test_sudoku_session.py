@@ -83,13 +83,17 @@ def test_control_conditions_never_reveal_what_the_coach_would_have_said(conditio
 def test_a_repeated_mistake_is_explained_with_the_rule_it_breaks():
     # The red goes back after the warning, and is staged again: still the row rule, with the
     # posterior of the decision that warned (not the rule Algorithm 1 would add to h*).
-    s, events = play(["stage red", "return", "stage RED", "why?", "why didn't you warn me?"], seed=3)
+    # Plain by default (issue 16): each answer names the rule; its follow-up "how do you know?"
+    # gives that decision's figures.
+    says = ["why?", "how do you know?", "why didn't you warn me?", "details"]
+    s, events = play(["stage red", "return", "stage RED", *says], seed=3)
     decisions = [e.data for e in events if e.kind == "decision"]
     assert [d["rule"]["factor"] for d in decisions] == ["row", "row"]
-    why, didnt = coach(events)[-2:]
+    why, why_details, didnt, didnt_details = coach(events)[-4:]
     p = f"{100 * decisions[-1]['rule']['p_missing']:.0f}%"
-    for line in (why, didnt):
-        assert "the row rule" in line["text"] and p in line["text"] and "finishing rule" not in line["text"]
+    for line, details in ((why, why_details), (didnt, didnt_details)):
+        assert "the row rule" in line["text"] and "finishing rule" not in line["text"] and "%" not in line["text"]
+        assert details["intent"] == "details" and "the row rule" in details["text"] and p in details["text"]
 
 
 def test_watching_the_reasons_speak_of_the_players_rows():
