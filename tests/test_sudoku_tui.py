@@ -78,13 +78,16 @@ def test_at_80_columns_labels_wrap_or_end_in_an_ellipsis_instead_of_being_cut():
     flat = " ".join(plain.split())
     assert "1-6 stage ROYGBP · p place · r return" in flat and "(the coach warned)" in flat
     full = {compact_label(h) for h in s.view().belief["hypotheses"]}
-    shown = [re.sub(r"\s+\d\.\d\d$", "", r.split("█")[0].rstrip())
-             for r in plain.split("\n") if r.startswith(("lacks", "knows"))]
+    rows = plain.split("\n")
+    title = next(i for i, r in enumerate(rows) if r.startswith("My guesses"))
+    hyp_rows = [r for r in rows[title + 1:] if not r.startswith("known:")]  # the labelled bars
+    shown = [re.sub(r"\s+\d\.\d\d$", "", r.split("█")[0].rstrip()) for r in hyp_rows]
     assert shown and all(x in full or (x.endswith("…") and any(f.startswith(x[:-1]) for f in full)) for x in shown)
     g = open_scenario("two-rewards", seed=0)
     g.start()
     grid = render_grid(g.view(), max_width=37, max_height=19).plain.split("\n")
-    assert grid[2].count(".") == 7  # empty floor is drawn, so the grid's edge shows
+    top = next(i for i, r in enumerate(grid) if "+10" in r and "+100" in r)  # below the (wrapped) title
+    assert grid[top + 1].count(".") == 7  # empty floor is drawn, so the grid's edge shows
 
 
 async def test_two_rewards_play_mode_prompts_once_per_wait(tmp_path):
