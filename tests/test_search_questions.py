@@ -296,3 +296,37 @@ def test_a_question_in_between_keeps_the_yes_no_question_open():
     s.step(UserTurn.say("where are you?"))
     s.step(UserTurn.say("yes"))
     assert s.world.human != here and s.played == 1
+
+
+# ---------------------------------------------------------------------- words agree with the numbers shown
+def test_risks_that_read_the_same_get_more_decimals_before_one_is_called_riskier():
+    from coachbot.scenarios.search_games.questions import risk_shown
+
+    assert risk_shown(0.0062, 0.0051) == ("0.6", "0.5")  # both "1%" in whole percents
+    assert risk_shown(0.3, 0.1) == ("30", "10")
+    assert risk_shown(0.01, 0.01) == ("1", "1")
+
+
+def test_why_not_west_never_calls_a_route_riskier_when_both_risks_read_the_same():
+    # Issue 16, point 7: seed 0 after 9 moves, "why not go west?" said "riskier" with 1% beside both.
+    import re
+
+    s = open_scenario("minesweeper", seed=0)
+    s.start()
+    checked = 0
+    for _ in range(14):
+        if s.finished:
+            break
+        for q in ("why not go west?", "why not go east?", "why not go north?", "why not go south?"):
+            question, said = _ask(s, q)
+            text = said[0].data["text"]
+            risks = re.findall(r"with a (\S+)% risk", text)
+            if len(risks) == 2 and question is not None:
+                n = question["numbers"]
+                alt_risk, rec_risk = n["alternative"]["p_hazard"], n["recommendation"]["p_hazard"]
+                if "riskier" in text or "safer" in text:
+                    checked += 1
+                    assert risks[0] != risks[1], text  # the words and the numbers agree
+                    assert ("riskier" in text) == (alt_risk > rec_risk) or "safer" in text
+        s.step(UserTurn.tick())
+    assert checked  # the contrast was drawn at least once

@@ -109,7 +109,7 @@ def _contrast(s: Speaker, name: str, intent: Intent, target, hot: alt.Plan) -> N
             points={"alternative": round(plan.expected_points(d.found_points, d.lost_points), 4),
                     "hottest": round(hot.expected_points(d.found_points, d.lost_points), 4)},
             contrast=key)
-    fields = {"label": label, "alt": sq.plan_words(s, plan), "hot": sq.plan_words(s, hot), "target": s.target_word,
+    fields = {"label": label, "alt": sq.plan_words(s, plan, hot), "hot": sq.plan_words(s, hot, plan), "target": s.target_word,
               "square": _square(s, hot.goal)}
     if name == "what_if":
         what_if = {"map_hottest": "map_what_if_hottest", "map_likeliest": "map_what_if_likeliest"}
@@ -135,7 +135,7 @@ def _map_key(plan: alt.Plan, hot: alt.Plan, found_points: float, lost_points: fl
             return "map_detour", None
         if plan.actions < hot.actions:
             return "map_shortcut", None
-        return ("map_riskier" if alt.above(plan.p_hazard, hot.p_hazard) else "map_hottest"), None
+        return ("map_riskier" if sq.riskier(plan, hot) else "map_hottest"), None
     if not alt.above(hot.p_goal, plan.p_goal):
         return "map_as_hot", None
     if alt.above(plan.expected_points(found_points, lost_points), hot.expected_points(found_points, lost_points)):

@@ -132,7 +132,7 @@ def _contrast(s: Speaker, name: str, intent: Intent, target) -> None:
             points={"alternative": round(plan.expected_points(d.found_points, d.lost_points), 4),
                     "recommendation": round(mine.expected_points(d.found_points, d.lost_points), 4)},
             value_gap_targets=round(gap, 4), same=same)
-    fields = dict(label=label, alt=plan_words(s, plan), rec=plan_words(s, mine), target=s.target_word)
+    fields = dict(label=label, alt=plan_words(s, plan, mine), rec=plan_words(s, mine, plan), target=s.target_word)
     if name == "what_if":
         s.say("what_if_mine" if same else "what_if", intent=name, **fields)
         return
@@ -205,10 +205,33 @@ def _why_not_key(plan: alt.Plan, mine: alt.Plan, gap: float, same: bool) -> tupl
     return ("why_not_weaker", how) if how else ("why_not_worse", None)
 
 
+def risk_shown(a: float, b: float) -> tuple[str, str]:
+    """Risks ``a`` and ``b`` as said side by side: whole percents, or as many decimals (up to two)
+    as it takes for two different risks not to read the same ("1.2" and "0.9", not "1" and "1").
+
+    Example:
+        >>> risk_shown(0.3, 0.1), risk_shown(0.012, 0.009), risk_shown(0.0031, 0.0042), risk_shown(0.01, 0.01)
+        (('30', '10'), ('1.2', '0.9'), ('0.3', '0.4'), ('1', '1'))
+    """
+    x, y = pct(a), pct(b)
+    for places in (1, 2):
+        if x != y or alt.same_chance(a, b):
+            break
+        x, y = f"{100 * a:.{places}f}", f"{100 * b:.{places}f}"
+    return x, y
+
+
+def riskier(plan: alt.Plan, other: alt.Plan) -> bool:
+    """``plan`` runs more risk on the way than ``other``, and the risks as said (:func:`risk_shown`)
+    show it: the words never call a way riskier while the numbers beside them read the same."""
+    x, y = risk_shown(plan.p_hazard, other.p_hazard)
+    return alt.above(plan.p_hazard, other.p_hazard) and x != y
+
+
 def how_better(plan: alt.Plan, other: alt.Plan) -> str | None:
     """The "how" phrase of what ``plan`` has over ``other`` (quicker, safer, both), or None."""
     quicker = plan.actions < other.actions
-    safer = alt.above(other.p_hazard, plan.p_hazard)
+    safer = riskier(other, plan)
     if quicker or safer:
         return "how_both" if quicker and safer else ("how_quicker" if quicker else "how_safer")
     return None
@@ -218,14 +241,15 @@ def costs_key(plan: alt.Plan, mine: alt.Plan) -> str:
     """What the alternative costs more of: moves, risk or both; with neither, what Eq. 5.3 charges
     it for is leaving a likely square behind (and later finds are discounted)."""
     longer = plan.actions > mine.actions
-    riskier = alt.above(plan.p_hazard, mine.p_hazard)
-    if longer or riskier:
-        return "costs_both" if longer and riskier else ("costs_riskier" if riskier else "costs_longer")
+    more_risk = riskier(plan, mine)
+    if longer or more_risk:
+        return "costs_both" if longer and more_risk else ("costs_riskier" if more_risk else "costs_longer")
     return "costs_leaves"
 
 
-def plan_words(s: Speaker, plan: alt.Plan) -> str:
-    """A plan in words: moves, the goal square and its chance, and in Minesweeper the risk on the way."""
+def plan_words(s: Speaker, plan: alt.Plan, against: alt.Plan | None = None) -> str:
+    """A plan in words: moves, the goal square and its chance, and in Minesweeper the risk on the way
+    (said as precisely as it takes to differ from the risk of the plan it is ``against``)."""
     w = s.world
     moves = _fixed(s, "moves_one") if plan.moves == 1 else _fixed(s, "moves_many", n=plan.moves)
     if plan.goal is None:
@@ -237,7 +261,8 @@ def plan_words(s: Speaker, plan: alt.Plan) -> str:
                       **s.spoken(plan.goal))
     if w.detonate_on_leave:
         points = f"{plan.expected_points(s.domain.found_points, s.domain.lost_points):+.1f}"
-        text += (_fixed(s, "plan_risk", risk=pct(plan.p_hazard), points=points) if plan.p_hazard > 0
+        risk = pct(plan.p_hazard) if against is None else risk_shown(plan.p_hazard, against.p_hazard)[0]
+        text += (_fixed(s, "plan_risk", risk=risk, points=points) if plan.p_hazard > 0
                  else _fixed(s, "plan_no_risk", points=points))
     return text
 
