@@ -283,4 +283,7 @@ def test_an_arrow_why_gives_the_chance_as_the_coachs_own_reason():
     assert all("%" not in x or "not shown" in x or "don't see" in x for x in texts), texts
     s = open_scenario("minesweeper:field_c", seed=2, condition="combined")
     s.start()
+    assert "%" in _ask(s, "why?")[1][0].data["text"]  # at the start: every square at the same chance
+    while s.rec.goal is None or s.no_better_than_average(s.rec):  # until a square stands out
+        s.step(UserTurn.tick())
     assert "the chance of a mine there is" in _ask(s, "why?")[1][0].data["text"]

@@ -100,9 +100,12 @@ def test_why_is_answered_in_plain_words_and_details_from_the_recorded_numbers():
     n = d.data["numbers"]
     answer = " ".join(lines(s.step(UserTurn.say("why?"))))
     assert "V(J)" not in answer and "C(J)" not in answer  # plain by default
-    assert n["kind"].replace("_", " ") in answer
+    # The kind of explanation in plain words (what it did); its type's name only in the details.
+    assert s.templates.fixed(f"kind_{n['kind']}", targets="treasures", target="treasure") in answer
+    assert n["kind"].replace("_", " ") not in answer
     details = " ".join(lines(s.step(UserTurn.say("details"))))
     assert f"V(J) = {n['V']:.2f}" in details and f"C(J) = {n['C']:.2f}" in details
+    assert n["kind"].replace("_", " ") in details
     for _ in range(30):  # a turn the coach stayed silent: the follow-up gives the numbers that kept it so
         d = next((e for e in s.step(UserTurn.tick()) if e.kind == "decision"), None)
         if d is not None and not d.data["speak"]:
@@ -127,7 +130,10 @@ def test_no_justification_condition_records_voi_but_never_justifies():
     decisions = [e for e in events if e.kind == "decision"]
     assert all(d.data["reason"] == "condition_none" for d in decisions)
     assert any(d.data["numbers"]["voi"] for d in decisions)
-    assert "never justify" in " ".join(lines(s.step(UserTurn.say("why?"))))
+    why = " ".join(lines(s.step(UserTurn.say("why?"))))
+    assert "never explain" in why and "V(J)" not in why  # plain by default (issue 16)
+    details = " ".join(lines(s.step(UserTurn.say("how do you know?"))))
+    assert f"V(J) = {decisions[-1].data['numbers']['V']:.2f}" in details
 
 
 def test_timing_strategies_in_a_session():
@@ -306,4 +312,34 @@ def test_a_policy_justification_says_numbers_that_differ_and_agree_with_the_deci
     line = next(e.data["text"] for e in events if e.kind == "coach_utterance" and "4.0 mines" in e.data["text"])
     assert "against 4.0" not in line and f"{decision['numbers']['D']:.2f}" in line
     why = " ".join(e.data["text"] for e in s.step(UserTurn.say("why?")) if e.kind == "coach_utterance")
-    assert f"D was {decision['numbers']['D']:.2f}" in why
+    # Plain by default (issue 16): what the explanation did, not its type's name or D; "details" has those.
+    assert "comparing how many mines each path finds overall" in why
+    assert "global policy" not in why and "D was" not in why
+    details = " ".join(e.data["text"] for e in s.step(UserTurn.say("details")) if e.kind == "coach_utterance")
+    assert f"D was {decision['numbers']['D']:.2f}" in details and "global policy" in details
+
+
+@pytest.mark.parametrize("scenario", ["minesweeper", "treasure"])
+def test_the_opening_suggests_no_act_on_a_square_at_only_the_average_chance(scenario):
+    # Issue 16, point 7: both games opened with "defuse/dig right here" on a square at the average chance.
+    s = open_scenario(scenario, seed=0)
+    events = s.start()
+    rec = next(e.data for e in events if e.kind == "recommendation")
+    open_p = s.world.pmf[s.world.pmf > 0]
+    assert rec["goal_prob"] == pytest.approx(open_p.mean(), abs=1e-4)  # every square alike at the start
+    said = [e.data for e in events if e.kind == "coach_utterance"]
+    guide = said[-1]
+    assert guide["template"].startswith("guide_average") and "right here" not in guide["text"]
+    assert f"{100 * open_p.mean():.0f}%" in guide["text"] and "stands out" in guide["text"]
+    why = lines(s.step(UserTurn.say("why?")))[0]
+    assert "no square" in why.lower() and "I suggest you" not in why
+    # Once the scans single a square out, the suggestion names it again.
+    for _ in range(20):
+        events = s.step(UserTurn.tick())
+        rec = next((e.data for e in events if e.kind == "recommendation"), None)
+        if rec is not None and rec["goal_prob"] > 1.5 * s.world.pmf[s.world.pmf > 0].mean():
+            guide = [e.data for e in events if e.kind == "coach_utterance"][-1]
+            assert not guide["template"].startswith("guide_average")
+            break
+    else:
+        pytest.fail("no square ever stood out")

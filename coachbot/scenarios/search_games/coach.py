@@ -146,7 +146,11 @@ class VOICoach:
 
     def why(self) -> None:
         rec = self.rec
-        if rec is not None and rec.goal is not None and not self.finished:
+        if rec is not None and rec.goal is not None and not self.finished and self.no_better_than_average(rec):
+            key = "why_recommend_average_arrow" if self.guidance() == "arrow" else "why_recommend_average"
+            self.say(key, intent="why", goal=self.goal, p=_pct(rec.goal_prob),
+                      targets=self.targets_word)
+        elif rec is not None and rec.goal is not None and not self.finished:
             # Arrow guidance shows no chances: the one given here is said as the coach's own reason.
             self.say("why_recommend_arrow" if self.guidance() == "arrow" else "why_recommend", intent="why", goal=self.goal,
                       **self.spoken(rec.goal), p=_pct(rec.goal_prob), target=self.target_word)
@@ -167,16 +171,18 @@ class VOICoach:
             self.say("why_condition_none", intent=intent, **nums)
         elif a.justify and self.justification_turn >= 0 and self.justification is not None:
             kind = self.justification.kind.replace("_", " ")
+            # The plain line says what the explanation did; the type's name is for "details".
+            how = self.fixed(f"kind_{self.justification.kind}", targets=self.targets_word, target=self.target_word)
             if didnt:
-                self.say("why_didnt_already", intent=intent, kind=kind, **nums)
+                self.say("why_didnt_already", intent=intent, kind=kind, how=how, **nums)
             elif self.kind_reason == "condition":
-                self.say("why_justified_fixed", intent=intent, kind=kind, **nums)
+                self.say("why_justified_fixed", intent=intent, kind=kind, how=how, **nums)
             elif a.strategy != "voi":
                 self.say("why_strategy", intent=intent, schedule=schedule[a.strategy], **nums)
             else:
                 ratio = self.competence_ratio
                 level = "high" if self.justification.kind in POLICY_TYPES else "low"
-                self.say("why_justified", intent=intent, kind=kind, level=level,
+                self.say("why_justified", intent=intent, kind=kind, how=how, level=level,
                           competence="unbounded" if not math.isfinite(ratio) else f"{ratio:.1f}", **nums)
         elif a.strategy == "voi":
             # T = 0: the new path is the one the human already expected; there was no change to explain.

@@ -45,6 +45,8 @@ class MinesweeperSession(SearchGameSession):
             self._guide_map()
         elif rec.goal is None:
             self.say("guide_none")
+        elif self.no_better_than_average(rec):
+            self._guide_average(rec, moves)
         elif self.condition == "arrow":
             self.say("guide_arrow", moves=moves, goal=self.goal) if moves else self.say("guide_arrow_here", goal=self.goal)
         elif moves:

@@ -264,6 +264,25 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
     def _guide(self, rec: Recommendation) -> None:
         """Line 9: give the recommendation in this session's guidance style (subclasses)."""
 
+    def no_better_than_average(self, rec: Recommendation) -> bool:
+        """The recommended goal square is no likelier than the open squares on average (at the
+        start every square is): acting there is not suggested; the line says nothing stands out yet
+        (issue 16). The recommendation itself, logged and drawn, is unchanged."""
+        if rec.goal is None:
+            return False
+        pmf = self.world.pmf
+        open_p = pmf[pmf > 0]
+        return bool(open_p.size) and not alt.above(rec.goal_prob, float(open_p.mean()))
+
+    def _guide_average(self, rec: Recommendation, moves: str) -> None:
+        """The line for a suggestion at only the average chance: no square stands out; explore."""
+        p = _pct(rec.goal_prob)
+        arrow = "_arrow" if self.guidance() == "arrow" else ""  # arrow guidance shows no chances
+        if moves:
+            self.say("guide_average" + arrow, moves=moves, p=p, goal=self.goal, targets=self.targets_word)
+        else:
+            self.say("guide_average_here" + arrow, p=p, goal=self.goal, targets=self.targets_word)
+
     # ----------------------------------------------------------------- questions
 
     def _intro(self) -> None:

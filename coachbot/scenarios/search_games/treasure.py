@@ -30,6 +30,8 @@ class TreasureSession(SearchGameSession):
         moves = self._moves_phrase(rec)
         if rec.goal is None:
             self.say("guide_none")
+        elif self.no_better_than_average(rec):
+            self._guide_average(rec, moves)
         elif moves:
             self.say("guide_path", moves=moves, p=_pct(rec.goal_prob))
         else:
