@@ -502,3 +502,26 @@ def test_once_over_the_silent_condition_does_not_offer_why():
     said = [e.data for e in session.step(UserTurn.tick()) if e.kind == "coach_utterance"]
     assert [d["template"].rsplit(".", 1)[0] for d in said] == ["session_over_observing"]
     assert "why" not in said[0]["text"]
+
+
+@pytest.mark.parametrize("name", ["", *SCENARIOS["navigation"].domain_files()])
+def test_the_navigation_legend_lists_only_colours_drawn_on_the_map(name):
+    # Issue 16, point 7: the legend listed colours that were not on the map.
+    from coachbot.tui.grid_task_view import colour_style, render_navigation
+
+    session = open_scenario(f"navigation:{name}" if name else "navigation", seed=0)
+    session.start()
+    d = session.domain
+    for width, height in ((37, 19), (80, 24), (20, 8)):
+        text = render_navigation(session.view(), session, max_width=width, max_height=height)
+        rows = list(text.split("\n"))
+        last = max((i for i, r in enumerate(rows) if "█" in r.plain), default=None)
+        if last is None:
+            continue
+        map_rows, legend = rows[:last + 1], " ".join(r.plain for r in rows[last + 1:])
+        if not legend.strip():  # no room for a legend at this size
+            continue
+        for c in d.colours:
+            style = set(colour_style(c.name).split())
+            on_map = any(style <= set(str(span.style).split()) for r in map_rows for span in r.spans)
+            assert (f" {c.name}" in f" {legend}") == on_map, (c.name, width, height, legend)

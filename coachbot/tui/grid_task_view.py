@@ -90,6 +90,22 @@ def wrap_legend(items: Sequence[tuple[str, str, str]], max_width: int) -> list[T
     return lines
 
 
+def drawn_items(legend: Sequence[tuple[str, str, str]], drawn: set[tuple[str, str]]) -> list[tuple[str, str, str]]:
+    """The legend items that stand for something drawn: a glyph drawn with (at least) the item's
+    style, or for a blank item (a colour) any cell whose style has the item's.
+
+    Example:
+        >>> drawn_items([("@", "bold", "agent"), (" ", "on red", "red"), (" ", "on blue", "blue")],
+        ...             {("@", "bold"), ("·", "bold cyan on red")})
+        [('@', 'bold', 'agent'), (' ', 'on red', 'red')]
+    """
+    def shown(glyph: str, style: str) -> bool:
+        want = set(style.split())
+        return any((glyph == " " or ch == glyph) and want <= set(st.split()) for ch, st in drawn)
+
+    return [item for item in legend if shown(item[0], item[1])]
+
+
 def _window(size: int, shown: int, centre: int) -> int:
     return max(0, min(centre - shown // 2, size - shown))
 
@@ -103,6 +119,7 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
     ``base(cell)`` gives a cell's glyph and style, or None for a wall. Overlays, strongest first: the
     agent, the cells the coach named (``x`` for bad, ``+`` for good, on a red or green background),
     the plan, the trail. When space is short the title goes first, then the labels, then the legend.
+    The legend lists only what is drawn in the part of the map shown (:func:`drawn_items`).
     """
     if max_width < 1 or max_height < 1:
         return Text("")
@@ -121,6 +138,7 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
     rows = max(1, min(height, (max_height - sum(extra) - len(legend_rows)) // cell_height))
     r0, c0 = _window(height, rows, position[0]), _window(width, cols, position[1])
     plan_set, trail_set = frozenset(plan), frozenset(trail)
+    drawn: set[tuple[str, str]] = {AGENT}  # the agent is always in view (hurt, it is drawn in red)
     lines: list[Text] = []
     if extra[0]:
         lines.append(Text(title[:max_width], style=TITLE_STYLE))
@@ -155,9 +173,12 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
                 ch, style = PLAN[0], f"{PLAN[1]} {style}".strip()
             elif cell in trail_set and ch == " ":
                 ch, style = TRAIL[0], f"{TRAIL[1]} {style}".strip()
+            drawn.add((ch, style))
             for text, part in zip(texts, cell_rows(ch, cell_width, cell_height)):
                 text.append(part, style)
         lines.extend(texts)
+    if legend_rows:  # the space was laid out for the whole legend; what is drawn takes no more
+        legend_rows = wrap_legend(drawn_items(legend, drawn), max_width)
     lines.extend(legend_rows)
     out = Text(no_wrap=True, overflow="crop", end="")
     for i, text in enumerate(lines):
