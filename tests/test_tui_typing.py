@@ -69,6 +69,68 @@ async def test_the_issue_repro_after_a_tabletop_repair_keeps_the_app_and_the_lin
     assert read_log(log).complete and replay_log(log).identical
 
 
+#: An explanation that gets each tabletop task repaired (from domains/tabletop/explanations.tsv).
+REPAIRS = {"tabletop:handoff": "keep the cup upright", "tabletop:cleaning": "keep the laptop dry",
+           "tabletop:pouring": "pour the water into the bowl, not onto the table"}
+
+
+@pytest.mark.parametrize("target", sorted(REPAIRS))
+async def test_a_line_right_after_each_tabletop_repair_reaches_the_chat(tmp_path, target):
+    # Issue 16, item 1, in every tabletop task: after the repair the next line is a line, not map keys.
+    log = tmp_path / "t.mcap"
+    app = CoachApp(open_scenario(target, seed=0), log)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        for _ in range(40):
+            if app.world.snapshot.phase != "watching":
+                break
+            await pilot.press("n")
+        assert app.world.snapshot.phase == "asking"
+        await send(pilot, REPAIRS[target])
+        session = app.runner.session
+        for _ in range(10):
+            if app.world.snapshot.phase != "asking":
+                break
+            await send(pilot, "yes" if session.oracle.answer(session.pending) else "no")
+        assert app.world.snapshot.phase != "asking"  # repaired (or given up on): the phase changed
+        await send(pilot, QUESTION)  # straight after the phase change, no pause
+        await pilot.pause()
+        assert app.is_running and isinstance(app.focused, ChatInput)
+        assert said(app)[-1] == QUESTION and QUESTION in chat_text(app)
+        app._pause()
+        await pilot.press("ctrl+q")
+    assert read_log(log).complete and replay_log(log).identical
+
+
+@pytest.mark.parametrize("scenario", sorted(SCENARIOS))
+async def test_a_line_right_after_an_answer_and_after_the_episode_ends_reaches_the_chat(tmp_path, scenario):
+    # Issue 16: pilot tests for the phase changes of every scenario (question answered, episode over).
+    from coachbot.session.turns import UserTurn
+
+    log = tmp_path / "t.mcap"
+    app = CoachApp(open_scenario(scenario, seed=0), log)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.press("slash")
+        await send(pilot, "why?")
+        await send(pilot, QUESTION)  # right after the answer
+        await pilot.pause()
+        assert app.is_running and isinstance(app.focused, ChatInput)
+        assert said(app)[-2:] == ["why?", QUESTION] and QUESTION in chat_text(app)
+        for _ in range(400):  # play the episode to its end
+            if app.finished:
+                break
+            app.play_turn(UserTurn.tick())
+            await app.turns_settled()
+        assert app.finished
+        await send(pilot, QUESTION)  # right after the end, wherever the focus is
+        await pilot.pause()
+        assert app.is_running
+        assert said(app)[-1] == QUESTION and chat_text(app).count(QUESTION) == 2
+        await pilot.press("ctrl+q")
+    assert read_log(log).complete and replay_log(log).identical
+
+
 @pytest.mark.parametrize("scenario", sorted(SCENARIOS))
 async def test_a_line_typed_on_the_map_goes_to_the_chat_in_every_scenario(tmp_path, scenario):
     app = CoachApp(open_scenario(scenario, seed=0), tmp_path / "t.mcap")
