@@ -109,9 +109,10 @@ def test_why_is_answered_in_plain_words_and_details_from_the_recorded_numbers():
     for _ in range(30):  # a turn the coach stayed silent: the follow-up gives the numbers that kept it so
         d = next((e for e in s.step(UserTurn.tick()) if e.kind == "decision"), None)
         if d is not None and not d.data["speak"]:
-            answer = " ".join(lines(s.step(UserTurn.say("why?"))))
+            said = [e.data for e in s.step(UserTurn.say("why?")) if e.kind == "coach_utterance"]
             details = " ".join(lines(s.step(UserTurn.say("how do you know?"))))
-            assert "said nothing more" in answer and f"{d.data['numbers']['V']:.2f}" in details
+            assert said[-1]["template"].startswith("why_not_justified") and "V(J)" not in said[-1]["text"]
+            assert f"{d.data['numbers']['V']:.2f}" in details
             break
 
 

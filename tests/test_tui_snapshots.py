@@ -34,3 +34,15 @@ def test_inspector_open(snap_compare, tmp_path):
 def test_evacuation_160x48(snap_compare, tmp_path):
     """A large screen: the map drawn zoomed (4x2 per cell), the chat wrapped to its wider pane."""
     assert snap_compare(evacuation_app(tmp_path), press=["n", "n"], terminal_size=(160, 48))
+
+
+#: Every scenario's main screen at 80x24 after two steps (evacuation is above). Tabletop opens on its
+#: default task; the search games on their default field; sudoku watches the simulated player.
+MAIN_SCREENS = ["cleaning", "fire-rescue", "minesweeper", "navigation", "sudoku", "tabletop", "treasure",
+                "two-rewards"]
+
+
+@pytest.mark.parametrize("scenario", MAIN_SCREENS)
+def test_main_screen_80x24(snap_compare, tmp_path, scenario):
+    app = CoachApp(open_scenario(scenario, seed=0), tmp_path / "snap.mcap", keymap={})
+    assert snap_compare(app, press=["n", "n"], terminal_size=SIZE)

@@ -44,8 +44,24 @@ def _style(colours: tuple[str, ...], c: int) -> str:
 
 def _wrapped(text: str, width: int, style: str = "") -> list[Text]:
     """``text`` wrapped to ``width`` columns (an 80-column terminal gives the view about 37): labels
-    and legends are read in full rather than cut mid-word."""
-    return [Text(part, style=style) for part in textwrap.wrap(text, max(1, width))] or [Text("")]
+    and legends are read in full rather than cut mid-word. A legend's items (two spaces apart)
+    stay whole on one line when they fit ("$ reward", not "$" and "reward" on two lines).
+
+    Example:
+        >>> [t.plain for t in _wrapped("@ agent  $ reward  ? imagined", 18)]
+        ['@ agent  $ reward', '? imagined']
+    """
+    width = max(1, width)
+    lines: list[str] = []
+    for item in text.split("  "):
+        item = item.strip()
+        if lines and len(lines[-1]) + 2 + len(item) <= width:
+            lines[-1] += "  " + item
+        elif len(item) <= width:
+            lines.append(item)
+        else:
+            lines.extend(textwrap.wrap(item, width))
+    return [Text(part, style=style) for part in lines if part] or [Text("")]
 
 
 def _fit(text: str, width: int) -> str:

@@ -266,13 +266,18 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
 
     def no_better_than_average(self, rec: Recommendation) -> bool:
         """The recommended goal square is no likelier than the open squares on average (at the
-        start every square is): acting there is not suggested; the line says nothing stands out yet
-        (issue 16). The recommendation itself, logged and drawn, is unchanged."""
+        start every square is), or its chance reads the same as the average's in whole percents:
+        acting there is not suggested; the line says nothing stands out yet (issue 16). The
+        recommendation itself, logged and drawn, is unchanged."""
         if rec.goal is None:
             return False
         pmf = self.world.pmf
         open_p = pmf[pmf > 0]
-        return bool(open_p.size) and not alt.above(rec.goal_prob, float(open_p.mean()))
+        if not open_p.size:
+            return False
+        average = float(open_p.mean())
+        # No likelier, or no likelier as said: "9%" on a square when squares average 9% stands out not at all.
+        return not alt.above(rec.goal_prob, average) or _pct(rec.goal_prob) == _pct(average)
 
     def _guide_average(self, rec: Recommendation, moves: str) -> None:
         """The line for a suggestion at only the average chance: no square stands out; explore."""
