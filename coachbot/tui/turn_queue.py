@@ -229,20 +229,18 @@ def in_background(work: Callable[[], Any], name: str) -> threading.Thread:
 
 
 def leave_background_work(code: int) -> None:
-    """End the process now with ``code`` if a background thread of ours is still busy.
+    """End the process now with ``code``: the TUI has ended and its log is closed.
 
-    Called by ``coachbot play`` after the TUI has ended and the log is closed. Python's own
-    shutdown waits for the interpreter's threads to let go (a daemon thread parsing WordNet or
-    importing torch kept the process 1.5-3 s after "Session ended"); nothing is left to save, so
-    the process exits at once. Does nothing when no such thread runs.
+    Called by ``coachbot play`` last. Python's own shutdown waits for the interpreter's threads to
+    let go (a daemon thread parsing WordNet or importing torch kept the process 1.5-3 s after
+    "Session ended") and then tears the loaded modules down, which with torch, scipy and the
+    planners loaded took another second after quitting the tabletop (issue 16: quit within 1 s).
+    Nothing is left to save (the log was closed, the terminal restored), so the process exits at
+    once, whether or not a background thread is still busy.
     """
     import os
     import sys
 
-    busy = [t for t in threading.enumerate()
-            if t.daemon and t.is_alive() and t.name in ("coachbot-turns", "coachbot-warm-up", "rare-warm-up")]
-    if not busy:
-        return
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
