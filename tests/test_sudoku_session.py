@@ -135,6 +135,8 @@ def test_typos_in_colours_and_question_words_are_tolerated():
     assert s.game.staged == 2  # yellow, as key 3 in the TUI
     _, events = play(["whyy"], seed=3)
     assert coach(events)[-1]["intent"] == "why"
+    s, events = play(["stgae yellow", "palce"], seed=3)  # swapped letters in the verbs (issue 16, tried in tmux)
+    assert s.game.board[5 * 6 + 4] == 2  # yellow placed at row 6, column 5
 
 
 def test_heeding_the_warning_return_and_go_on():

@@ -72,6 +72,8 @@ def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") ->
     norm = normalise(text).replace("?", "").strip()
     if not norm:
         return None
+    first, _, after = norm.partition(" ")
+    norm = f"{_verb_typo(first)} {after}".strip()  # "stgae red", "palce"
     if _RETURN.match(norm):
         return SudokuMove("return")
     if _WAIT.match(norm):
@@ -116,6 +118,21 @@ def parse_sudoku_move(text: str, colours: tuple[str, ...], letters: str = "") ->
     if colour is None:
         return MoveError("unknown_colour", rest[0])
     return SudokuMove(kind, colour, cell)
+
+
+def _verb_typo(word: str) -> str:
+    """A one-word staging or placing verb with two letters swapped ("stgae", "palce"): the verb;
+    the first letter kept, as the question words' correction does (:mod:`coachbot.dialogue.intents`).
+
+    Example:
+        >>> _verb_typo("stgae"), _verb_typo("palce"), _verb_typo("stage"), _verb_typo("steak")
+        ('stage', 'place', 'stage', 'steak')
+    """
+    verbs = [v for v in (*_STAGE, *_PLACE) if " " not in v]
+    if word in verbs or len(word) < 4:
+        return word
+    near = [v for v in verbs if len(v) == len(word) and v[0] == word[0] and sorted(v) == sorted(word)]
+    return near[0] if len(near) == 1 else word
 
 
 def _colour(word: str, colours: tuple[str, ...], letters: str, *, fuzzy: bool = False) -> int | None:
