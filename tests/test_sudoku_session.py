@@ -271,3 +271,11 @@ def test_once_over_the_control_conditions_offer_no_why(condition):
     while not s.finished:
         s.step(UserTurn.tick())
     assert "ask why" in coach(s.step(UserTurn.tick()))[0]["text"]
+
+
+def test_details_before_any_decision_says_there_are_no_figures_without_sending_back_to_why():
+    # Tried in tmux: "wyh?" then "how do you know?" was told to ask "why?" first, which it had just done.
+    _, events = play(["why?", "how do you know?"], seed=3)
+    line = coach(events)[-1]
+    assert line["template"].startswith("details_none") and "no numbers" in line["text"]
+    assert "first" not in line["text"]
