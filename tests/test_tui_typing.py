@@ -287,3 +287,36 @@ async def test_a_session_that_cannot_be_made_ends_the_app_with_its_error(tmp_pat
         while app.is_running:
             await pilot.pause(0.05)
     assert app.return_code == 2 and not (tmp_path / "t.mcap").exists()
+
+
+async def test_a_turn_waiting_for_the_warm_up_says_the_models_are_loading(tmp_path, monkeypatch):
+    # Issue 16: the first sudoku move waits seconds for pomegranate; the status bar says why.
+    from coachbot.session.turns import UserTurn
+    from coachbot.tui import app as app_module
+    from coachbot.tui.lines import line
+
+    loading, release = threading.Event(), threading.Event()
+
+    def slow_warm_up(session):
+        loading.set()
+        release.wait(timeout=60)
+
+    monkeypatch.setattr(app_module, "warm_up", slow_warm_up)
+    app = CoachApp(open_scenario("evacuation", seed=0), tmp_path / "t.mcap")
+    app.pilot_waits_for_turns = False
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.pause()
+            assert await asyncio.to_thread(loading.wait, 60) and app.warming
+            app.play_turn(UserTurn.tick())  # queued: the status says so at once, before it is shown
+            assert line("state_loading_models") in app.status.parts
+            await app.turns_settled()
+            release.set()
+            while app.warming:  # the warm-up thread posts WarmedUp when it is done
+                await pilot.pause(0.01)
+            app.play_turn(UserTurn.tick())
+            await app.turns_settled()
+            assert line("state_loading_models") not in app.status.parts
+            await pilot.press("ctrl+q")
+    finally:
+        release.set()

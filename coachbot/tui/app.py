@@ -26,6 +26,7 @@ from textual import events
 from textual.app import App, ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.message import Message
 from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import Footer, Input, RichLog
@@ -137,6 +138,10 @@ class StatusBar(Widget):
         return text
 
 
+class WarmedUp(Message):
+    """Posted by the warm-up thread when the slow imports and caches are loaded (or failed to)."""
+
+
 class CoachApp(StatusLine, Playback, ChatActions, Panels, Quitting, App[Path | None]):
     """The coaching TUI for one session; the app's result is the log path.
 
@@ -177,6 +182,8 @@ class CoachApp(StatusLine, Playback, ChatActions, Panels, Quitting, App[Path | N
         self.turns = TurnQueue(self.runner, self)
         #: Whether the session has been made and started (at once when a session was given).
         self.ready = False
+        #: Whether the warm-up thread is still loading models (see :func:`warm_up`).
+        self.warming = False
         #: The events shown so far (the UI thread's copy; the runner's list grows on the worker).
         self.events: list[Event] = []
         #: Whether the episode was over after the last turn shown.
@@ -254,9 +261,22 @@ class CoachApp(StatusLine, Playback, ChatActions, Panels, Quitting, App[Path | N
         self.note(line("hint"))
         if not self._typing:
             self.world.focus()
-        # Load what a later turn may need (WordNet for grounding names) while the user reads.
+        # Load what a later turn may need (WordNet for grounding names) while the user reads; a turn
+        # waiting for it says so in the status bar ("loading the coach's models…").
         session = self.session
-        in_background(lambda: warm_up(session), "coachbot-warm-up")
+        self.warming = True
+
+        def work() -> None:
+            try:
+                warm_up(session)
+            finally:
+                self.post_message(WarmedUp())
+
+        in_background(work, "coachbot-warm-up")
+
+    def on_warmed_up(self, message: WarmedUp) -> None:
+        self.warming = False
+        self._update_status()
 
     async def on_session_opened(self, message: SessionOpened) -> None:
         self.runner, self.session = message.runner, message.runner.session

@@ -64,6 +64,8 @@ class StatusLine:
         if self._quitting:
             parts.insert(0, line("state_finishing"))
         elif self._pending and self.ready:
+            if self.warming:  # the turn may be waiting for the models the warm-up thread loads
+                parts.insert(0, line("state_loading_models"))
             parts.insert(0, line("state_thinking") if self._pending == 1
                          else line("state_thinking_queued", waiting=self._pending - 1))
         if not self.ready:
