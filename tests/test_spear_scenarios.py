@@ -347,11 +347,17 @@ def test_same_seed_same_events_byte_for_byte(target):
 
 @pytest.mark.parametrize("target", TARGETS)
 def test_why_is_answered_from_the_recorded_numbers(target):
-    session, events = play(target, says=("why?",))
-    why = next(e for e in events if e.kind == "coach_utterance" and e.data.get("intent") == "why")
+    # Plain by default (issue 16): "why?" gives the reason without figures; "how do you know?"
+    # gives the figures of the logged decision.
+    session, events = play(target, says=("why?", "how do you know?"))
+    said = [e.data for e in events if e.kind == "coach_utterance"]
+    why = next(d for d in said if d.get("intent") == "why")
+    details = next(d for d in said if d.get("intent") == "details")
     n = spoken(events)[0].data["numbers"]
-    assert f"{n['after_return']:g}" in why.data["text"] and f"{n['best_return']:g}" in why.data["text"]
-    assert f"{n['threshold']:g}" in why.data["text"]
+    assert "threshold" not in why["text"] and f"{n['threshold']:g}" not in why["text"]
+    assert details["template"].startswith("details.")
+    assert f"{n['after_return']:g}" in details["text"] and f"{n['best_return']:g}" in details["text"]
+    assert f"my threshold of {n['threshold']:g}" in details["text"]
 
 
 def test_shared_intents_and_nonsense():
@@ -381,7 +387,10 @@ def test_why_when_the_plan_is_fine_says_so():
     events = session.start()
     assert not spoken(events)
     why = [e for e in session.step(UserTurn.say("why?")) if e.kind == "coach_utterance"][0]
-    assert why.data["template"].startswith("why_quiet") and "94" in why.data["text"]
+    assert why.data["template"].startswith("why_quiet") and "threshold" not in why.data["text"]
+    assert "94" not in why.data["text"]
+    details = [e for e in session.step(UserTurn.say("details")) if e.kind == "coach_utterance"][0]
+    assert details.data["intent"] == "details" and "94" in details.data["text"]
 
 
 def test_silent_why_only_says_it_is_observing_and_the_log_keeps_the_withheld_update():
@@ -456,8 +465,10 @@ async def test_tui_plays_the_scenario_in_80x24(tmp_path, target):
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("n", "n")
         await pilot.press("slash", *"why?", "enter")
+        await pilot.press("slash", *"how do you know?", "enter")
         chat = " ".join(" ".join(s.text for s in app.chat.lines).split())
-        assert "my threshold of" in chat  # every why_* variant says the threshold it crossed
+        why, _, details = chat.rpartition("how do you know?")
+        assert "my threshold of" in details  # every why_*_details variant says the threshold it crossed
         world = app.world
         rows = world.render().split("\n")
         assert len(rows) <= world.size.height and all(r.cell_len <= world.size.width for r in rows)
@@ -491,3 +502,26 @@ def test_once_over_the_silent_condition_does_not_offer_why():
     said = [e.data for e in session.step(UserTurn.tick()) if e.kind == "coach_utterance"]
     assert [d["template"].rsplit(".", 1)[0] for d in said] == ["session_over_observing"]
     assert "why" not in said[0]["text"]
+
+
+@pytest.mark.parametrize("name", ["", *SCENARIOS["navigation"].domain_files()])
+def test_the_navigation_legend_lists_only_colours_drawn_on_the_map(name):
+    # Issue 16, point 7: the legend listed colours that were not on the map.
+    from coachbot.tui.grid_task_view import colour_style, render_navigation
+
+    session = open_scenario(f"navigation:{name}" if name else "navigation", seed=0)
+    session.start()
+    d = session.domain
+    for width, height in ((37, 19), (80, 24), (20, 8)):
+        text = render_navigation(session.view(), session, max_width=width, max_height=height)
+        rows = list(text.split("\n"))
+        last = max((i for i, r in enumerate(rows) if "█" in r.plain), default=None)
+        if last is None:
+            continue
+        map_rows, legend = rows[:last + 1], " ".join(r.plain for r in rows[last + 1:])
+        if not legend.strip():  # no room for a legend at this size
+            continue
+        for c in d.colours:
+            style = set(colour_style(c.name).split())
+            on_map = any(style <= set(str(span.style).split()) for r in map_rows for span in r.spans)
+            assert (f" {c.name}" in f" {legend}") == on_map, (c.name, width, height, legend)

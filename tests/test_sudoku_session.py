@@ -83,13 +83,17 @@ def test_control_conditions_never_reveal_what_the_coach_would_have_said(conditio
 def test_a_repeated_mistake_is_explained_with_the_rule_it_breaks():
     # The red goes back after the warning, and is staged again: still the row rule, with the
     # posterior of the decision that warned (not the rule Algorithm 1 would add to h*).
-    s, events = play(["stage red", "return", "stage RED", "why?", "why didn't you warn me?"], seed=3)
+    # Plain by default (issue 16): each answer names the rule; its follow-up "how do you know?"
+    # gives that decision's figures.
+    says = ["why?", "how do you know?", "why didn't you warn me?", "details"]
+    s, events = play(["stage red", "return", "stage RED", *says], seed=3)
     decisions = [e.data for e in events if e.kind == "decision"]
     assert [d["rule"]["factor"] for d in decisions] == ["row", "row"]
-    why, didnt = coach(events)[-2:]
+    why, why_details, didnt, didnt_details = coach(events)[-4:]
     p = f"{100 * decisions[-1]['rule']['p_missing']:.0f}%"
-    for line in (why, didnt):
-        assert "the row rule" in line["text"] and p in line["text"] and "finishing rule" not in line["text"]
+    for line, details in ((why, why_details), (didnt, didnt_details)):
+        assert "the row rule" in line["text"] and "finishing rule" not in line["text"] and "%" not in line["text"]
+        assert details["intent"] == "details" and "the row rule" in details["text"] and p in details["text"]
 
 
 def test_watching_the_reasons_speak_of_the_players_rows():
@@ -131,6 +135,8 @@ def test_typos_in_colours_and_question_words_are_tolerated():
     assert s.game.staged == 2  # yellow, as key 3 in the TUI
     _, events = play(["whyy"], seed=3)
     assert coach(events)[-1]["intent"] == "why"
+    s, events = play(["stgae yellow", "palce"], seed=3)  # swapped letters in the verbs (issue 16, tried in tmux)
+    assert s.game.board[5 * 6 + 4] == 2  # yellow placed at row 6, column 5
 
 
 def test_heeding_the_warning_return_and_go_on():
@@ -265,3 +271,11 @@ def test_once_over_the_control_conditions_offer_no_why(condition):
     while not s.finished:
         s.step(UserTurn.tick())
     assert "ask why" in coach(s.step(UserTurn.tick()))[0]["text"]
+
+
+def test_details_before_any_decision_says_there_are_no_figures_without_sending_back_to_why():
+    # Tried in tmux: "wyh?" then "how do you know?" was told to ask "why?" first, which it had just done.
+    _, events = play(["why?", "how do you know?"], seed=3)
+    line = coach(events)[-1]
+    assert line["template"].startswith("details_none") and "no numbers" in line["text"]
+    assert "first" not in line["text"]
