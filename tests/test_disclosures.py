@@ -78,6 +78,11 @@ def test_intervention_code_documents_the_line_24_correction():
     assert "one-step" in (intervention.__doc__ or "") and "No POMDP is solved" in (intervention.__doc__ or "")
 
 
-def test_tabletop_doc_says_it_counts_for_the_cup():
-    text = (ROOT / "docs" / "tabletop.md").read_text(encoding="utf-8")
-    assert '"it" is an exact word for the cup' in text
+def test_tabletop_doc_says_it_is_not_a_cup_word_and_the_domains_agree():
+    import tomllib
+
+    text = " ".join((ROOT / "docs" / "tabletop.md").read_text(encoding="utf-8").split())
+    assert 'do not count "it" as a word for the cup' in text and "with and without it" in text
+    for name in ("handoff", "pouring", "cleaning", "handoff_limited"):
+        cup = tomllib.loads((ROOT / "domains" / "tabletop" / f"{name}.toml").read_text(encoding="utf-8"))
+        assert "it" not in cup["vocabulary"]["values"]["cup"]["exact"], name

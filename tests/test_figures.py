@@ -96,9 +96,9 @@ def test_every_caption_names_the_participant_models_inputs(quick, fig_id):
     assert "participant model" in " ".join(_texts(figure["path"])).replace("\n", " ")  # drawn under the chart
 
 
-def test_fig_4_5_caption_says_it_counts_for_the_cup(quick):
+def test_fig_4_5_caption_says_how_it_is_counted(quick):
     figure = next(f for f in quick[0]["figures"] if f["id"] == "fig-4.5")
-    assert '"it"' in figure["caption"] and "cup" in figure["caption"]
+    assert 'do not count "it"' in figure["caption"] and "cup" in figure["caption"]
 
 
 def test_fig_4_5_takes_whatever_methods_eval_parsec_returns():

@@ -29,8 +29,9 @@ def test_the_issue_example_finds_upright_cup_in_few_questions(capsys):
 def test_method_bayes_is_the_default_and_reports_the_entropy_bound(capsys):
     r = run_json(capsys, "parsec", "cleaning", "--explanation", "you came too close to me", "--trials", "20", "--json")
     assert r["method"] == "bayes" and r["repaired"] and r["trials"] == 20
-    assert r["entropy_bits"] > 0 and r["yes_no_questions"] == pytest.approx(r["mean_questions"] - r["value_questions"])
-    assert r["ratio"] == pytest.approx(r["yes_no_questions"] / r["entropy_bits"], rel=1e-3)
+    assert r["entropy_bits"] >= 0 and r["yes_no_questions"] == pytest.approx(r["mean_questions"] - r["value_questions"])
+    assert r["ratio"] is None if r["entropy_bits"] == 0 else r["ratio"] == pytest.approx(
+        r["yes_no_questions"] / r["entropy_bits"], rel=1e-3)
     assert r["yes_no_questions"] >= 1
     named = run_json(capsys, "parsec", "cleaning", "--explanation", "you came too close to me", "--trials", "20",
                      "--method", "bayes", "--json")
@@ -75,7 +76,9 @@ def test_eval_parsec_json_rows(tmp_path, capsys):
                                                "bayes <= 3 for high quality",
                                                "bayes at most 0.2 above tree-nlp in every bin"}
     bayes = [x for x in rows if x["method"] == "bayes"]
-    assert bayes and all(x["entropy_bits"] > 0 and x["ratio"] > 0 for x in bayes)
+    # H can be 0 (one constraint could change the plan), and then the ratio is not defined
+    assert bayes and all(x["entropy_bits"] >= 0 and (x["ratio"] is None) == (x["entropy_bits"] == 0) for x in bayes)
+    assert any(x["entropy_bits"] > 0 and x["ratio"] > 0 for x in bayes)
     assert all("entropy_bits" not in x for x in rows if x["method"] != "bayes")
     by = {(x["task"], x["method"], x["quality"]): x["mean_questions"] for x in rows}
     assert by[("handoff", "tree-nlp", "high")] < by[("handoff", "tree", "high")]

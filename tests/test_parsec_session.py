@@ -126,7 +126,7 @@ def test_nonsense_explanation_says_it_is_guessing(condition, line):
 
 @pytest.mark.parametrize("condition,unsure", [("tree-nlp", "unsure_node"), ("bayes", "unsure_leaf")])
 def test_dont_know_and_non_answers_and_why(condition, unsure):
-    # Tree-NLP first confirms "you and a distance" (a node); bayes asks one of the four tied constraints
+    # Tree-NLP first confirms "you and a distance" (a node); bayes asks the one constraint that could change the motion
     s = open_scenario("tabletop:cleaning", seed=0, condition=condition)
     s.start()
     watch(s)
@@ -134,7 +134,7 @@ def test_dont_know_and_non_answers_and_why(condition, unsure):
     q = s.pending
     why = s.step(UserTurn.say("why?"))
     assert "“close”" in lines(why, "why_question")[0] and s.pending is q
-    assert bool(lines(why, "why_bayes")) == (condition == "bayes")
+    assert bool(lines(why, "why_bayes") + lines(why, "why_bayes_sure")) == (condition == "bayes")
     assert templates(s.step(UserTurn.say("banana"))) == ["answer_yes_no"] and s.pending is q
     events = s.step(UserTurn.say("I don't know"))
     assert templates(events)[0] == unsure
@@ -186,7 +186,7 @@ def test_bayes_takes_the_number_from_the_explanation():
 def test_a_mistaken_yes_to_a_distance_can_be_taken_back():
     # Handoff: the user wrongly confirms "keep the cup away from me", which no distance can satisfy
     # (the cup has to reach them). Saying "no" to the distance question drops it and asks again.
-    s = open_scenario("tabletop:handoff", seed=0)
+    s = open_scenario("tabletop:handoff", seed=0, condition="tree-nlp")  # bayes never offers it: no plan keeps it
     s.start()
     watch(s)
     s.step(UserTurn.say("the cup came too close to me"))

@@ -88,10 +88,10 @@ async def test_a_line_right_after_each_tabletop_repair_reaches_the_chat(tmp_path
         assert app.world.snapshot.phase == "asking"
         await send(pilot, REPAIRS[target])
         session = app.runner.session
-        for _ in range(10):
+        for _ in range(20):
             if app.world.snapshot.phase != "asking":
                 break
-            await send(pilot, "yes" if session.oracle.answer(session.pending) else "no")
+            await send(pilot, str(session.oracle.answer(session.pending)))  # yes, no or a number, as the person would
         assert app.world.snapshot.phase != "asking"  # repaired (or given up on): the phase changed
         await send(pilot, QUESTION)  # straight after the phase change, no pause
         await pilot.pause()

@@ -65,10 +65,9 @@ INPUTS: dict[str, str] = {
                   "terminations with justification) is produced by this compliance model, not discovered by the "
                   "simulation.",
     "fig-4.5": "Inputs of the participant model: the oracle answers every question truthfully for the task's target; "
-               "the explanations are the shipped TSV. The tabletop vocabularies count \"it\" as an exact word for the "
-               "cup in every task, and the cup is an argument of all three targets, so every explanation that says "
-               "\"it\" points at the cup: without that, Tree-NLP asks 0.14-0.77 and NLP 0.5-3.3 more questions "
-               "(docs/tabletop.md).",
+               "the explanations are the shipped TSV. The tabletop vocabularies do not count \"it\" as a word "
+               "for the cup (the cup is an argument of all three targets, so counting it would help every "
+               "method: docs/parsec.md gives the numbers both ways).",
     "fig-5.6": "Inputs of the participant model: a fully compliant simulated human who follows every recommendation; "
                "sensor noise, target density and the step budget are the settings in the notes, not the thesis's "
                "(which it does not give).",

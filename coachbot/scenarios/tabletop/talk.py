@@ -156,7 +156,8 @@ class TabletopTalk:
     def _why_probability(self, item: Any) -> None:
         """The bayes method's reason: how likely a yes is (its questions split what is left)."""
         if isinstance(item, Confirm) and item.probability is not None:
-            self.say("why_bayes", intent="why", percent=f"{100 * item.probability:.0f}")
+            percent = f"{100 * item.probability:.0f}"
+            self.say("why_bayes_sure" if int(percent) >= 99 else "why_bayes", intent="why", percent=percent)
 
     def where(self) -> None:
         """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""
