@@ -198,3 +198,10 @@ def test_fillers_in_front_of_a_question_are_dropped():
         assert parse(text).name == "why" and p.parse(text).name == "why", text
     assert p.parse("well, why not the front door?").to_data() == p.parse("why not the front door?").to_data()
     assert parse("ok").name == "yes" and p.parse("right").name == "yes"  # alone, a filler keeps its meaning
+
+
+@pytest.mark.parametrize("text,name", [("quick question: why did that work?", "why"), ("hey coach, where are you?", "where_are_you"),
+                                       ("sorry, why?", "why"), ("btw, where are you?", "where_are_you")])
+def test_a_lead_in_before_a_question_does_not_hide_it(text, name):
+    # Issue 16: "quick question: why did that work?" typed after a tabletop repair was read as an explanation
+    assert parse(text).name == name

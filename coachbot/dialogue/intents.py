@@ -80,10 +80,11 @@ def normalise(text: str) -> str:
 
 
 #: Words people put in front of a question ("ok, why?", "but why not the door?", "hmm... what if
-#: I wait?"): dropped when a question word follows, so the question is read as one. Not otherwise:
-#: "ok" alone, or "ok go north", keeps its meaning.
+#: I wait?", "quick question: why did that work?"): dropped when a question word follows, so the
+#: question is read as one. Not otherwise: "ok" alone, or "ok go north", keeps its meaning.
 _FILLERS = frozenset({"ok", "okay", "so", "but", "and", "hmm", "hm", "hmmm", "um", "umm", "uh", "er", "well",
-                      "oh", "alright", "right", "then", "wait"})
+                      "oh", "alright", "right", "then", "wait", "quick", "question", "another", "one", "hey",
+                      "coach", "sorry", "also", "actually", "btw"})
 _QUESTION_WORDS = frozenset({"why", "what", "whats", "how", "when", "where", "which", "who", "whyy", "wat",
                              "is", "are", "do", "does", "did", "can", "could", "would", "should", "will"})
 
