@@ -200,8 +200,8 @@ def test_fillers_in_front_of_a_question_are_dropped():
     assert parse("ok").name == "yes" and p.parse("right").name == "yes"  # alone, a filler keeps its meaning
 
 
-@pytest.mark.parametrize("text,name", [("quick question: why did that work?", "why"), ("hey coach, where are you?", "where_are_you"),
-                                       ("sorry, why?", "why"), ("btw, where are you?", "where_are_you")])
+@pytest.mark.parametrize("text,name", [("quick question: why did that work?", "why"), ("sorry, why?", "why"),
+                                       ("hey coach, where are you?", "where_are_you"), ("btw, where are you?", "where_are_you")])
 def test_a_lead_in_before_a_question_does_not_hide_it(text, name):
     # Issue 16: "quick question: why did that work?" typed after a tabletop repair was read as an explanation
     assert parse(text).name == name
