@@ -1,4 +1,4 @@
-"""Issue 17's probe as tests: bad input is one line naming the file (exit status 2), never a traceback,
+"""A bad-input probe as tests: bad input is one line naming the file (exit status 2), never a traceback,
 a hang or an overwritten file.
 
 Every case builds its damaged input in ``tmp_path`` (truncated, bit-flipped, non-UTF-8, huge numbers,

@@ -3,7 +3,7 @@
 The pattern is RARE's (tests/test_rare_cli.py): the study's notes state its compliance model and
 that the direction of the result comes from it. Here every study is run at its smallest size and
 its notes must hold an "Inputs of the participant model" line; the docs must hold the section, and
-the specific disclosures of issue 18 must be where a reader looks for them.
+the specific disclosures must be where a reader looks for them.
 """
 
 from __future__ import annotations

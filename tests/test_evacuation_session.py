@@ -211,7 +211,7 @@ def test_truncated_log_replays_up_to_the_break(tmp_path):
     data = log.read_bytes()
     from mcap.reader import make_reader
 
-    with open(log, "rb") as f:  # cut inside the chunk of turn 4 (one chunk per turn, issue 15)
+    with open(log, "rb") as f:  # cut inside the chunk of turn 4 (one chunk per turn)
         chunk = make_reader(f).get_summary().chunk_indexes[4]
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(data[: chunk.chunk_start_offset + chunk.chunk_length // 2])

@@ -37,7 +37,7 @@ HELDOUT = _rows("intents_heldout.tsv")  # text, scenario, intent
 HELDOUT_B = _rows("intents_heldout_b.tsv")
 #: A third batch for the eight other scenarios, written blind after their vocabularies landed.
 HELDOUT_C = _rows("intents_heldout_c.tsv")
-#: A fourth batch (issue 16): the follow-ups (details, thanks, rules, meaning, where_goal), guess and
+#: A fourth batch: the follow-ups (details, thanks, rules, meaning, where_goal), guess and
 #: swapped letters, committed before the rules for them were written.
 HELDOUT_D = _rows("intents_heldout_d.tsv")
 
@@ -203,5 +203,5 @@ def test_fillers_in_front_of_a_question_are_dropped():
 @pytest.mark.parametrize("text,name", [("quick question: why did that work?", "why"), ("sorry, why?", "why"),
                                        ("hey coach, where are you?", "where_are_you"), ("btw, where are you?", "where_are_you")])
 def test_a_lead_in_before_a_question_does_not_hide_it(text, name):
-    # Issue 16: "quick question: why did that work?" typed after a tabletop repair was read as an explanation
+    # "quick question: why did that work?" typed after a tabletop repair was read as an explanation
     assert parse(text).name == name

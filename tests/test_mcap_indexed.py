@@ -1,4 +1,4 @@
-"""Issue 15: session logs are chunked and indexed, carry Foxglove's own types, survive kill -9, recover.
+"""Session logs are chunked and indexed, carry Foxglove's own types, survive kill -9, recover.
 
 Every log here is a real replayed transcript. Each is read three ways and the counts compared: a
 sequential scan (coachbot's tolerant reader and mcap's StreamReader), ``mcap``'s Python indexed
@@ -41,7 +41,7 @@ from coachbot.session.transcript import load_transcript
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMAS = REPO / "coachbot" / "session" / "schemas"
-#: The grid scenarios' transcripts (issue 15 names evacuation, minesweeper and sudoku).
+#: The grid scenarios' transcripts (evacuation, minesweeper and sudoku).
 TRANSCRIPTS = {
     "evacuation": "evacuation_tutorial_warning.toml",
     "minesweeper": "minesweeper_field_a.toml",

@@ -95,7 +95,7 @@ def sample(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[tuple[i
 
 @pytest.fixture(scope="module")
 def unchunked_sample(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[tuple[int, Event]]]:
-    """The same events in the old unchunked layout: logs written before issue 15 must still read."""
+    """The same events in the old unchunked layout: logs written in the older layout must still read."""
     events = sample_events()
     path = tmp_path_factory.mktemp("log") / "unchunked.mcap"
     write_log(path, events, chunked=False)
@@ -540,7 +540,7 @@ def test_logs_record_wordnet_and_replay_says_when_it_differs(tmp_path, monkeypat
     assert report.identical and "WordNet" in report.wordnet_note
 
 
-# --------------------------------------------------------------------------- chunked layout (issue 15)
+# --------------------------------------------------------------------------- chunked layout
 
 
 def test_one_chunk_per_flush_and_a_full_summary(sample: tuple[Path, list[tuple[int, Event]]]) -> None:
@@ -592,7 +592,7 @@ def test_corrupt_chunk_keeps_earlier_turns(sample: tuple[Path, list[tuple[int, E
 @pytest.mark.parametrize("fraction", [0.3, 0.6, 0.9, 1.0])
 def test_recover_old_unchunked_logs(unchunked_sample: tuple[Path, list[tuple[int, Event]]], tmp_path: Path,
                                     fraction: float) -> None:
-    """Logs in the layout before issue 15 (unchunked, killed or whole) recover into indexed ones."""
+    """Logs in the older layout (unchunked, killed or whole) recover into indexed ones."""
     from coachbot.session.recover import recover_log
 
     path, events = unchunked_sample

@@ -1,4 +1,4 @@
-"""The bayes method (issue 19): prior, posterior updates, question choice, "not sure", several missing
+"""The bayes method: prior, posterior updates, question choice, "not sure", several missing
 constraints, the entropy bound, the CLI; and that the thesis's three methods give the numbers they gave before."""
 
 from types import SimpleNamespace as NS

@@ -328,7 +328,7 @@ async def test_tui_shows_the_run_and_pauses_for_questions(tmp_path):
             await pilot.pause(0.05)
         await pilot.pause()
         assert app.runner.finished and "upright(cup)" in app.world.render().plain
-        assert isinstance(app.focused, ChatInput)  # the focus stays in the input after the repair (issue 16)
+        assert isinstance(app.focused, ChatInput)  # the focus stays in the input after the repair
         await pilot.press("escape", "ctrl+q")
     assert read_log(log).complete and replay_log(log).identical
     # The view fits any size it is given.
@@ -362,3 +362,16 @@ def test_a_number_no_motion_keeps_is_said_once_and_the_question_is_not_repeated(
     assert keys.count("value_infeasible") == 3 and keys.count("value_try_another") == 2
     assert keys[-1] == "what_else" and "still_wrong" not in keys
     assert all(lines)
+
+
+def test_why_during_the_repaired_run_says_it_is_the_repair_not_the_trained_motion():
+    s = open_scenario("tabletop:handoff", seed=0)
+    s.start()
+    watch(s)
+    s.step(UserTurn.say("keep the cup upright"))
+    while s.phase == "asking":
+        s.step(UserTurn.say(str(s.oracle.answer(s.pending))))
+    assert s.phase == "watching" and s.run.constraints  # the repaired run plays
+    said_ = lines(s.step(UserTurn.say("quick question: why did that work?")))
+    assert len(said_) == 1 and "trying again" in said_[0] and "upright" in said_[0]
+    assert "trained on" not in said_[0]

@@ -1,4 +1,4 @@
-"""Issue 20: the same tasks on a Dask cluster (two worker processes on loopback) give the local pool's rows.
+"""The same tasks on a Dask cluster (two worker processes on loopback) give the local pool's rows.
 
 One ``LocalCluster(processes=True, n_workers=2, threads_per_worker=1, host="127.0.0.1")`` serves the
 whole module. The studies are small (a few participants or sessions): what is compared is that the

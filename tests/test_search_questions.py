@@ -1,4 +1,4 @@
-"""The search coach's answers to why not / what if / why didn't you / the policy queries (issue 7).
+"""The search coach's answers to why not / what if / why didn't you / the policy queries.
 
 The numbers are checked against independent computations on small hand-built maps (paths,
 Eq. 5.2-5.5 returns, the chance of setting a mine off) and against the session's own PMF.
@@ -220,7 +220,7 @@ def test_why_didnt_you_explains_the_silence_from_the_decision():
     decision = s.assessment
     _, said = _ask(s, "why didn't you explain?")
     assert said[0].data["intent"] == "why_didnt_you"
-    assert "V(J)" not in said[0].data["text"]  # plain words by default (issue 16)
+    assert "V(J)" not in said[0].data["text"]  # plain words by default
     _, said = _ask(s, "how do you know?")  # the numbers on request
     assert said[0].data["intent"] == "details"
     assert f"V(J) = {decision.v:.2f}" in said[0].data["text"] and f"C(J) = {decision.cost:.2f}" in said[0].data["text"]
@@ -308,7 +308,7 @@ def test_risks_that_read_the_same_get_more_decimals_before_one_is_called_riskier
 
 
 def test_why_not_west_never_calls_a_route_riskier_when_both_risks_read_the_same():
-    # Issue 16, point 7: seed 0 after 9 moves, "why not go west?" said "riskier" with 1% beside both.
+    # Seed 0 after 9 moves, "why not go west?" said "riskier" with 1% beside both.
     import re
 
     s = open_scenario("minesweeper", seed=0)

@@ -132,7 +132,7 @@ def test_no_justification_condition_records_voi_but_never_justifies():
     assert all(d.data["reason"] == "condition_none" for d in decisions)
     assert any(d.data["numbers"]["voi"] for d in decisions)
     why = " ".join(lines(s.step(UserTurn.say("why?"))))
-    assert "never explain" in why and "V(J)" not in why  # plain by default (issue 16)
+    assert "never explain" in why and "V(J)" not in why  # plain by default
     details = " ".join(lines(s.step(UserTurn.say("how do you know?"))))
     assert f"V(J) = {decisions[-1].data['numbers']['V']:.2f}" in details
 
@@ -313,7 +313,7 @@ def test_a_policy_justification_says_numbers_that_differ_and_agree_with_the_deci
     line = next(e.data["text"] for e in events if e.kind == "coach_utterance" and "4.0 mines" in e.data["text"])
     assert "against 4.0" not in line and f"{decision['numbers']['D']:.2f}" in line
     why = " ".join(e.data["text"] for e in s.step(UserTurn.say("why?")) if e.kind == "coach_utterance")
-    # Plain by default (issue 16): what the explanation did, not its type's name or D; "details" has those.
+    # Plain by default: what the explanation did, not its type's name or D; "details" has those.
     assert "comparing how many mines each path finds overall" in why
     assert "global policy" not in why and "D was" not in why
     details = " ".join(e.data["text"] for e in s.step(UserTurn.say("details")) if e.kind == "coach_utterance")
@@ -322,7 +322,7 @@ def test_a_policy_justification_says_numbers_that_differ_and_agree_with_the_deci
 
 @pytest.mark.parametrize("scenario", ["minesweeper", "treasure"])
 def test_the_opening_suggests_no_act_on_a_square_at_only_the_average_chance(scenario):
-    # Issue 16, point 7: both games opened with "defuse/dig right here" on a square at the average chance.
+    # Both games opened with "defuse/dig right here" on a square at the average chance.
     s = open_scenario(scenario, seed=0)
     events = s.start()
     rec = next(e.data for e in events if e.kind == "recommendation")

@@ -1,4 +1,4 @@
-"""The coach never makes things worse (issue 12): updates show the way out, and every update is guarded.
+"""The coach never makes things worse: updates show the way out, and every update is guarded.
 
 - An exit the safe route needs and the evacuee never found is part of the update (a positive
   discrepancy), said in the same line as the fire, and learnt by the evacuee.

@@ -1,4 +1,4 @@
-"""The SPEAR study coaches answer why not / what if / the Hayes-Shah queries with numbers (issue 7).
+"""The SPEAR study coaches answer why not / what if / the Hayes-Shah queries with numbers.
 
 The worlds here are small enough to work the answers out by hand; each test says how.
 """

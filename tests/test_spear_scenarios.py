@@ -347,7 +347,7 @@ def test_same_seed_same_events_byte_for_byte(target):
 
 @pytest.mark.parametrize("target", TARGETS)
 def test_why_is_answered_from_the_recorded_numbers(target):
-    # Plain by default (issue 16): "why?" gives the reason without figures; "how do you know?"
+    # Plain by default: "why?" gives the reason without figures; "how do you know?"
     # gives the figures of the logged decision.
     session, events = play(target, says=("why?", "how do you know?"))
     said = [e.data for e in events if e.kind == "coach_utterance"]
@@ -506,7 +506,7 @@ def test_once_over_the_silent_condition_does_not_offer_why():
 
 @pytest.mark.parametrize("name", ["", *SCENARIOS["navigation"].domain_files()])
 def test_the_navigation_legend_lists_only_colours_drawn_on_the_map(name):
-    # Issue 16, point 7: the legend listed colours that were not on the map.
+    # The legend listed colours that were not on the map.
     from coachbot.tui.grid_task_view import colour_style, render_navigation
 
     session = open_scenario(f"navigation:{name}" if name else "navigation", seed=0)

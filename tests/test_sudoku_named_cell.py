@@ -1,4 +1,4 @@
-"""Issue 16, item 5: "why not red at row 1 column 1?" is about row 1, column 1, not the next cell."""
+"""Sudoku answers about the named cell: "why not red at row 1 column 1?" is about row 1, column 1, not the next cell."""
 
 from coachbot.registry import open_scenario
 from coachbot.session.runner import SessionRunner

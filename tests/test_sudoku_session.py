@@ -83,7 +83,7 @@ def test_control_conditions_never_reveal_what_the_coach_would_have_said(conditio
 def test_a_repeated_mistake_is_explained_with_the_rule_it_breaks():
     # The red goes back after the warning, and is staged again: still the row rule, with the
     # posterior of the decision that warned (not the rule Algorithm 1 would add to h*).
-    # Plain by default (issue 16): each answer names the rule; its follow-up "how do you know?"
+    # Plain by default: each answer names the rule; its follow-up "how do you know?"
     # gives that decision's figures.
     says = ["why?", "how do you know?", "why didn't you warn me?", "details"]
     s, events = play(["stage red", "return", "stage RED", *says], seed=3)
@@ -135,7 +135,7 @@ def test_typos_in_colours_and_question_words_are_tolerated():
     assert s.game.staged == 2  # yellow, as key 3 in the TUI
     _, events = play(["whyy"], seed=3)
     assert coach(events)[-1]["intent"] == "why"
-    s, events = play(["stgae yellow", "palce"], seed=3)  # swapped letters in the verbs (issue 16, tried in tmux)
+    s, events = play(["stgae yellow", "palce"], seed=3)  # swapped letters in the verbs (tried in tmux)
     assert s.game.board[5 * 6 + 4] == 2  # yellow placed at row 6, column 5
 
 

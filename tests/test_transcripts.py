@@ -72,7 +72,7 @@ def test_missing_transcript_file(tmp_path):
 
 
 def test_each_scenario_has_three_transcripts_covering_its_intents():
-    """Issue 7: at least three transcripts per scenario, together asking every intent that makes sense."""
+    """At least three transcripts per scenario, together asking every intent that makes sense."""
     import tomllib
     from collections import defaultdict
 

@@ -1,4 +1,4 @@
-"""Issue 16, item 3: labels at 80x24 are shortened on purpose, never cut mid-word."""
+"""Labels at 80x24 are shortened on purpose, never cut mid-word."""
 
 from __future__ import annotations
 

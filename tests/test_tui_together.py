@@ -1,4 +1,4 @@
-"""The TUI brought together (issue 7, item 4): turns kept separate and in order, F1 help, the
+"""The TUI brought together: turns kept separate and in order, F1 help, the
 inspector, light/dark themes and the command palette's commands."""
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ async def test_a_slow_turn_does_not_block_the_ui(tmp_path):
 
 
 async def test_quitting_during_a_slow_turn_exits_at_once_and_logs_only_finished_turns(tmp_path):
-    # Issue 16: quit used to wait for the turn being played (17 s for a first RARE move). Now it
+    # Quit used to wait for the turn being played (17 s for a first RARE move). Now it
     # gives it a short grace, then leaves it unfinished: the log is complete without it.
     log = tmp_path / "q.mcap"
     app = CoachApp(open_scenario("evacuation", seed=0), log)

@@ -1,4 +1,4 @@
-"""Typed lines are never lost nor taken as map keys (issue 16, item 1).
+"""Typed lines are never lost nor taken as map keys.
 
 The repro of the issue: in the tabletop, after a repair ("Fixed!") the focus went back to the map,
 so the next typed line ran as map keys ("q" quit the session, spaces toggled autoplay). Now the
@@ -76,7 +76,7 @@ REPAIRS = {"tabletop:handoff": "keep the cup upright", "tabletop:cleaning": "kee
 
 @pytest.mark.parametrize("target", sorted(REPAIRS))
 async def test_a_line_right_after_each_tabletop_repair_reaches_the_chat(tmp_path, target):
-    # Issue 16, item 1, in every tabletop task: after the repair the next line is a line, not map keys.
+    # In every tabletop task: after the repair the next line is a line, not map keys.
     log = tmp_path / "t.mcap"
     app = CoachApp(open_scenario(target, seed=0), log)
     async with app.run_test(size=SIZE) as pilot:
@@ -104,7 +104,7 @@ async def test_a_line_right_after_each_tabletop_repair_reaches_the_chat(tmp_path
 
 @pytest.mark.parametrize("scenario", sorted(SCENARIOS))
 async def test_a_line_right_after_an_answer_and_after_the_episode_ends_reaches_the_chat(tmp_path, scenario):
-    # Issue 16: pilot tests for the phase changes of every scenario (question answered, episode over).
+    # Pilot tests for the phase changes of every scenario (question answered, episode over).
     from coachbot.session.turns import UserTurn
 
     log = tmp_path / "t.mcap"
@@ -290,7 +290,7 @@ async def test_a_session_that_cannot_be_made_ends_the_app_with_its_error(tmp_pat
 
 
 async def test_a_turn_waiting_for_the_warm_up_says_the_models_are_loading(tmp_path, monkeypatch):
-    # Issue 16: the first sudoku move waits seconds for pomegranate; the status bar says why.
+    # The first sudoku move waits seconds for pomegranate; the status bar says why.
     from coachbot.session.turns import UserTurn
     from coachbot.tui import app as app_module
     from coachbot.tui.lines import line

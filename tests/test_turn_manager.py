@@ -1,5 +1,5 @@
 """The turn manager: one intervention per turn, a priority queue, stale advice dropped, every turn
-recorded (issue 7)."""
+recorded."""
 
 from __future__ import annotations
 

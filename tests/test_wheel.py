@@ -1,4 +1,4 @@
-"""The wheel works when installed, not only from the checkout (issue 14).
+"""The wheel works when installed, not only from the checkout.
 
 Builds the wheel from a copy of the source (no build isolation, so no network), installs it with
 ``--no-deps`` into a fresh virtualenv whose dependencies come from this interpreter's

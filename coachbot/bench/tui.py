@@ -15,7 +15,7 @@ session made by the app behind its "getting ready…" screen as ``coachbot play`
 - ``tick_p50_ms`` / ``tick_p95_ms`` and ``question_p50_ms`` / ``question_p95_ms``: warm turns, from
   putting the turn on the queue to its result shown in the chat.
 
-The goals of issue 16: paint under 1 s, warm p95 under 100 ms, first move after warm-up under 300 ms.
+The goals: paint under 1 s, warm p95 under 100 ms, first move after warm-up under 300 ms.
 """
 
 from __future__ import annotations
@@ -110,7 +110,7 @@ def _pct(values: list[float], q: float) -> float | None:
 def measure(scenario: str, ticks: int, questions: tuple[str, ...], *, eager: bool = False) -> dict[str, Any]:
     """One cold process: the numbers of the module docstring for ``scenario``.
 
-    ``eager``: make the session before the app, as ``coachbot play`` did before issue 16 (a baseline).
+    ``eager``: make the session before the app, as ``coachbot play`` used to (a baseline).
     """
     env = dict(os.environ)
     if eager:

@@ -53,7 +53,7 @@ class Intent:
 INTENTS = ("why", "where_are_you", "help", "repeat", "quit", "yes", "no")
 #: The contrastive and policy questions each scenario's ``*_questions`` module answers.
 QUESTION_INTENTS = ("why_not", "what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you")
-#: Follow-ups every scenario answers (issue 16): the figures behind the last answer ("details", "how
+#: Follow-ups every scenario answers: the figures behind the last answer ("details", "how
 #: do you know?"), thanks, the rules of the task, what a map symbol means, where the search target
 #: probably is. Answered by :mod:`coachbot.scenarios.follow_ups`.
 FOLLOW_UP_INTENTS = ("details", "thanks", "rules", "meaning", "where_goal")
@@ -243,7 +243,7 @@ class Parser:
             kinds = tuple({e.kind for e in v.entities} - {"action"})  # a domain's verbs go in their own slot
             ent = v.ground(span, kinds, wordnet=False) or v.ground(canon, kinds, wordnet=False) or v.ground(span, kinds)
             slots = {"alternative": ent.id, "kind": ent.kind} if ent else {}
-            # A colour is placed on a cell: "why not red at row 1 column 1?" names both (issue 16).
+            # A colour is placed on a cell: "why not red at row 1 column 1?" names both.
             wanted = "alternative" not in slots or slots.get("kind") == "colour"
             return slots | self._cell(text, wanted) | self._action(canon)
         if name in ("what_if", "what_do_you_do_when", "when_do_you", "why_didnt_you"):

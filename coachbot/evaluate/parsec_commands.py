@@ -21,7 +21,7 @@ QUALITIES = ("high", "low")
 #: the CLI's help must not load the PARSEC package).
 METHODS = ("bayes", "tree-nlp", "tree", "nlp")
 THESIS = ("tree-nlp", "tree", "nlp")
-#: The issue-19 goals for the bayes method.
+#: The goals of the bayes method (ours, beyond the thesis).
 BAYES_HIGH_MAX = 3.0
 BAYES_ABOVE_TREE_NLP_MAX = 0.2
 DEFAULT_TRIALS = 100
@@ -243,7 +243,7 @@ def _test_line(t: dict) -> str:
 def _goals(table: list[dict]) -> list[dict]:
     """The goals, checked: Tree-NLP below both baselines per task and <= 4 for high quality (the
     thesis's); bayes below the best of the thesis's three per task, <= 3 for high quality, and
-    never more than 0.2 above Tree-NLP in a task x quality bin (issue 19)."""
+    never more than 0.2 above Tree-NLP in a task x quality bin."""
     got = {(r["task"], r["method"], r["quality"]): r["mean_questions"] for r in table}
     out = []
     for task in sorted({r["task"] for r in table}):

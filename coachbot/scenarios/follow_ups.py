@@ -1,4 +1,4 @@
-"""The follow-ups every scenario answers the same way (issue 16: plain by default, numbers on request).
+"""The follow-ups every scenario answers the same way (plain by default, numbers on request).
 
 - ``details`` ("details", "how do you know?", "show me the numbers"): the figures behind the coach's
   last explained line. Its plain line came from a key ``K``; the dialogue files give ``K_details``,

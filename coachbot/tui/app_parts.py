@@ -1,4 +1,4 @@
-"""The pieces of :class:`~coachbot.tui.app.CoachApp`, by concern (issue 13: no class over 250 lines).
+"""The pieces of :class:`~coachbot.tui.app.CoachApp`, by concern (no class over 250 lines).
 
 Each is a mixin the app class combines; none has state of its own, all read and write the app's
 (``self.playing``, ``self._pending``, the widgets...), so the behaviour is the app's as before:

@@ -189,7 +189,7 @@ def _legend(view: SearchView, heat: bool, justified: bool, width: int) -> list[T
     if justified:
         items.append((OLD_PATH[0], OLD_PATH[1], _w("legend_old_path")))
     items.append((SETTLED["hit"][0], SETTLED["hit"][1], _w("legend_hit")))
-    if "miss" in view.settled.values():  # every mark on the map is in the legend (issue 16)
+    if "miss" in view.settled.values():  # every mark on the map is in the legend
         items.append((SETTLED["miss"][0], SETTLED["miss"][1], _w("legend_miss")))
     if _detonates(view):
         items.append((SETTLED["boom"][0], SETTLED["boom"][1], _w("legend_boom")))

@@ -234,7 +234,7 @@ def leave_background_work(code: int) -> None:
     Called by ``coachbot play`` last. Python's own shutdown waits for the interpreter's threads to
     let go (a daemon thread parsing WordNet or importing torch kept the process 1.5-3 s after
     "Session ended") and then tears the loaded modules down, which with torch, scipy and the
-    planners loaded took another second after quitting the tabletop (issue 16: quit within 1 s).
+    planners loaded took another second after quitting the tabletop (quit within 1 s).
     Nothing is left to save (the log was closed, the terminal restored), so the process exits at
     once, whether or not a background thread is still busy.
     """

@@ -267,7 +267,7 @@ class SearchGameSession(SearchTalk, VOICoach, Conversation):
     def no_better_than_average(self, rec: Recommendation) -> bool:
         """The recommended goal square is no likelier than the open squares on average (at the
         start every square is), or its chance reads the same as the average's in whole percents:
-        acting there is not suggested; the line says nothing stands out yet (issue 16). The
+        acting there is not suggested; the line says nothing stands out yet. The
         recommendation itself, logged and drawn, is unchanged."""
         if rec.goal is None:
             return False

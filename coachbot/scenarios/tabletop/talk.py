@@ -124,6 +124,10 @@ class TabletopTalk:
         item = self.pending
         if self.phase == "done":
             self.say("why_done", intent="why")
+        elif (self.phase == "watching" or item is None) and self.run is not None and self.run.constraints:
+            # a run after a repair: not the motion it was trained on
+            actions = joined([action(self.templates, self.domain, c) for c in self.run.constraints])
+            self.say("why_watching_repaired", intent="why", actions=actions)
         elif self.phase == "watching" or item is None:
             self.say("why_watching", intent="why")
         elif isinstance(item, Explain):
