@@ -163,20 +163,25 @@ class Conversation(EventStream):
         """What can be asked here (default: the ``suggestions`` phrase)."""
         return self.fixed("suggestions")
 
+    @abstractmethod
     def why(self) -> None:
-        raise NotImplementedError
+        """Answer "why?" about what the coach said or did last."""
 
+    @abstractmethod
     def where(self) -> None:
-        raise NotImplementedError
+        """Answer "where are you?": where the player is, and where the episode stands."""
 
+    @abstractmethod
     def _end_by_quit(self) -> None:
         """End the running episode because the person quit (its ``episode_end``)."""
-        raise NotImplementedError
+
+    #: The key of the line said on "quit".
+    goodbye_key = "goodbye"
 
     def _quit(self) -> None:
         if not self.finished:
             self._end_by_quit()
-        self.say("goodbye", intent="quit")
+        self.say(self.goodbye_key, intent="quit")
 
     def _repeat(self) -> None:
         if self.last_line is None:

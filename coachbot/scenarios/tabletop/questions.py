@@ -108,9 +108,9 @@ def find_constraint(s: Speaker, text: str) -> dict[str, Any]:
     Returns a dict: ``leaf`` (a :class:`Node` or None when no leaf takes every named thing),
     ``score`` (of the leaf under ``text``), ``things`` (value names ``text`` matched, the held
     object left out when only a pronoun named it), ``functions`` (function names matched).
+    ``text`` has its pronouns resolved already (:func:`answer`).
     """
     d = s.domain
-    text = _resolve_pronoun(s, text)
     ev = s.repair.processor.process(text)
     scores = score_tree(s.repair.tree, ev, d.epsilon)
     functions = [f.name for f in d.vocabulary.functions if ev.function_value(f.name) > 0]

@@ -183,9 +183,9 @@ class TabletopTalk:
         self.say("where_repair", intent="where_are_you", run=run.round + 1 if run else 0, questions=self.asked,
                   trying=trying, step=step, cup=cup)
 
-    def _quit(self) -> None:
-        if self.phase != "done":
-            self.phase, self.pending = "done", None
-            self._emit("repair_end", {"outcome": "quit", "questions": self.asked, "value_questions": 0,
-                                      "rounds": self.run.round if self.run else 0, "constraints": []})
-        self.say("quit_repair", intent="quit")
+    goodbye_key = "quit_repair"
+
+    def _end_by_quit(self) -> None:
+        self.phase, self.pending = "done", None
+        self._emit("repair_end", {"outcome": "quit", "questions": self.asked, "value_questions": 0,
+                                  "rounds": self.run.round if self.run else 0, "constraints": []})
