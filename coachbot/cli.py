@@ -14,7 +14,7 @@ from typing import Any, NoReturn
 
 from coachbot import __version__
 from coachbot.errors import CoachbotError, LogError, read_text
-from coachbot.limits import MAX_GENERATED, MAX_MAP_SIDE
+from coachbot.limits import MAX_GENERATED, MAX_MAP_SIDE, MAX_TRIALS
 
 
 def _print_json(obj: Any) -> None:
@@ -791,7 +791,8 @@ METAVARS = {"seed": "S", "participants": "N", "sessions": "N", "workers": "W", "
 
 def _trial_options(p: argparse.ArgumentParser, trials_help: str) -> None:
     """The options `parsec` and `eval parsec` share: PARSEC's shuffled trials and their output."""
-    p.add_argument("--trials", type=_positive, default=100, help=trials_help)
+    p.add_argument("--trials", type=_int_at_least(1, "a whole number, 1 or more", MAX_TRIALS), default=100,
+                   help=trials_help)
     p.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
     p.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
                    help="equal scores: first what could change the plan, or the thesis's shuffled order")

@@ -25,3 +25,5 @@ MAX_SPEED = 50
 MAX_GENERATED = 10_000
 #: Digits of a number on the command line (a seed fits in 20).
 MAX_DIGITS = 20
+#: PARSEC's shuffled trials per explanation and method (``parsec``, ``eval parsec``: 100 by default).
+MAX_TRIALS = 10_000

@@ -158,3 +158,12 @@ def test_ties_plan_or_shuffle(tmp_path, capsys):
     one = run_json(capsys, "parsec", "cleaning", "--explanation", "You came too close to me", "--trials", "5",
                    "--ties", "shuffle", "--json")
     assert one["ties"] == "shuffle" and one["repaired"]
+
+
+def test_a_huge_trial_count_is_refused_up_front(capsys):
+    from coachbot.limits import MAX_TRIALS
+
+    for command in (["parsec", "handoff", "--explanation", "keep it level"], ["eval", "parsec", "--explanations", "x.tsv"]):
+        assert main([*command, "--trials", str(MAX_TRIALS + 1)]) == 2
+        err = capsys.readouterr().err
+        assert f"at most {MAX_TRIALS}" in err and "--trials" in err and "Traceback" not in err
