@@ -717,11 +717,15 @@ def build_parser() -> argparse.ArgumentParser:
                             "with the thesis's ANOVA and Tukey's HSD.", formatter_class=_Help,
                             epilog=_examples("coachbot eval parsec --explanations domains/tabletop/explanations.tsv",
                                              "coachbot eval parsec --explanations mine.tsv --ties shuffle --json",
-                                             "coachbot eval parsec --explanations mine.tsv --trials 20 --seed 1"))
+                                             "coachbot eval parsec --explanations domains/tabletop/explanations.tsv "
+                                             "--calibrate"))
     evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
                      "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
     _trial_options(evp, "trials per explanation and method")
     evp.add_argument("--plot", action="store_true", help=PLOT_HELP + " (Fig. 4.5)")
+    evp.add_argument("--calibrate", action="store_true", help="instead of evaluating, fit the bayes prior's "
+                     "temperature and base weight to these explanations by likelihood, and print them beside the "
+                     "shipped ones (fit on a tuning file, never a held-out one)")
     evp.set_defaults(func=_eval_parsec)
 
     sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",

@@ -11,7 +11,7 @@ from coachbot.parsec.evaluate import run_trials, summarize, trial_rng
 from coachbot.parsec.language import FeedbackProcessor, LanguageSettings
 from coachbot.parsec.loop import AskValue, Confirm, Note, Ranked, parsec
 from coachbot.parsec.oracle import Oracle, drive
-from coachbot.parsec.prior import entropy_bits, fit_temperature, softmax_prior, tree_prior
+from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, Example, entropy_bits, fit_prior, softmax_prior, tree_prior
 from coachbot.parsec.search import METHODS, NO, THESIS_METHODS, UNSURE, YES
 from coachbot.parsec.tree import build_tree
 from coachbot.parsec.vocabulary import Constraint, Entry, Function, ParamType, Value, Vocabulary
@@ -74,9 +74,16 @@ def test_entropy_and_the_temperature_fit():
     assert entropy_bits({"a": 1.0}) == 0.0
     assert binary_entropy(0.5) == pytest.approx(1.0) and binary_entropy(0.0) == 0.0
     # the target is always the best-scored leaf: the sharpest temperature wins; never: the flattest
-    right = [({"a": 1.0, "b": 0.0}, "a")] * 3
-    assert fit_temperature(right, (0.1, 1.0, 10.0)) == 0.1
-    assert fit_temperature([({"a": 1.0, "b": 0.0}, "b")], (0.1, 1.0, 10.0)) == 10.0
+    right = [Example({"a": 1.0, "b": 0.0}, "a")] * 3
+    assert fit_prior(right, (0.1, 1.0, 10.0), (0.0,)) == (0.1, 0.0)
+    assert fit_prior([Example({"a": 1.0, "b": 0.0}, "b")], (0.1, 1.0, 10.0), (0.0,)) == (10.0, 0.0)
+    # the base weight: a base that favours the target is used; ruled out leaves do not count
+    based = [Example({"a": 0.0, "b": 0.0, "c": 0.0}, "a", {"a": 0.8, "b": 0.1, "c": 0.1})]
+    assert fit_prior(based, (1.0,), (0.0, 1.0)) == (1.0, 1.0)
+    ruled = [Example({"a": 0.0, "b": 1.0, "c": 0.0}, "a", possible=frozenset({"a", "c"}))] * 2
+    assert fit_prior(ruled, (0.1, 1.0), (0.0,)) == (1.0, 0.0)  # b's score is no evidence against a: a tie, the flatter
+    with pytest.raises(ValueError, match="no examples"):
+        fit_prior([])
 
 
 def test_the_tree_prior_follows_the_walk_from_the_root(toy):
@@ -207,6 +214,36 @@ def test_bayes_rules_out_what_cannot_change_the_plan_in_both_tie_modes_and_the_t
         assert free.repaired and free.questions > 1
     plain = run("tree-nlp", None, True)
     assert run("tree-nlp", only_the_target_matters, False).questions == plain.questions
+
+
+def test_bayes_rules_out_while_guessing_and_counts_a_relation_word_alone(toy):
+    """With no words that name a thing, the thesis's rankings guess in tree order; bayes still
+    rules out what cannot change the plan, and a relation's word alone ("keep it level") is
+    evidence for its constraints in bayes's prior, not in Tree-NLP's ranking."""
+    v, tree = toy
+    proc = FeedbackProcessor(v, LanguageSettings())
+    target = Constraint("upright", ("cup",))
+    type_of = {x.name: x.type for x in v.values}
+
+    def run(method, said, useless=None):
+        items: list = []
+        oracle = Oracle(target, type_of, said)
+        result = drive(parsec(tree, v, _check_needing(target), proc, method=method, useless=useless),
+                       lambda item: (items.append(item), oracle.answer(item))[1])
+        return result, next(i for i in items if isinstance(i, Ranked))
+
+    def all_but_the_cup(constraints, candidates):
+        return frozenset(c.signature for c in candidates if "cup" not in c.args)
+
+    ruled, ranked = run("bayes", "blorp", all_but_the_cup)
+    assert ranked.guessing and ruled.repaired
+    free, _ = run("bayes", "blorp")
+    assert ruled.questions < free.questions
+    assert run("tree-nlp", "blorp", all_but_the_cup)[0].questions == run("tree-nlp", "blorp")[0].questions
+    level, ranked = run("bayes", "keep it level")
+    assert not ranked.guessing and ranked.scores["upright(cup)"] > 0 and ranked.scores["above(cup, bowl)"] == 0
+    assert level.questions < free.questions
+    assert run("tree-nlp", "keep it level")[1].guessing
 
 
 def test_several_missing_constraints_take_one_round_each_and_keep_the_noes(toy):
@@ -351,7 +388,26 @@ def test_bayes_needs_fewer_questions_than_tree_nlp_and_tree_here(repairs, ties):
         assert all(g["repaired"] for g in got.values())
         # (NLP can win one explanation: with plan ties it asks the one useful leaf among 14 tied ones)
         assert got["bayes"]["mean_questions"] <= min(got[m]["mean_questions"] for m in ("tree-nlp", "tree")), (task, got)
-        assert got["bayes"]["entropy_bits"] > 0 and got["bayes"]["ratio"] > 0
+        h = got["bayes"]["entropy_bits"]
+        assert h >= 0 and (got["bayes"]["ratio"] is None if h == 0 else got["bayes"]["ratio"] > 0)
+
+
+def test_the_shipped_prior_is_the_fit_on_the_tuning_explanations(tmp_path, capsys):
+    """TEMPERATURE and BASE_WEIGHT are what ``eval parsec --calibrate`` fits on the tuning file (with
+    WordNet, as shipped), and the command says so in one line, or in JSON."""
+    from coachbot.evaluate.parsec_commands import calibrate_file, eval_command
+    from coachbot.wordnet_setup import find_wordnet
+
+    if not find_wordnet().ok:
+        pytest.skip("the shipped prior was fitted with WordNet")
+    fit = calibrate_file(domains_dir() / "tabletop" / "explanations.tsv")
+    assert (fit["temperature"], fit["base_weight"]) == (TEMPERATURE, BASE_WEIGHT)
+    assert fit["explanations"] == 54 and fit["log_likelihood"] == fit["shipped"]["log_likelihood"]
+    small = tmp_path / "few.tsv"
+    small.write_text("handoff\tkeep the cup level\thigh\npouring\tpour over the bowl\thigh\n")
+    assert eval_command(NS(explanations=str(small), calibrate=True, json=False)) == 0
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and "2 explanations" in out and "temperature" in out
 
 
 def test_the_commands_and_the_scenario_know_every_method():

@@ -134,7 +134,10 @@ def test_dont_know_and_non_answers_and_why(condition, unsure):
     q = s.pending
     why = s.step(UserTurn.say("why?"))
     assert "“close”" in lines(why, "why_question")[0] and s.pending is q
-    assert bool(lines(why, "why_bayes") + lines(why, "why_bayes_sure")) == (condition == "bayes")
+    assert bool(lines(why, "why_bayes") + lines(why, "why_bayes_sure") + lines(why, "why_bayes_only")) == (
+        condition == "bayes")
+    if condition == "bayes":  # the planner leaves one constraint that could change the motion: it says so
+        assert lines(why, "why_bayes_only") and q.probability == 1.0
     assert templates(s.step(UserTurn.say("banana"))) == ["answer_yes_no"] and s.pending is q
     events = s.step(UserTurn.say("I don't know"))
     assert templates(events)[0] == unsure
@@ -375,3 +378,19 @@ def test_why_during_the_repaired_run_says_it_is_the_repair_not_the_trained_motio
     said_ = lines(s.step(UserTurn.say("quick question: why did that work?")))
     assert len(said_) == 1 and "trying again" in said_[0] and "upright" in said_[0]
     assert "trained on" not in said_[0]
+
+
+def test_bayes_takes_a_relation_word_alone_and_says_so_on_why():
+    """"keep it straight" names no thing: Tree-NLP guesses, bayes asks about keeping the cup upright
+    at once, and its "why?" names the word it went by."""
+    s = open_scenario("tabletop:handoff", seed=0, condition="bayes")
+    s.start()
+    watch(s)
+    events = s.step(UserTurn.say("ugh, keep it straight"))
+    assert "guessing_bayes" not in templates(events) and s.pending.node.id == "upright(cup)"
+    why = s.step(UserTurn.say("why?"))
+    assert "“straight”" in lines(why, "why_question")[0]
+    t = open_scenario("tabletop:handoff", seed=0, condition="tree-nlp")
+    t.start()
+    watch(t)
+    assert templates(t.step(UserTurn.say("ugh, keep it straight")))[:1] == ["guessing"]

@@ -68,6 +68,7 @@ def _trials(repair, explanation: str, method: str, trials: int, rng, ties: str) 
 def parsec_command(args) -> int:
     """``coachbot parsec TASK --explanation TEXT --method M --trials N --seed S [--json]``."""
     from coachbot.parsec.evaluate import trial_rng  # noqa: PLC0415
+    from coachbot.parsec.loop import read_round  # noqa: PLC0415
 
     if args.trials < 1:
         raise CoachbotError(f"--trials must be at least 1, got {args.trials}")
@@ -75,10 +76,11 @@ def parsec_command(args) -> int:
     notes = _wordnet_note(repair)
     ties = getattr(args, "ties", "plan")
     stats = _trials(repair, args.explanation, args.method, args.trials, trial_rng(args.seed, 0), ties)
-    evidence = repair.processor.process(args.explanation)
+    setup = repair.setup()
+    evidence, _, guessing, _ = read_round(setup.tree, setup.processor, args.explanation, args.method, setup.epsilon)
     result = {"task": repair.domain.task, "method": args.method, "explanation": args.explanation, "seed": args.seed,
               "ties": ties,
-              "target": repair.domain.target_text, "wordnet": repair.wordnet, "guessing": not evidence.informative,
+              "target": repair.domain.target_text, "wordnet": repair.wordnet, "guessing": guessing,
               **stats}
     if args.json:
         sys.stdout.write(json.dumps(result, sort_keys=True) + "\n")
@@ -203,7 +205,9 @@ def _tests(questions: dict[tuple[str, str, str], list[int]], trials: int, method
     import numpy as np  # noqa: PLC0415
     from scipy.stats import f_oneway, tukey_hsd  # noqa: PLC0415
 
-    out = []
+    out: list[dict] = []
+    if len(methods) < 2:  # nothing to compare
+        return out
     for task, bin_ in sorted({(t, b) for t, _, b in questions}):
         if not all((task, m, bin_) in questions for m in methods):
             continue
@@ -270,10 +274,49 @@ def _goals(table: list[dict]) -> list[dict]:
     return out
 
 
+def calibrate_file(path: str | Path) -> dict:
+    """Fit the ``bayes`` prior's temperature and base weight to a file's explanations by likelihood
+    (:func:`~coachbot.parsec.prior.fit_prior`), beside the shipped values' likelihood."""
+    from coachbot.parsec.evaluate import prior_example  # noqa: PLC0415
+    from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, fit_prior, log_likelihood  # noqa: PLC0415
+
+    cache: dict[str, Any] = {}
+    examples = []
+    for task, text, _, line in read_explanations(path):
+        try:
+            repair = _repair_for(task, cache)
+        except CoachbotError as exc:
+            raise DomainError(path, f"task {task!r}: {exc}", line=line) from exc
+        example = prior_example(repair.setup(True), text, repair.oracle(text).target)
+        if example.possible is not None and example.target not in example.possible:
+            raise DomainError(path, f"task {task!r}: its target {example.target} cannot change the failing plan, "
+                              "so no prior can be fitted to it (is the task's target right?)", line=line)
+        examples.append(example)
+    t, b = fit_prior(examples)
+    return {"file": str(path), "explanations": len(examples), "temperature": t, "base_weight": b,
+            "log_likelihood": round(log_likelihood(examples, t, b), 4),
+            "shipped": {"temperature": TEMPERATURE, "base_weight": BASE_WEIGHT,
+                        "log_likelihood": round(log_likelihood(examples, TEMPERATURE, BASE_WEIGHT), 4)}}
+
+
 def eval_command(args, after=None) -> int:
-    """``coachbot eval parsec --explanations FILE [--json]``; then ``after(result)`` if given (``--plot``)."""
+    """``coachbot eval parsec --explanations FILE [--json]``; then ``after(result)`` if given (``--plot``).
+
+    With ``--calibrate``, the fit of the ``bayes`` prior to the file instead (:func:`calibrate_file`).
+    """
     if not getattr(args, "explanations", None):
         raise CoachbotError("eval parsec needs --explanations FILE (task<TAB>explanation[<TAB>quality])")
+    if getattr(args, "calibrate", False):
+        fit = calibrate_file(args.explanations)
+        if args.json:
+            sys.stdout.write(json.dumps(fit, sort_keys=True) + "\n")
+        else:
+            sh = fit["shipped"]
+            print(f"{fit['file']}: {fit['explanations']} explanations; the most likely bayes prior has temperature "
+                  f"T = {fit['temperature']:g} and base weight {fit['base_weight']:g} (log-likelihood "
+                  f"{fit['log_likelihood']:.2f}); the shipped T = {sh['temperature']:g}, base weight "
+                  f"{sh['base_weight']:g} give {sh['log_likelihood']:.2f}")
+        return 0
     trials = int(getattr(args, "trials", None) or DEFAULT_TRIALS)
     seed = int(getattr(args, "seed", None) or 0)
     ties = getattr(args, "ties", "plan")

@@ -224,7 +224,8 @@ def fig_4_5(result: dict) -> dict[str, Any]:
     caption = (f"Mean questions PARSEC asked until the missing constraint was found, per task, method and explanation "
                f"quality, over {result.get('trials')} shuffled trials an explanation ({result.get('file')}, ties: "
                f"{result.get('ties')}); error bars one standard deviation over trials x explanations. "
-               "The thesis's Fig. 4.5 states no bar heights.")
+               "bayes (ours) first rules out, with the planner, what cannot change the failing motion; the "
+               "thesis's three methods do not. The thesis's Fig. 4.5 states no bar heights.")
     return _spec("fig-4.5", "PARSEC questions by method and explanation quality", panels, rows, caption)
 
 

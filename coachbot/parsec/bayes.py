@@ -186,4 +186,5 @@ class BayesSearch:
     def _confirm(self, nid: str, again: bool = False) -> Confirm:
         post = self.posterior()
         p = sum(post.get(k, 0.0) for k in self.tree.below[nid])
-        return Confirm(self.tree.nodes[nid], self.scores.get(nid), again=again, probability=round(p, 4))
+        shown = 1.0 if p >= 1.0 else min(round(p, 4), 0.9999)  # 1 only when nothing else is left
+        return Confirm(self.tree.nodes[nid], self.scores.get(nid), again=again, probability=shown)

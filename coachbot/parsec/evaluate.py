@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from coachbot.parsec.language import FeedbackProcessor
-from coachbot.parsec.loop import CheckResult, ParsecResult, parsec
+from coachbot.parsec.loop import CheckResult, ParsecResult, Useless, parsec, read_round
+from coachbot.parsec.prior import Example, tree_prior
 from coachbot.parsec.oracle import Oracle, drive
 from coachbot.parsec.tree import ParsecTree
 from coachbot.parsec.vocabulary import Constraint, Vocabulary
@@ -48,7 +49,7 @@ class Setup:
     processor: FeedbackProcessor
     epsilon: float = 0.01
     max_rounds: int = 4
-    useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None
+    useless: Useless | None = None
     plan_ties: bool = True
 
 
@@ -91,6 +92,15 @@ def entropy_fields(results: Sequence[ParsecResult]) -> dict:
     mean_h = float(np.mean(h))
     return {"entropy_bits": round(mean_h, 4), "yes_no_questions": round(yes_no, 4),
             "ratio": round(yes_no / mean_h, 4) if mean_h > 0 else None}
+
+
+def prior_example(setup: Setup, explanation: str, target: Constraint) -> Example:
+    """How the ``bayes`` prior of a first round sees ``explanation`` when ``target`` is the answer
+    (for :func:`~coachbot.parsec.prior.fit_prior`)."""
+    _, scores, guessing, possible = read_round(setup.tree, setup.processor, explanation, "bayes", setup.epsilon,
+                                               useless=setup.useless)
+    base = tree_prior(setup.tree)
+    return Example({k: scores[k] for k in base}, target.signature, base, guessing, possible)
 
 
 def trial_rng(seed: int, row: int) -> np.random.Generator:

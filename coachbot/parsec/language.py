@@ -95,6 +95,11 @@ class Evidence:
         """
         return any(m.value > 0 for m in self.values.values())
 
+    @property
+    def names_a_relation(self) -> bool:
+        """True when a relation's own word matched ("level", "over"): evidence for the ``bayes`` prior."""
+        return any(m.value > 0 for m in self.functions.values())
+
 
 def tokenize(text: str) -> list[str]:
     """Lower-case word tokens (NLTK Treebank tokenizer), without pure punctuation or numbers."""

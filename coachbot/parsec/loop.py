@@ -50,7 +50,7 @@ from typing import Any, Protocol, cast
 
 from coachbot.parsec.bayes import BayesSearch
 from coachbot.parsec.language import Evidence, FeedbackProcessor
-from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, entropy_bits, rule_out, softmax_prior, tree_prior
+from coachbot.parsec.prior import BASE_WEIGHT, TEMPERATURE, bayes_prior, entropy_bits, tree_prior
 from coachbot.parsec.scoring import score_tree
 from coachbot.parsec.search import METHODS, NO, UNSURE, YES, Confirm, Search
 from coachbot.parsec.tree import ParsecTree
@@ -66,6 +66,11 @@ class CheckResult(Protocol):
 
     planned: bool
     success: bool
+
+
+#: The planner's test: given the constraints so far and candidates, the signatures of those that
+#: cannot change the plan.
+Useless = Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]]
 
 
 @dataclass(frozen=True)
@@ -149,7 +154,7 @@ class ParsecResult:
 def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constraint, ...]], CheckResult],
            processor: FeedbackProcessor, *, method: str = "tree-nlp", epsilon: float = 0.01,
            known: tuple[Constraint, ...] = (), max_rounds: int = 4, value_tries: int = 3,
-           useless: Callable[[tuple[Constraint, ...], tuple[Constraint, ...]], frozenset[str]] | None = None,
+           useless: Useless | None = None,
            plan_ties: bool = True,
            temperature: float = TEMPERATURE, base_weight: float = BASE_WEIGHT) -> Generator[Any, Any, ParsecResult]:
     """Algorithm 4. See the module docstring for what is yielded and sent.
@@ -188,24 +193,18 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
     if outcome.planned and outcome.success:
         return done("already_fine", 0)
     lifted = {v.name for v in vocab.values if v.lifted}
-    leaves = cast("tuple[Constraint, ...]", tuple(tree.nodes[nid].constraint for nid in tree.leaves()))  # leaves hold one
     for rnd in range(1, max_rounds + 1):
         text = yield Explain(rnd)
-        evidence = processor.process(str(text or ""))
-        scores = score_tree(tree, evidence, epsilon)
-        guessing = not evidence.informative
+        evidence, scores, guessing, possible = read_round(tree, processor, str(text or ""), method, epsilon,
+                                                          constraints, useless)
         top = tuple(sorted(((n, s) for n, s in scores.items() if s > 0), key=lambda x: -x[1])[:5])
-        possible = None  # what could change the plan: only a ranking uses it, not the tree method nor a guess
-        if useless is not None and method != "tree" and not guessing:
-            possible = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
-        useful = possible if plan_ties else None  # ties
+        useful = possible if plan_ties and not guessing else None  # ties
         skip = frozenset(c.signature for c in constraints if not set(c.args) & lifted)
         walk: Generator[Confirm, str, Constraint | None]
         entropy = None
         if method == "bayes":
-            leaf_scores = {c.signature: 0.0 if guessing else scores[c.signature] for c in leaves}
-            prior = rule_out(softmax_prior(leaf_scores, temperature, skip, tree_prior(tree),
-                                           1.0 if guessing else base_weight), possible)
+            prior = bayes_prior(scores, tree_prior(tree), guessing=guessing, possible=possible, skip=skip,
+                                temperature=temperature, base_weight=base_weight)
             entropy = entropy_bits(prior)
             first_entropy.append(entropy)
             walk = BayesSearch(tree, prior, scores, useful, rejected).run()
@@ -250,6 +249,27 @@ def parsec(tree: ParsecTree, vocab: Vocabulary, check: Callable[[tuple[Constrain
             return done("repaired", rnd)
     yield Note("gave_up", {"rounds": max_rounds})
     return done("rounds", max_rounds)
+
+
+def read_round(tree: ParsecTree, processor: FeedbackProcessor, text: str, method: str, epsilon: float,
+               constraints: tuple[Constraint, ...] = (), useless: Useless | None = None,
+               ) -> tuple[Evidence, dict[str, float], bool, frozenset[str] | None]:
+    """What a round makes of an explanation: the evidence, the nodes' scores, whether it is guessing
+    (nothing matched), and the constraints that could change the plan (None: not used).
+
+    ``bayes`` counts a relation's word alone ("keep it *vertical*") and uses the planner's test
+    (``useless``) even when guessing: what cannot change the failing plan cannot repair it, whatever
+    the words. The thesis's rankings use the test for ties when the words matched, Tree never.
+    """
+    bayes = method == "bayes"
+    evidence = processor.process(text)
+    scores = score_tree(tree, evidence, epsilon, relations_alone=bayes)
+    guessing = not (evidence.informative or (bayes and evidence.names_a_relation))
+    possible = None
+    if useless is not None and (bayes or (method != "tree" and not guessing)):
+        leaves = cast("tuple[Constraint, ...]", tuple(tree.nodes[nid].constraint for nid in tree.leaves()))  # leaves hold one
+        possible = frozenset(c.signature for c in leaves) - useless(constraints, leaves)
+    return evidence, scores, guessing, possible
 
 
 def _ground(found: Constraint, vocab: Vocabulary, count: dict[str, int], reask: dict[int, float],

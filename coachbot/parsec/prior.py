@@ -2,15 +2,17 @@
 
 The thesis ranks tree nodes by relevance (4.3.4) and walks them in that order. The ``bayes``
 method (:mod:`~coachbot.parsec.bayes`) instead keeps a probability for every constraint (leaf)
-and asks the question that is expected to end the search soonest. The prior is a softmax of the
-leaves' 4.3.4 scores,
+and asks the question that is expected to end the search soonest. The prior
+(:func:`bayes_prior`) is
 
-    p_i = exp(s_i / T) / sum_j exp(s_j / T)
+    p_i ∝ base_i^β · exp(s_i / T),   then no mass on what cannot change the plan (:func:`rule_out`)
 
-with one temperature T fitted by maximum likelihood on the tuning explanations only
-(``coachbot eval parsec --explanations domains/tabletop/explanations.tsv --calibrate``). With no
-evidence every score is 0 and the prior is uniform. Constraints already applied (``skip``) get
-no mass.
+where s_i is the leaf's 4.3.4 score (a relation's own word counts even alone: "keep it
+*level*"), ``base`` the tree's own prior (:func:`tree_prior`), and T and β are fitted by maximum
+likelihood on the tuning explanations only (:func:`fit_prior`;
+``coachbot eval parsec --explanations domains/tabletop/explanations.tsv --calibrate``). With no
+evidence (guessing) every score is 0 and the prior is the tree's (β = 1), still without what
+cannot change the plan. Constraints already applied (``skip``) get no mass.
 
 The entropy H of the prior (in bits) bounds the expected number of yes/no questions of any
 strategy from below, when the target is drawn from the prior: each answer carries at most one
@@ -22,25 +24,31 @@ Example:
     (0.787, 0.107)
     >>> round(entropy_bits({"a": 0.5, "b": 0.25, "c": 0.25}), 3)
     1.5
-    >>> round(fit_temperature([({"a": 2.0, "b": 0.0}, "a"), ({"a": 2.0, "b": 0.0}, "b")], (0.5, 1.0, 2.0, 4.0)), 1)
-    4.0
+    >>> fit_prior([Example({"a": 2.0, "b": 0.0}, "a"), Example({"a": 2.0, "b": 0.0}, "b")], (0.5, 1.0, 2.0, 4.0), (0.0,))
+    (4.0, 0.0)
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 
 from coachbot.parsec.tree import ROOT, ParsecTree
 
-#: Fitted on domains/tabletop/explanations.tsv (the tuning set) by :func:`fit_temperature`; see
-#: docs/tabletop.md, "The bayes method". Held-out sets were never used for it.
-TEMPERATURE = 0.4
-#: The weight of :func:`tree_prior` under the words (an exponent), fitted with the temperature.
-BASE_WEIGHT = 0.2
+#: Fitted on domains/tabletop/explanations.tsv (the tuning set) by :func:`fit_prior`, with the
+#: prior as the method uses it (relation words alone count, the planner's test rules out):
+#: ``coachbot eval parsec --explanations domains/tabletop/explanations.tsv --calibrate``; see
+#: docs/parsec.md. Held-out sets were never used for it.
+TEMPERATURE = 0.3
+#: The weight of :func:`tree_prior` under the words (an exponent), fitted with the temperature: 0,
+#: so once words match, the tree's own prior plays no part (it still is the prior of a guess).
+BASE_WEIGHT = 0.0
 
-#: The temperatures :func:`fit_temperature` tries (a grid: the likelihood is flat near its best).
+#: The temperatures :func:`fit_prior` tries (a grid: the likelihood is flat near its best).
 GRID = tuple(round(0.05 * k, 2) for k in range(2, 81))
+#: The base weights it tries.
+BASE_GRID = tuple(round(0.1 * k, 1) for k in range(0, 11))
 
 
 def softmax_prior(scores: Mapping[str, float], temperature: float = TEMPERATURE,
@@ -114,13 +122,43 @@ def entropy_bits(p: Mapping[str, float]) -> float:
     return max(0.0, -sum(x * math.log2(x) for x in p.values() if x > 0))
 
 
-def log_likelihood(examples: Sequence[tuple[Mapping[str, float], str]], temperature: float) -> float:
-    """Sum over (leaf scores, target leaf) of log p(target) under :func:`softmax_prior`."""
-    return sum(math.log(softmax_prior(scores, temperature)[target]) for scores, target in examples)
+@dataclass(frozen=True)
+class Example:
+    """One tuning explanation as the prior sees it: the leaves' scores, the target, and the rest of
+    :func:`bayes_prior`'s input (``base`` the tree's prior, ``possible`` what could change the plan)."""
+
+    scores: Mapping[str, float]
+    target: str
+    base: Mapping[str, float] | None = None
+    guessing: bool = False
+    possible: frozenset[str] | None = None
 
 
-def fit_temperature(examples: Sequence[tuple[Mapping[str, float], str]], grid: Sequence[float] = GRID) -> float:
-    """The temperature of ``grid`` with the highest likelihood of the targets (first of equals)."""
+def bayes_prior(scores: Mapping[str, float], base: Mapping[str, float], *, guessing: bool,
+                possible: Iterable[str] | None = None, skip: Iterable[str] = (),
+                temperature: float = TEMPERATURE, base_weight: float = BASE_WEIGHT) -> dict[str, float]:
+    """The ``bayes`` method's prior for one round: :func:`softmax_prior` of the leaves' ``scores``
+    over ``base`` (with weight 1 and no scores when ``guessing``), then :func:`rule_out`."""
+    leaf = {k: 0.0 if guessing else scores.get(k, 0.0) for k in base}
+    return rule_out(softmax_prior(leaf, temperature, skip, base, 1.0 if guessing else base_weight), possible)
+
+
+def log_likelihood(examples: Sequence[Example], temperature: float, base_weight: float = BASE_WEIGHT) -> float:
+    """Sum over the examples of log p(target) under :func:`bayes_prior` (without a ``base``: the plain
+    softmax)."""
+    total = 0.0
+    for e in examples:
+        base = e.base if e.base is not None else dict.fromkeys(e.scores, 1.0)
+        total += math.log(bayes_prior(e.scores, base, guessing=e.guessing, possible=e.possible,
+                                      temperature=temperature, base_weight=base_weight)[e.target])
+    return total
+
+
+def fit_prior(examples: Sequence[Example], temperatures: Sequence[float] = GRID,
+              base_weights: Sequence[float] = BASE_GRID) -> tuple[float, float]:
+    """The (temperature, base weight) of the grids with the highest likelihood of the targets (the
+    first of equals: the smallest base weight, then the largest temperature, the least committed)."""
     if not examples:
-        raise ValueError("no examples to fit the temperature on")
-    return max(grid, key=lambda t: (log_likelihood(examples, t), -t))
+        raise ValueError("no examples to fit the prior on")
+    return max(((t, b) for b in base_weights for t in temperatures),
+               key=lambda tb: (round(log_likelihood(examples, *tb), 9), -tb[1], tb[0]))

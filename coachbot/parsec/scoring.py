@@ -60,8 +60,14 @@ def node_score(values: Sequence[float], epsilon: float, function: float = 0.0) -
     return score
 
 
-def score_tree(tree: ParsecTree, evidence: Evidence, epsilon: float) -> dict[str, float]:
-    """ScoreTree: every node's score (the root included, at 0); see the module docstring."""
+def score_tree(tree: ParsecTree, evidence: Evidence, epsilon: float, relations_alone: bool = False) -> dict[str, float]:
+    """ScoreTree: every node's score (the root included, at 0); see the module docstring.
+
+    ``relations_alone`` (the ``bayes`` prior, beyond the thesis): a relation word counts for a
+    constraint even when none of its parameters is named ("keep it *vertical*"). A ranking must
+    not start from such a word, but a prior can: it spreads the word's weight over every
+    constraint of the relation, and the question chosen from it is about information, not order.
+    """
     # a type with one value: naming the type ("the person") names that value (the user)
     only = {f"value:{kids[0]}": nid for nid, node in tree.nodes.items() if node.kind == "type"
             and len(kids := tree.children.get(nid, ())) == 1}
@@ -73,7 +79,7 @@ def score_tree(tree: ParsecTree, evidence: Evidence, epsilon: float) -> dict[str
     for nid, node in tree.nodes.items():
         values = [value(k) for k in node.keys()]
         if node.is_leaf and node.constraint is not None:
-            named = any(v > 0 for v in values)  # refines named things, never starts a search (|V| = 0: none)
+            named = relations_alone or any(v > 0 for v in values)  # refines named things, never starts a search
             out[nid] = node_score(values, 0.0, evidence.function_value(node.constraint.function) if named else 0.0)
         else:
             out[nid] = node_score(values, epsilon)

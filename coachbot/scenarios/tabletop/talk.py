@@ -143,15 +143,17 @@ class TabletopTalk:
             ev = self.ranking.evidence
             hits = [(k, ev.values[k]) for k in node.keys() if ev.values[k].value > 0]
             score = self.ranking.scores.get(node_id, 0.0)
+            # a leaf's function word ("level" for upright) counts too (PARSEC's function entries); for
+            # bayes even alone ("keep it straight"), as it does in bayes's prior
+            fn = node.constraint.function if node.constraint is not None else None
+            said = ev.functions.get(f"function:{fn}") if fn is not None else None
+            if (said is not None and said.value > 0 and self.templates.has(f"tt_fn_{fn}")
+                    and (hits or self.condition == "bayes")):
+                hits.append((f"function:{fn}", said))
             if not hits:
                 self.say("why_low_score", intent="why", score=f"{score:.2f}")
                 self._why_probability(item)
                 return
-            # a leaf's function word ("level" for upright) counts too (PARSEC's function entries)
-            fn = node.constraint.function if node.constraint is not None else None
-            said = ev.functions.get(f"function:{fn}") if fn is not None else None
-            if said is not None and said.value > 0 and self.templates.has(f"tt_fn_{fn}"):
-                hits.append((f"function:{fn}", said))
             words = joined([f"“{m.word}”" for _, m in hits])
             things = joined([self._entry_phrase(k) for k, _ in hits])
             self.say("why_question", intent="why", words=words, things=things, score=f"{score:.2f}")
@@ -160,8 +162,12 @@ class TabletopTalk:
     def _why_probability(self, item: Any) -> None:
         """The bayes method's reason: how likely a yes is (its questions split what is left)."""
         if isinstance(item, Confirm) and item.probability is not None:
-            percent = f"{100 * item.probability:.0f}"
-            self.say("why_bayes_sure" if int(percent) >= 99 else "why_bayes", intent="why", percent=percent)
+            p = item.probability
+            if p >= 1.0:
+                self.say("why_bayes_only", intent="why")
+                return
+            percent = f"{100 * p:.0f}" if p < 0.995 else "over 99"
+            self.say("why_bayes_sure" if p >= 0.985 else "why_bayes", intent="why", percent=percent)
 
     def where(self) -> None:
         """Where the cup is, and where in the repair we are (round, questions, constraints, what is open)."""
