@@ -394,3 +394,15 @@ def test_bayes_takes_a_relation_word_alone_and_says_so_on_why():
     t.start()
     watch(t)
     assert templates(t.step(UserTurn.say("ugh, keep it straight")))[:1] == ["guessing"]
+
+
+@pytest.mark.parametrize("line", ["wyh?", "hwy", "whyy?", "why do you ask?", "why that?"])
+def test_a_why_in_other_words_during_a_question_is_answered_not_taken_as_a_bad_answer(line):
+    """Tried in tmux: "wyh?" right after a yes/no question got "Please answer yes or no"."""
+    s = open_scenario("tabletop:cleaning", seed=0)
+    s.start()
+    watch(s)
+    s.step(UserTurn.say("that was uncomfortable"))
+    q = s.pending
+    said = templates(s.step(UserTurn.say(line)))
+    assert "answer_yes_no" not in said and said[0].startswith("why") and s.pending is q

@@ -54,7 +54,9 @@ class TabletopTalk:
             return
         if self.phase == "asking":
             item = self.pending
-            control = intent in ("help", "repeat", "where_are_you") or normalise(text) in ("why", "why ?", "?")
+            # "why?", a typo of it ("wyh?") or a longer why ("why do you ask?"): why this question
+            control = intent in ("help", "repeat", "where_are_you") or full.name == "why" \
+                or normalise(text) in ("why", "why ?", "?")
             if isinstance(item, Confirm):
                 control = control and yes_no(text) is None
             if isinstance(item, AskValue):
