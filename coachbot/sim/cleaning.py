@@ -25,9 +25,7 @@ from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns
 from coachbot.planning import TabularMDP
 from coachbot.errors import DomainError, read_text
-from coachbot.sim.domain_file import (
-    CoachParams, DomainFile, Dynamics, Section, parse_coach, parse_dynamics, parse_scenario,
-)
+from coachbot.sim.domain_file import DomainFile, Section, SpearTask, parse_coach, parse_dynamics, parse_scenario
 from coachbot.sim.reward_belief import BeliefWorld, Told
 
 SCENARIO_ID = "cleaning"
@@ -53,21 +51,15 @@ class TableObject:
 
 
 @dataclass(frozen=True, eq=False)
-class CleaningDomain:
-    """A validated cleaning domain file (see :func:`parse_cleaning`)."""
+class CleaningDomain(SpearTask):
+    """A validated cleaning domain file (see :func:`parse_cleaning`). The robot takes an object it is told
+    is good to throw away to be worth the trash reward (``told_good``)."""
 
-    path: str
-    source: str
-    name: str
-    description: str
     objects: tuple[TableObject, ...]
     types: dict[str, str]  # type -> plural noun ("cereals")
     trash_reward: float
     step_reward: float
     trash_at: tuple[float, float]
-    dynamics: Dynamics
-    coach: CoachParams
-    told_bad: Told
 
     @property
     def n_states(self) -> int:
@@ -97,7 +89,7 @@ def parse_cleaning(text: str, path: str = "<string>") -> CleaningDomain:
     """Parse and validate a cleaning domain file; raise :class:`~coachbot.errors.DomainError` on any problem."""
     doc = DomainFile(text, path)
     doc.top({"scenario", "table", "types", "object", "rewards", "dynamics", "coach", "agent"})
-    info = parse_scenario(doc, SCENARIO_ID)
+    text_fields = parse_scenario(doc, SCENARIO_ID)
     rw = doc.section("rewards", {"trash", "keep", "step"})
     trash_reward = rw.number("trash", 10.0, low=0.0, low_open=True)
     keep = rw.number("keep", -50.0, high=0.0, high_open=True)
@@ -132,10 +124,11 @@ def parse_cleaning(text: str, path: str = "<string>") -> CleaningDomain:
     if len(set(ids)) != len(ids):
         doc.fail("object", f"two objects share the id {sorted(i for i in ids if ids.count(i) > 1)[0]!r}")
     ag = doc.section("agent", {"told_bad"}, required=False)
-    return CleaningDomain(str(path), text, info.name, info.description, tuple(objects), types, trash_reward, step,
-                          trash_at, parse_dynamics(doc, max_steps=3 * len(objects) + 1, slip=False),
-                          parse_coach(doc, default_updates=("negative",)),
-                          Told(ag.number("told_bad", keep, high=0.0, high_open=True)))
+    return CleaningDomain(**text_fields, dynamics=parse_dynamics(doc, max_steps=3 * len(objects) + 1, slip=False),
+                          coach=parse_coach(doc, default_updates=("negative",)),
+                          told_bad=Told(ag.number("told_bad", keep, high=0.0, high_open=True)),
+                          told_good=Told(trash_reward), objects=tuple(objects), types=types, trash_reward=trash_reward,
+                          step_reward=step, trash_at=trash_at)
 
 
 class _ObjectSection(Section):
@@ -196,7 +189,7 @@ class CleaningWorld(BeliefWorld):
         self._decides = np.zeros(s, dtype=bool)
         self._decides[[state_of(i, REACH) for i in range(n)]] = True
         super().__init__(true_enter, terminal, prior_enter, terminal,
-                         told_bad=domain.told_bad, told_good=Told(domain.trash_reward))
+                         told_bad=domain.told_bad, told_good=domain.told_good)
 
     def _mdp(self, enter: np.ndarray, terminal: np.ndarray) -> TabularMDP:
         s = self.domain.n_states

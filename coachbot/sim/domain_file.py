@@ -18,11 +18,15 @@ import math
 import re
 import tomllib
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from coachbot.errors import DomainError
 from coachbot.limits import MAX_MAP_SIDE, MAX_STEPS
+from coachbot.sim.domain_text import DomainText
 from coachbot.sim.evacuation.building import key_lines
+
+if TYPE_CHECKING:  # pragma: no cover
+    from coachbot.sim.reward_belief import Told
 
 #: The update signs a coach may try, by name.
 UPDATE_SIGNS = {"negative": -1, "positive": 1}
@@ -198,14 +202,6 @@ def _hint(name: str, allowed) -> str:
 
 # --------------------------------------------------------------------------------- shared tables
 @dataclass(frozen=True)
-class ScenarioInfo:
-    """``[scenario]``: which scenario the file is for, its name and description."""
-
-    name: str
-    description: str
-
-
-@dataclass(frozen=True)
 class Dynamics:
     """``[dynamics]``: slip (chance a move goes another way), discount, episode cap."""
 
@@ -229,14 +225,26 @@ class CoachParams:
     retrain: bool
 
 
-def parse_scenario(doc: DomainFile, scenario_id: str) -> ScenarioInfo:
+@dataclass(frozen=True, eq=False)
+class SpearTask(DomainText):
+    """A SPEAR task's domain file (navigation, fire rescue, cleaning): beyond its world, its ``[dynamics]``
+    and ``[coach]`` tables and what the agent takes a state it is told is bad, or good, to be worth."""
+
+    dynamics: Dynamics
+    coach: CoachParams
+    told_bad: Told
+    told_good: Told
+
+
+def parse_scenario(doc: DomainFile, scenario_id: str) -> dict[str, str]:
+    """``[scenario]``: check its ``id`` is ``scenario_id``; the :class:`DomainText` fields of ``doc``."""
     sc = doc.section("scenario", {"id", "name", "description"})
     if sc.value("id") != scenario_id:
         sc.fail("id", f"scenario.id must be {scenario_id!r} for this format, got {sc.value('id')!r}")
     description = sc.table.get("description", "")
     if not isinstance(description, str):
         sc.fail("description", f"scenario.description must be a string, got {description!r}")
-    return ScenarioInfo(sc.string("name"), description)
+    return {"path": doc.path, "source": doc.text, "name": sc.string("name"), "description": description}
 
 
 def parse_dynamics(doc: DomainFile, *, max_steps: int, slip: bool = True) -> Dynamics:

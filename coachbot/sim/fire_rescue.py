@@ -27,7 +27,7 @@ from scipy.ndimage import label
 from coachbot.errors import read_text
 from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
-from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
+from coachbot.sim.domain_file import DomainFile, SpearTask, parse_coach, parse_dynamics, parse_scenario
 from coachbot.sim.grid_task import Cell, GridBeliefWorld, OnTerrain, RewardMaps, side_predicates
 from coachbot.sim.reward_belief import Told
 
@@ -50,17 +50,13 @@ class Room:
 
 
 @dataclass(frozen=True, eq=False)
-class FireRescueDomain(OnTerrain):
+class FireRescueDomain(SpearTask, OnTerrain):
     """A validated fire-rescue domain file (see :func:`parse_fire_rescue`).
 
     ``floor_of`` maps every non-stairs passable cell to its floor (1-based, left to right);
     ``victims`` and ``reported`` are ``(room id, floor)`` pairs.
     """
 
-    path: str
-    source: str
-    name: str
-    description: str
     terrain: tuple[str, ...]
     overlay: tuple[str, ...]
     start: Cell
@@ -74,10 +70,6 @@ class FireRescueDomain(OnTerrain):
     rescue_reward: float
     fire_reward: float
     step_reward: float
-    dynamics: Dynamics
-    coach: CoachParams
-    told_bad: Told
-    told_good: Told
 
     def room(self, room_id: str) -> Room:
         return next(r for r in self.rooms if r.id == room_id)
@@ -94,7 +86,7 @@ def parse_fire_rescue(text: str, path: str = "<string>") -> FireRescueDomain:
     """Parse and validate a fire-rescue domain file; raise :class:`~coachbot.errors.DomainError` on any problem."""
     doc = DomainFile(text, path)
     doc.top({"scenario", "map", "floors", "rooms", "people", "rewards", "dynamics", "coach", "agent"})
-    info = parse_scenario(doc, SCENARIO_ID)
+    text_fields = parse_scenario(doc, SCENARIO_ID)
     m = doc.section("map", {"terrain", "rooms"})
     terrain, overlay = m.rows("terrain"), m.rows("rooms")
     if (len(overlay), len(overlay[0])) != (len(terrain), len(terrain[0])):
@@ -164,11 +156,11 @@ def parse_fire_rescue(text: str, path: str = "<string>") -> FireRescueDomain:
     ag = doc.section("agent", {"told_bad", "told_good"}, required=False)
     told_bad = Told(ag.number("told_bad", fire, high=0.0, high_open=True), True)
     told_good = Told(ag.number("told_good", rescue, low=0.0, low_open=True), True)
-    return FireRescueDomain(str(path), text, info.name, info.description, terrain, overlay, starts[0], tuple(fires),
-                            names, floor_of, tuple(blocks), tuple(rooms), victims, reported, rescue, fire, step,
-                            parse_dynamics(doc, max_steps=120),
-                            parse_coach(doc, default_updates=("positive", "negative")),
-                            told_bad, told_good)
+    return FireRescueDomain(**text_fields, dynamics=parse_dynamics(doc, max_steps=120),
+                            coach=parse_coach(doc, default_updates=("positive", "negative")), told_bad=told_bad,
+                            told_good=told_good, terrain=terrain, overlay=overlay, start=starts[0], fires=tuple(fires),
+                            floors=names, floor_of=floor_of, blocks=tuple(blocks), rooms=tuple(rooms), victims=victims,
+                            reported=reported, rescue_reward=rescue, fire_reward=fire, step_reward=step)
 
 
 def _places(sec, key: str, rooms: dict, floor_of: dict, n_floors: int, *,

@@ -21,7 +21,7 @@ import numpy as np
 from coachbot.errors import read_text
 from coachbot.explain.phrasing import Phrasebook, phrase
 from coachbot.explain.predicates import Predicate, PredicateSet, from_columns, with_composites
-from coachbot.sim.domain_file import CoachParams, DomainFile, Dynamics, parse_coach, parse_dynamics, parse_scenario
+from coachbot.sim.domain_file import DomainFile, SpearTask, parse_coach, parse_dynamics, parse_scenario
 from coachbot.sim.grid_task import Cell, GridBeliefWorld, OnTerrain, RewardMaps, side_predicates
 from coachbot.sim.reward_belief import Told
 
@@ -44,23 +44,15 @@ class Colour:
 
 
 @dataclass(frozen=True, eq=False)
-class NavigationDomain(OnTerrain):
+class NavigationDomain(SpearTask, OnTerrain):
     """A validated navigation domain file (see :func:`parse_navigation`)."""
 
-    path: str
-    source: str
-    name: str
-    description: str
     terrain: tuple[str, ...]
     start: Cell
     goals: tuple[Cell, ...]
     colours: tuple[Colour, ...]
     goal_reward: float
     step_reward: float
-    dynamics: Dynamics
-    coach: CoachParams
-    told_bad: Told
-    told_good: Told
 
     def colour_at(self, cell: Cell) -> Colour | None:
         ch = self.terrain[cell[0]][cell[1]]
@@ -71,7 +63,7 @@ def parse_navigation(text: str, path: str = "<string>") -> NavigationDomain:
     """Parse and validate a navigation domain file; raise :class:`~coachbot.errors.DomainError` on any problem."""
     doc = DomainFile(text, path)
     doc.top({"scenario", "map", "colours", "rewards", "dynamics", "coach", "agent"})
-    info = parse_scenario(doc, SCENARIO_ID)
+    text_fields = parse_scenario(doc, SCENARIO_ID)
     m = doc.section("map", {"terrain"})
     rows = m.rows("terrain")
     colour_tables = doc.tables("colours", required=False)
@@ -113,9 +105,10 @@ def parse_navigation(text: str, path: str = "<string>") -> NavigationDomain:
     told_bad = Told(ag.number("told_bad", -10.0, high=0.0, high_open=True), ag.boolean("told_bad_ends", False))
     told_good = Told(ag.number("told_good", goal_reward if goal_reward > 0 else 10.0, low=0.0, low_open=True),
                      ag.boolean("told_good_ends", True))
-    return NavigationDomain(str(path), text, info.name, info.description, rows, starts[0], tuple(goals),
-                            tuple(colours), goal_reward, step_reward, parse_dynamics(doc, max_steps=100),
-                            parse_coach(doc, default_updates=("negative", "positive")), told_bad, told_good)
+    return NavigationDomain(**text_fields, dynamics=parse_dynamics(doc, max_steps=100),
+                            coach=parse_coach(doc, default_updates=("negative", "positive")), told_bad=told_bad,
+                            told_good=told_good, terrain=rows, start=starts[0], goals=tuple(goals),
+                            colours=tuple(colours), goal_reward=goal_reward, step_reward=step_reward)
 
 
 def load_navigation(path) -> NavigationDomain:

@@ -22,6 +22,7 @@ from typing import Any, Self, TypeVar
 from coachbot.errors import DomainError, read_text
 from coachbot.mind.factors import HypothesisSpace
 from coachbot.paths import domains_dir
+from coachbot.sim.domain_text import DomainText
 
 OBSERVATIONS = ("bayes", "thesis")
 PHRASINGS = ("natural", "algorithm1")
@@ -211,8 +212,8 @@ def load_toml(text: str, path: str | Path) -> dict[str, Any]:
         raise DomainError(path, f"not valid TOML: {exc}", line=getattr(exc, "lineno", None)) from exc
 
 
-def parse_scenario(data: dict[str, Any], path: str, text: str, scenario_id: str) -> tuple[str, str]:
-    """``[scenario]``: check its ``id`` is ``scenario_id``; return its name and description."""
+def parse_scenario(data: dict[str, Any], path: str, text: str, scenario_id: str) -> dict[str, str]:
+    """``[scenario]``: check its ``id`` is ``scenario_id``; the :class:`DomainText` fields of the file."""
     sc = Reader(text, path, table(data, "scenario", path, text), "scenario", {"id", "name", "description"})
     if sc.table.get("id") != scenario_id:
         sc.fail("id", f"expected id = {scenario_id!r}, got {sc.table.get('id')!r}")
@@ -220,7 +221,7 @@ def parse_scenario(data: dict[str, Any], path: str, text: str, scenario_id: str)
     description = sc.table.get("description", "")
     if not isinstance(description, str):
         sc.fail("description", f"expected a string, got {description!r}")
-    return name, description
+    return {"path": path, "source": text, "name": name, "description": description}
 
 
 def load_domain(path: str | Path, parse: Callable[[str, str], _D]) -> _D:
@@ -231,18 +232,25 @@ def load_domain(path: str | Path, parse: Callable[[str, str], _D]) -> _D:
     return parse(read_text(p), str(p))
 
 
-class RareDomain:
-    """What the RARE domains (two-rewards, sudoku) share beyond their tables: the hypothesis space of
-    their factors (each wrapping a :class:`~coachbot.mind.factors.Factor`) and a compliance override."""
+@dataclass(frozen=True, eq=False)
+class RareDomain(DomainText):
+    """What the RARE domains (two-rewards, sudoku) share: their factors (each wrapping a
+    :class:`~coachbot.mind.factors.Factor`) and the tables of :func:`parse_rare_tables`; the hypothesis
+    space of the factors, and a compliance override."""
 
     factors: tuple[Any, ...]
+    player: PlayerParams
+    belief: BeliefParams
+    costs: Costs
+    phrasing: str
+    compliance: Compliance | None
 
     @property
     def space(self) -> HypothesisSpace:
         return HypothesisSpace(tuple(f.factor for f in self.factors))
 
     def with_compliance(self, compliance: Compliance) -> Self:
-        return replace(self, compliance=compliance)  # type: ignore[type-var]  # the subclasses are dataclasses
+        return replace(self, compliance=compliance)
 
 
 def parse_player(data, path, text, factor_ids: set[str]) -> PlayerParams:
@@ -287,6 +295,19 @@ def parse_compliance(data: dict[str, Any], path: str, text: str) -> Compliance |
     return Compliance(*(r.number(k, low=0.0, high=1.0) for k in
                         ("heed_control", "heed_justification", "learn_control", "learn_justification")),
                       source=path)
+
+
+def parse_rare_tables(data: dict[str, Any], path: str, text: str, factors: tuple[Any, ...], *,
+                      failure_default: float) -> dict[str, Any]:
+    """The :class:`RareDomain` fields of a domain file whose ``factors`` are read: ``[player]`` (which may
+    lack only a real factor), ``[belief]``, ``[costs]``, ``[coach]`` and the optional ``[compliance]``."""
+    player = parse_player(data, path, text, {f.factor.id for f in factors})
+    if player.lacks is not None and next(f for f in factors if f.factor.id == player.lacks).factor.imagined:
+        raise DomainError(path, f"[player] lacks must name a real factor, {player.lacks!r} is imagined",
+                          line=line_of(text, "lacks"), key="player.lacks")
+    return {"factors": factors, "player": player, "belief": parse_belief(data, path, text),
+            "costs": parse_costs(data, path, text, failure_default=failure_default),
+            "phrasing": parse_coach(data, path, text), "compliance": parse_compliance(data, path, text)}
 
 
 def compliance_path() -> Path:

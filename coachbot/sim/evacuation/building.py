@@ -25,6 +25,7 @@ from typing import Any
 
 from coachbot.errors import DomainError, read_text
 from coachbot.limits import MAX_EPISODES, MAX_EXPLORATION_STEPS, MAX_MAP_SIDE, MAX_STEPS
+from coachbot.sim.domain_text import DomainText
 
 Cell = tuple[int, int]  # (row, col)
 
@@ -75,13 +76,10 @@ class Rewards:
 
 
 @dataclass(frozen=True)
-class Building:
+class Building(DomainText):
     """A validated evacuation building. Build one with :func:`parse_building` or :func:`load_building`.
 
-    Attributes:
-        path: The file it came from, or ``"<generated>"`` / ``"<string>"``.
-        name: Display name.
-        description: One-line description (may be empty).
+    Attributes (beyond the file's, :class:`~coachbot.sim.domain_text.DomainText`):
         terrain: The map rows exactly as in the file.
         height: Number of rows.
         width: Number of columns.
@@ -96,12 +94,8 @@ class Building:
         threshold: SPEAR's R_L, the cumulative reward below which the coach steps in.
         exploration_episodes: The evacuee's hazard-free exploration episodes.
         exploration_steps: Steps per exploration episode.
-        source: The raw TOML text.
     """
 
-    path: str
-    name: str
-    description: str
     terrain: tuple[str, ...]
     height: int
     width: int
@@ -116,7 +110,6 @@ class Building:
     threshold: float
     exploration_episodes: int
     exploration_steps: int
-    source: str
 
     def __post_init__(self) -> None:
         region_of: dict[Cell, Region] = {}

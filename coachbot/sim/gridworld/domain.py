@@ -21,8 +21,7 @@ from coachbot.mind.factors import Factor
 from coachbot.mind.grid_policies import GridHypotheses
 from coachbot.planning.grid import GridMDP, grid_mdp
 from coachbot.sim.rare_params import (
-    BeliefParams, Compliance, Costs, PlayerParams, RareDomain, Reader, line_of, load_domain, load_toml, parse_belief,
-    parse_coach, parse_compliance, parse_costs, parse_player, parse_scenario, table,
+    RareDomain, Reader, load_domain, load_toml, parse_rare_tables, parse_scenario, table,
 )
 
 SCENARIO_ID = "two-rewards"
@@ -45,22 +44,13 @@ class GridFactor:
 class TwoRewardsDomain(RareDomain):
     """A validated two-rewards domain file."""
 
-    name: str
-    path: str
-    source: str
-    description: str
+    factors: tuple[GridFactor, ...]
     passable: np.ndarray
     start: Cell
-    factors: tuple[GridFactor, ...]
     step_reward: float
     slip: float
     gamma: float
     max_steps: int
-    player: PlayerParams
-    belief: BeliefParams
-    costs: Costs
-    phrasing: str
-    compliance: Compliance | None
 
     @cached_property
     def terminal(self) -> np.ndarray:
@@ -96,7 +86,7 @@ def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
     extra = sorted(set(data) - _TOP)
     if extra:
         raise DomainError(path, f"unknown table(s) {extra}; expected some of {sorted(_TOP)}", key=extra[0])
-    name, description = parse_scenario(data, path, text, SCENARIO_ID)
+    text_fields = parse_scenario(data, path, text, SCENARIO_ID)
 
     m = Reader(text, path, table(data, "map", path, text), "map", {"rows"})
     rows = m.table.get("rows")
@@ -120,15 +110,9 @@ def parse_two_rewards(text: str, path: str = "<string>") -> TwoRewardsDomain:
     max_steps = d.integer("max_steps", 50, low=1, high=MAX_STEPS)
 
     factors = _parse_factors(data, path, text, passable, starts[0])
-    ids = {f.factor.id for f in factors}
-    player = parse_player(data, path, text, ids)
-    if player.lacks is not None and next(f for f in factors if f.factor.id == player.lacks).factor.imagined:
-        raise DomainError(path, f"[player] lacks must name a real factor, {player.lacks!r} is imagined",
-                          line=line_of(text, "lacks"), key="player.lacks")
-    return TwoRewardsDomain(name, path, text, description, passable,
-                            starts[0], factors, step_reward, slip, gamma, max_steps, player, parse_belief(data, path, text),
-                            parse_costs(data, path, text, failure_default=0.0), parse_coach(data, path, text),
-                            parse_compliance(data, path, text))
+    return TwoRewardsDomain(**text_fields, **parse_rare_tables(data, path, text, factors, failure_default=0.0),
+                            passable=passable, start=starts[0], step_reward=step_reward, slip=slip, gamma=gamma,
+                            max_steps=max_steps)
 
 
 def _parse_factors(data, path: str, text: str, passable: np.ndarray, start: Cell) -> tuple[GridFactor, ...]:

@@ -20,8 +20,7 @@ from coachbot.errors import DomainError
 from coachbot.limits import MAX_STEPS
 from coachbot.mind.factors import Factor
 from coachbot.sim.rare_params import (
-    BeliefParams, Compliance, Costs, PlayerParams, RareDomain, Reader, line_of, load_domain, load_toml, parse_belief,
-    parse_coach, parse_compliance, parse_costs, parse_player, parse_scenario, table,
+    RareDomain, Reader, line_of, load_domain, load_toml, parse_rare_tables, parse_scenario, table,
 )
 from coachbot.sim.sudoku.rules import (
     ADJ, EMPTY, RULE_FLAGS, SIZE, TRUE_RULES, Board, cell_of, first_violation,
@@ -64,21 +63,12 @@ class SudokuFactor:
 class SudokuDomain(RareDomain):
     """A validated colour-Sudoku domain file."""
 
-    name: str
-    path: str
-    source: str
-    description: str
+    factors: tuple[SudokuFactor, ...]
     board: Board
     letters: str
     colours: tuple[str, ...]
     robot_every: int
     max_beats: int
-    factors: tuple[SudokuFactor, ...]
-    player: PlayerParams
-    belief: BeliefParams
-    costs: Costs
-    phrasing: str
-    compliance: Compliance | None
 
 
 
@@ -99,7 +89,7 @@ def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
     if extra:
         raise DomainError(path, f"unknown table(s) {extra}; expected some of {sorted(_TOP)}",
                           line=line_of(text, f"[{extra[0]}") or line_of(text, extra[0]), key=extra[0])
-    name, description = parse_scenario(data, path, text, SCENARIO_ID)
+    text_fields = parse_scenario(data, path, text, SCENARIO_ID)
 
     col = Reader(text, path, table(data, "colours", path, text), "colours", {"letters", "names"})
     letters = col.string("letters", DEFAULT_LETTERS)
@@ -115,17 +105,8 @@ def parse_sudoku(text: str, path: str = "<string>") -> SudokuDomain:
     max_beats = play.integer("max_beats", 400, low=10, high=MAX_STEPS)
 
     factors = _parse_factors(data, path, text, names)
-    ids = {f.factor.id for f in factors}
-    player = parse_player(data, path, text, ids)
-    belief = parse_belief(data, path, text)
-    costs = parse_costs(data, path, text, failure_default=100.0)
-    phrasing = parse_coach(data, path, text)
-    compliance = parse_compliance(data, path, text)
-    if player.lacks is not None and next(f for f in factors if f.factor.id == player.lacks).factor.imagined:
-        raise DomainError(path, f"[player] lacks must name a real factor, {player.lacks!r} is imagined",
-                          line=line_of(text, "lacks"), key="player.lacks")
-    return SudokuDomain(name, path, text, description, board, letters,
-                        names, robot_every, max_beats, factors, player, belief, costs, phrasing, compliance)
+    return SudokuDomain(**text_fields, **parse_rare_tables(data, path, text, factors, failure_default=100.0),
+                        board=board, letters=letters, colours=names, robot_every=robot_every, max_beats=max_beats)
 
 
 def _parse_board(data, path: str, text: str, letters: str) -> Board:

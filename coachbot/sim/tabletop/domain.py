@@ -21,6 +21,7 @@ from pathlib import Path
 from coachbot.errors import DomainError, load_input
 from coachbot.parsec.language import LanguageSettings
 from coachbot.parsec.vocabulary import Constraint, Entry, Function, ParamType, Value, Vocabulary, parse_call
+from coachbot.sim.domain_text import DomainText
 from coachbot.sim.evacuation.building import key_lines
 from coachbot.sim.tabletop.constraints import SEMANTICS, check_signature
 
@@ -97,21 +98,18 @@ class Skill:
 
 
 @dataclass(frozen=True)
-class TabletopDomain:
+class TabletopDomain(DomainText):
     """A validated task file.
 
-    Attributes:
+    Attributes (beyond the file's, :class:`~coachbot.sim.domain_text.DomainText`):
+        task: The task's name (``[scenario] task``, e.g. ``pouring``).
         target: The constraint that repairs the skill, or None when the vocabulary cannot express
             ``target_text`` (PARSEC then runs out of questions, as it should).
         explanation: What the simulated person says went wrong (demo and evaluation default).
         values: What the simulated person says for each lifted argument position of the target.
     """
 
-    path: str
-    source: str
-    name: str
     task: str
-    description: str
     world: World
     skill: Skill
     vocabulary: Vocabulary
@@ -264,8 +262,10 @@ def parse_tabletop(text: str, path: str = "<string>") -> TabletopDomain:
                 ck.fail("task.values", f"the target {target_text!r} has the lifted argument {a!r}: give "
                         f"[task.values] {a} = \"...\", what the person says when asked")
     max_rounds = int(ck.number(tk, "task.max_rounds", 4, 1, 20))
-    return TabletopDomain(path, text, name, task, description, world, skill, vocab, settings, epsilon, target_text,
-                          target, ck.string(tk, "task.explanation"), values, max_rounds)
+    return TabletopDomain(path=path, source=text, name=name, description=description, task=task, world=world,
+                          skill=skill, vocabulary=vocab, language=settings, epsilon=epsilon, target_text=target_text,
+                          target=target, explanation=ck.string(tk, "task.explanation"), values=values,
+                          max_rounds=max_rounds)
 
 
 def _entry(ck: _Check, t: dict, key: str) -> Entry:
