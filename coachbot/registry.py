@@ -82,20 +82,36 @@ class Scenario:
         return domains_dir() / self.id / f"{self.default_domain}.toml"
 
 
-SCENARIOS: dict[str, Scenario] = {
-    "evacuation": Scenario(
-        id="evacuation",
-        title="Emergency evacuation: a coach warns an evacuee who doesn't know where the fires are",
-        default_domain="tutorial",
-        loader="coachbot.sim.evacuation.building:parse_building",
-        session="coachbot.scenarios.evacuation.session:EvacuationSession",
-        conditions=("coach", "baseline", "exact", "raw", "silent"),
-        family="spear", world_view="coachbot.tui.evacuation_view:EvacuationWorldView",
-        vocabulary="coachbot.dialogue.vocabulary:evacuation_vocabulary", grid="terrain", success="exit",
-        soak_turns=("north", "go south", "east"),
-        dialogues=("common", "spear", "evacuation"),
-    ),
-    "tabletop": Scenario(
+#: The study conditions of the SPEAR scenarios and of the RARE games; the first is the default.
+SPEAR_CONDITIONS = ("coach", "baseline", "exact", "raw", "silent")
+RARE_CONDITIONS = ("justification", "control", "none")
+
+
+def _spear(scenario_id: str, title: str, **entry: Any) -> Scenario:
+    """A SPEAR scenario: corrective updates under the SPEAR conditions, its own dialogue file on the shared ones."""
+    return Scenario(id=scenario_id, title=title, conditions=SPEAR_CONDITIONS, family="spear",
+                    dialogues=("common", "spear", scenario_id), **entry)
+
+
+def _search(scenario_id: str, title: str, **entry: Any) -> Scenario:
+    """A search game: MARS on the search view, typed moves, and plain directions when there is no domain."""
+    return Scenario(id=scenario_id, title=title, family="search", world_view="coachbot.tui.search_view:SearchWorldView",
+                    vocabulary_needs_domain=False, moves="search", dialogues=("common", "spear", "search"), **entry)
+
+
+def _rare(scenario_id: str, title: str, **entry: Any) -> Scenario:
+    """A RARE game: warnings and interruptions under the RARE conditions."""
+    return Scenario(id=scenario_id, title=title, conditions=RARE_CONDITIONS, family="rare", **entry)
+
+
+SCENARIOS: dict[str, Scenario] = {s.id: s for s in (
+    _spear("evacuation", "Emergency evacuation: a coach warns an evacuee who doesn't know where the fires are",
+           default_domain="tutorial", loader="coachbot.sim.evacuation.building:parse_building",
+           session="coachbot.scenarios.evacuation.session:EvacuationSession",
+           world_view="coachbot.tui.evacuation_view:EvacuationWorldView",
+           vocabulary="coachbot.dialogue.vocabulary:evacuation_vocabulary", grid="terrain", success="exit",
+           soak_turns=("north", "go south", "east")),
+    Scenario(
         id="tabletop",
         title="Tabletop repair (PARSEC): tell the robot what went wrong and it fixes its skill in a few yes/no questions",
         default_domain="handoff",
@@ -109,91 +125,47 @@ SCENARIOS: dict[str, Scenario] = {
                     "I don't know", "blorp zzz"),
         dialogues=("common", "tabletop"),
     ),
-    "minesweeper": Scenario(
-        id="minesweeper",
-        title="Minesweeper: defuse 4 hidden mines in a 9x5 field, guided by a drone's arrows and heatmap",
-        default_domain="field_a",
-        loader="coachbot.sim.minesweeper:parse_minefield",
-        session="coachbot.scenarios.search_games.minesweeper:MinesweeperSession",
-        conditions=("combined", "arrow", "heatmap"),
-        family="search", world_view="coachbot.tui.search_view:SearchWorldView",
-        vocabulary="coachbot.dialogue.vocabulary:minesweeper_vocabulary", vocabulary_needs_domain=False,
-        moves="search", detonates=True,
-        soak_turns=("north", "south", "east", "west", "defuse", "follow", "up"),
-        dialogues=("common", "spear", "search"),
-    ),
-    "treasure": Scenario(
-        id="treasure",
-        title="Treasure hunt: dig up treasures in a maze in 60 turns, with drones' paths and justifications",
-        default_domain="maze",
-        loader="coachbot.sim.treasure:parse_treasure",
-        session="coachbot.scenarios.search_games.treasure:TreasureSession",
-        conditions=("auto", "global_policy", "local_policy", "global_environment", "local_environment", "none"),
-        family="search", world_view="coachbot.tui.search_view:SearchWorldView",
-        vocabulary="coachbot.dialogue.vocabulary:treasure_vocabulary", vocabulary_needs_domain=False,
-        moves="search",
-        soak_turns=("north", "south", "east", "west", "n", "s", "e", "w", "dig", "follow"),
-        dialogues=("common", "spear", "search"),
-    ),
-    "sudoku": Scenario(
-        id="sudoku",
-        title="Colour Sudoku with a robot: RARE infers which rule you don't know and interrupts at staging",
-        default_domain="thesis",
-        loader="coachbot.sim.sudoku.board:parse_sudoku",
-        session="coachbot.scenarios.rare_games.sudoku:SudokuSession",
-        conditions=("justification", "control", "none"),
-        family="rare", world_view="coachbot.tui.rare_view:SudokuWorldView",
-        vocabulary="coachbot.dialogue.vocabulary:sudoku_vocabulary", moves="sudoku", avatar=False, grid="board",
-        soak_turns=("stage red", "stage blue", "stage magenta", "place", "return", "what do you think the player knows?"),
-        dialogues=("common", "rare", "sudoku"),
-    ),
-    "two-rewards": Scenario(
-        id="two-rewards",
-        title="Two rewards (thesis Fig. 3.2): RARE infers which reward an agent doesn't know from its path",
-        default_domain="fig32",
-        loader="coachbot.sim.gridworld.domain:parse_two_rewards",
-        session="coachbot.scenarios.rare_games.two_rewards:TwoRewardsSession",
-        conditions=("justification", "control", "none"),
-        family="rare", world_view="coachbot.tui.rare_view:TwoRewardsWorldView",
-        vocabulary="coachbot.dialogue.vocabulary:two_rewards_vocabulary", moves="grid",
-        soak_turns=("up", "down", "left", "right", "go up"),
-        dialogues=("common", "rare"),
-    ),
-    "navigation": Scenario(
-        id="navigation",
-        title="Navigation (SPEAR tasks 1-2): coloured cells whose rewards the agent doesn't know; bad and good updates",
-        default_domain="red_cells",
-        loader="coachbot.sim.navigation:parse_navigation",
-        session="coachbot.scenarios.reward_tasks.navigation:NavigationSession",
-        conditions=("coach", "baseline", "exact", "raw", "silent"),
-        family="spear", world_view="coachbot.tui.grid_task_view:NavigationWorldView",
-        vocabulary="coachbot.scenarios.reward_tasks.vocabulary:navigation_vocabulary", success="goal",
-        dialogues=("common", "spear", "navigation"),
-    ),
-    "fire-rescue": Scenario(
-        id="fire-rescue",
-        title="Fire rescue (SPEAR tasks 3-4): a rescuer searching floors, told where the victims and the fires are",
-        default_domain="three_floors",
-        loader="coachbot.sim.fire_rescue:parse_fire_rescue",
-        session="coachbot.scenarios.reward_tasks.fire_rescue:FireRescueSession",
-        conditions=("coach", "baseline", "exact", "raw", "silent"),
-        family="spear", world_view="coachbot.tui.grid_task_view:FireRescueWorldView",
-        vocabulary="coachbot.scenarios.reward_tasks.vocabulary:fire_rescue_vocabulary", success="rescued",
-        dialogues=("common", "spear", "fire-rescue"),
-    ),
-    "cleaning": Scenario(
-        id="cleaning",
-        title=("Tabletop cleaning (SPEAR task 5, 3.2.9): a robot that thinks everything is trash; "
-               "\"don't throw away the energy drinks\""),
-        default_domain="energy_drink",
-        loader="coachbot.sim.cleaning:parse_cleaning",
-        session="coachbot.scenarios.reward_tasks.cleaning:CleaningSession",
-        conditions=("coach", "baseline", "exact", "raw", "silent"),
-        family="spear", world_view="coachbot.tui.cleaning_view:CleaningWorldView",
-        vocabulary="coachbot.scenarios.reward_tasks.vocabulary:cleaning_vocabulary", stochastic=False, success="cleared",
-        dialogues=("common", "spear", "cleaning"),
-    ),
-}
+    _search("minesweeper", "Minesweeper: defuse 4 hidden mines in a 9x5 field, guided by a drone's arrows and heatmap",
+            default_domain="field_a", loader="coachbot.sim.minesweeper:parse_minefield",
+            session="coachbot.scenarios.search_games.minesweeper:MinesweeperSession",
+            conditions=("combined", "arrow", "heatmap"),
+            vocabulary="coachbot.dialogue.vocabulary:minesweeper_vocabulary", detonates=True,
+            soak_turns=("north", "south", "east", "west", "defuse", "follow", "up")),
+    _search("treasure", "Treasure hunt: dig up treasures in a maze in 60 turns, with drones' paths and justifications",
+            default_domain="maze", loader="coachbot.sim.treasure:parse_treasure",
+            session="coachbot.scenarios.search_games.treasure:TreasureSession",
+            conditions=("auto", "global_policy", "local_policy", "global_environment", "local_environment", "none"),
+            vocabulary="coachbot.dialogue.vocabulary:treasure_vocabulary",
+            soak_turns=("north", "south", "east", "west", "n", "s", "e", "w", "dig", "follow")),
+    _rare("sudoku", "Colour Sudoku with a robot: RARE infers which rule you don't know and interrupts at staging",
+          default_domain="thesis", loader="coachbot.sim.sudoku.board:parse_sudoku",
+          session="coachbot.scenarios.rare_games.sudoku:SudokuSession", world_view="coachbot.tui.rare_view:SudokuWorldView",
+          vocabulary="coachbot.dialogue.vocabulary:sudoku_vocabulary", moves="sudoku", avatar=False, grid="board",
+          soak_turns=("stage red", "stage blue", "stage magenta", "place", "return", "what do you think the player knows?"),
+          dialogues=("common", "rare", "sudoku")),
+    _rare("two-rewards", "Two rewards (thesis Fig. 3.2): RARE infers which reward an agent doesn't know from its path",
+          default_domain="fig32", loader="coachbot.sim.gridworld.domain:parse_two_rewards",
+          session="coachbot.scenarios.rare_games.two_rewards:TwoRewardsSession",
+          world_view="coachbot.tui.rare_view:TwoRewardsWorldView",
+          vocabulary="coachbot.dialogue.vocabulary:two_rewards_vocabulary", moves="grid",
+          soak_turns=("up", "down", "left", "right", "go up"), dialogues=("common", "rare")),
+    _spear("navigation", "Navigation (SPEAR tasks 1-2): coloured cells whose rewards the agent doesn't know; bad and "
+           "good updates", default_domain="red_cells", loader="coachbot.sim.navigation:parse_navigation",
+           session="coachbot.scenarios.reward_tasks.navigation:NavigationSession",
+           world_view="coachbot.tui.grid_task_view:NavigationWorldView",
+           vocabulary="coachbot.scenarios.reward_tasks.vocabulary:navigation_vocabulary", success="goal"),
+    _spear("fire-rescue", "Fire rescue (SPEAR tasks 3-4): a rescuer searching floors, told where the victims and the "
+           "fires are", default_domain="three_floors", loader="coachbot.sim.fire_rescue:parse_fire_rescue",
+           session="coachbot.scenarios.reward_tasks.fire_rescue:FireRescueSession",
+           world_view="coachbot.tui.grid_task_view:FireRescueWorldView",
+           vocabulary="coachbot.scenarios.reward_tasks.vocabulary:fire_rescue_vocabulary", success="rescued"),
+    _spear("cleaning", "Tabletop cleaning (SPEAR task 5, 3.2.9): a robot that thinks everything is trash; "
+           "\"don't throw away the energy drinks\"", default_domain="energy_drink",
+           loader="coachbot.sim.cleaning:parse_cleaning", session="coachbot.scenarios.reward_tasks.cleaning:CleaningSession",
+           world_view="coachbot.tui.cleaning_view:CleaningWorldView",
+           vocabulary="coachbot.scenarios.reward_tasks.vocabulary:cleaning_vocabulary", stochastic=False,
+           success="cleared"),
+)}
 
 DEFAULT_SCENARIO = "evacuation"
 
