@@ -10,7 +10,8 @@ from __future__ import annotations
 from rich.console import RenderableType
 from rich.text import Text
 
-from coachbot.tui.grid_task_view import TITLE_STYLE, word, wrap_legend
+from coachbot.tui.drawing import TITLE_STYLE, stack
+from coachbot.tui.grid_task_view import word, wrap_legend
 from coachbot.tui.world import WorldView
 
 HAND = ("▶", "bold bright_yellow")
@@ -64,12 +65,7 @@ def render_cleaning(view, session, *, max_width: int, max_height: int) -> Text:
     centre = view.current if view.current is not None else len(rows) - 1
     first = max(0, min(centre - room // 2, len(rows) - room))
     lines = extras["title"] + rows[first:first + room] + extras["trash"] + extras["legend"]
-    out = Text(no_wrap=True, overflow="crop", end="")
-    for i, text in enumerate(lines[:max_height]):
-        if i:
-            out.append("\n")
-        out.append_text(text)
-    return out
+    return stack(lines[:max_height])
 
 
 class CleaningWorldView(WorldView):

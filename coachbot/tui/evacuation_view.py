@@ -17,36 +17,26 @@ from rich.console import RenderableType
 from rich.text import Text
 
 from coachbot.scenarios.evacuation.session import EvacuationView
-from coachbot.sim.evacuation.building import WALL
+from coachbot.tui.drawing import AGENT, AGENT_HURT, FIRE, MIN_MAP_ROWS, PLAN, TITLE_STYLE, TRAIL, map_rows, stack, window
 from coachbot.tui.lines import line
 from coachbot.tui.world import WorldView
-from coachbot.tui.zoom import cell_rows, cell_size, natural_width
+from coachbot.tui.zoom import cell_size, natural_width
 
 Cell = tuple[int, int]
 
-# Glyph and style of each kind of cell. Highlighted cells get WARNED_BG behind their glyph.
-WALL_STYLE = "grey50"
-WALL_GLYPH = "█"
-EVACUEE = ("@", "bold bright_yellow")
-EVACUEE_BURNED = ("@", "bold bright_white on red")
-FIRE = ("F", "bold bright_red")
+# Glyph and style of the exits and of the warned cells (beyond those of coachbot.tui.glyphs: the
+# evacuee is the agent, burned once hurt). Highlighted cells get WARNED_BG behind their glyph.
 EXIT_KNOWN = ("E", "bold bright_green")
 EXIT_UNKNOWN = ("E", "dim green")
-PLAN = ("·", "bold cyan")
-TRAIL = (".", "yellow")
 WARNED = ("░", "red")
 WARNED_BG = "on dark_red"
-TITLE_STYLE = "bold"
-
-#: Below this many map rows (or the whole map, if smaller) the title goes, then the legend.
-MIN_MAP_ROWS = 5
 
 
 def _cell_glyph(view: EvacuationView, cell: Cell, exits_by_cell: dict[Cell, str], fires: frozenset[Cell],
                 plan: frozenset[Cell], trail: frozenset[Cell]) -> tuple[str, str]:
     """Glyph and style of ``cell`` (walls are handled by the caller)."""
     if cell == view.position:
-        return EVACUEE_BURNED if view.outcome == "fire" else EVACUEE
+        return AGENT_HURT if view.outcome == "fire" else AGENT
     if cell in fires:
         return FIRE
     exit_id = exits_by_cell.get(cell)
@@ -63,7 +53,7 @@ def _cell_glyph(view: EvacuationView, cell: Cell, exits_by_cell: dict[Cell, str]
 
 def _legend_items() -> list[tuple[str, str, str]]:
     return [
-        (EVACUEE[0], EVACUEE[1], line("legend_evacuee")),
+        (AGENT[0], AGENT[1], line("legend_evacuee")),
         (EXIT_KNOWN[0], EXIT_KNOWN[1], line("legend_exit")),
         (EXIT_UNKNOWN[0], EXIT_UNKNOWN[1], line("legend_unknown_exit")),
         (FIRE[0], FIRE[1], line("legend_fire")),
@@ -92,11 +82,6 @@ def legend_lines(max_width: int) -> list[Text]:
     if current.cell_len:
         lines.append(current)
     return lines
-
-
-def _window(size: int, shown: int, centre: int) -> int:
-    """First index of a window of ``shown`` out of ``size`` centred on ``centre``, kept on the map."""
-    return max(0, min(centre - shown // 2, size - shown))
 
 
 def crop_sign(r0: int, rows: int, height: int, c0: int, cols: int, width: int) -> str:
@@ -131,14 +116,13 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
     if rows < want:
         legend = []
         rows = min(b.height, max_height)
-    r0 = _window(b.height, rows, view.position[0])
-    c0 = _window(b.width, cols, view.position[1])
+    r0 = window(b.height, rows, view.position[0])
+    c0 = window(b.width, cols, view.position[1])
 
     exits_by_cell = {e.cell: e.id for e in b.exits}
     fires = frozenset(b.fires)
     plan = frozenset(view.plan)
     trail = frozenset(view.trail)
-    out = Text(no_wrap=True, overflow="crop", end="")
     lines: list[Text] = []
     if title:
         head = Text(b.name, style=TITLE_STYLE)
@@ -149,26 +133,18 @@ def render_evacuation(view: EvacuationView, *, max_width: int, max_height: int) 
             head.append(" " + where, style="dim")
         head.truncate(max_width, overflow="ellipsis")
         lines.append(head)
-    for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
-        texts = [Text() for _ in range(cell_height)]
-        for c in range(c0, c0 + cols):
-            cell = (r, c)
-            if b.terrain[r][c] == WALL:
-                parts, style = cell_rows(WALL_GLYPH, cell_width, cell_height, fill=True), WALL_STYLE
-            else:
-                glyph, style = _cell_glyph(view, cell, exits_by_cell, fires, plan, trail)
-                if cell in view.highlight:
-                    style = f"{style} {WARNED_BG}".strip()
-                parts = cell_rows(glyph, cell_width, cell_height)
-            for text, part in zip(texts, parts):
-                text.append(part, style)
-        lines.extend(texts)
+
+    def glyph_at(cell: Cell) -> tuple[str, str] | None:
+        if b.is_wall(cell):
+            return None
+        glyph, style = _cell_glyph(view, cell, exits_by_cell, fires, plan, trail)
+        if cell in view.highlight:
+            style = f"{style} {WARNED_BG}".strip()
+        return glyph, style
+
+    lines.extend(map_rows(r0, rows, c0, cols, cell_width, cell_height, glyph_at))
     lines.extend(legend)
-    for i, text in enumerate(lines):
-        if i:
-            out.append("\n")
-        out.append_text(text)
-    return out
+    return stack(lines)
 
 
 class EvacuationWorldView(WorldView):

@@ -16,30 +16,23 @@ from rich.color import Color, ColorParseError
 from rich.console import RenderableType
 from rich.text import Text
 
+from coachbot.tui.drawing import AGENT, AGENT_HURT, FIRE, MIN_MAP_ROWS, PLAN, TITLE_STYLE, TRAIL, map_rows, stack, window
 from coachbot.tui.world import WorldView
-from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
+from coachbot.tui.zoom import ZOOMED, cell_size, natural_width
 
 Cell = tuple[int, int]
 Glyph = tuple[str, str]
 
-WALL = ("█", "grey50")
-AGENT = ("@", "bold bright_yellow")
-AGENT_HURT = ("@", "bold bright_white on red")
 GOAL = ("G", "bold bright_green")
-PLAN = ("·", "bold cyan")
-TRAIL = (".", "yellow")
 NAMED_BAD = ("x", "bold bright_white")
 NAMED_GOOD = ("+", "bold bright_white")
 NAMED_BG = {-1: "on dark_red", 1: "on dark_green"}
-FIRE = ("F", "bold bright_red")
 STAIRS = ("=", "grey70")
 VICTIMS_BG = "on dark_green"
 BELIEVED = ("?", "bold yellow")
-TITLE_STYLE = "bold"
 #: Colour words that are not Rich colour names.
 COLOUR_ALIASES = {"orange": "dark_orange", "silver": "grey70", "brown": "orange4", "pink": "pink1", "grey": "grey50",
                   "gray": "grey50", "violet": "purple", "teal": "dark_cyan"}
-MIN_MAP_ROWS = 5
 
 
 def colour_style(name: str) -> str:
@@ -106,10 +99,6 @@ def drawn_items(legend: Sequence[tuple[str, str, str]], drawn: set[tuple[str, st
     return [item for item in legend if shown(item[0], item[1])]
 
 
-def _window(size: int, shown: int, centre: int) -> int:
-    return max(0, min(centre - shown // 2, size - shown))
-
-
 def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *, position: Cell,
                 trail: Sequence[Cell], plan: Sequence[Cell], named: frozenset[Cell], named_sign: int, hurt: bool,
                 title: str, legend: Sequence[tuple[str, str, str]], max_width: int, max_height: int,
@@ -136,7 +125,7 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
         else:
             legend_rows = []
     rows = max(1, min(height, (max_height - sum(extra) - len(legend_rows)) // cell_height))
-    r0, c0 = _window(height, rows, position[0]), _window(width, cols, position[1])
+    r0, c0 = window(height, rows, position[0]), window(width, cols, position[1])
     plan_set, trail_set = frozenset(plan), frozenset(trail)
     drawn: set[tuple[str, str]] = {AGENT}  # the agent is always in view (hurt, it is drawn in red)
     lines: list[Text] = []
@@ -154,38 +143,29 @@ def render_grid(height: int, width: int, base: Callable[[Cell], Glyph | None], *
                 row.append(" " * (x - row.cell_len))
                 row.append(fitted, style="bold")
         lines.append(row)
-    for r in range(r0, r0 + rows):  # with zoomed cells (cell_height 2) every map row is 2 text rows
-        texts = [Text() for _ in range(cell_height)]
-        for c in range(c0, c0 + cols):
-            cell = (r, c)
-            glyph = base(cell)
-            if glyph is None:
-                for text, part in zip(texts, cell_rows(WALL[0], cell_width, cell_height, fill=True)):
-                    text.append(part, WALL[1])
-                continue
-            ch, style = glyph
-            if cell == position:
-                ch, style = AGENT_HURT if hurt else AGENT
-            elif cell in named:
-                ch, style = NAMED_BAD if named_sign < 0 else NAMED_GOOD
-                style = f"{style} {NAMED_BG.get(named_sign, '')}".strip()
-            elif cell in plan_set and ch == " ":
-                ch, style = PLAN[0], f"{PLAN[1]} {style}".strip()
-            elif cell in trail_set and ch == " ":
-                ch, style = TRAIL[0], f"{TRAIL[1]} {style}".strip()
-            drawn.add((ch, style))
-            for text, part in zip(texts, cell_rows(ch, cell_width, cell_height)):
-                text.append(part, style)
-        lines.extend(texts)
+
+    def overlaid(cell: Cell) -> Glyph | None:
+        glyph = base(cell)
+        if glyph is None:
+            return None
+        ch, style = glyph
+        if cell == position:
+            ch, style = AGENT_HURT if hurt else AGENT
+        elif cell in named:
+            ch, style = NAMED_BAD if named_sign < 0 else NAMED_GOOD
+            style = f"{style} {NAMED_BG.get(named_sign, '')}".strip()
+        elif cell in plan_set and ch == " ":
+            ch, style = PLAN[0], f"{PLAN[1]} {style}".strip()
+        elif cell in trail_set and ch == " ":
+            ch, style = TRAIL[0], f"{TRAIL[1]} {style}".strip()
+        drawn.add((ch, style))
+        return ch, style
+
+    lines.extend(map_rows(r0, rows, c0, cols, cell_width, cell_height, overlaid))
     if legend_rows:  # the space was laid out for the whole legend; what is drawn takes no more
         legend_rows = wrap_legend(drawn_items(legend, drawn), max_width)
     lines.extend(legend_rows)
-    out = Text(no_wrap=True, overflow="crop", end="")
-    for i, text in enumerate(lines):
-        if i:
-            out.append("\n")
-        out.append_text(text)
-    return out
+    return stack(lines)
 
 
 def render_navigation(view, session, *, max_width: int, max_height: int) -> Text:

@@ -20,6 +20,7 @@ from textual.binding import Binding
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.scenarios.rare_games.words import phrase
 from coachbot.session.turns import UserTurn
+from coachbot.tui.drawing import stack
 from coachbot.tui.world import WorldView
 
 #: Background styles for colour names; colours not listed get the palette by index.
@@ -178,7 +179,7 @@ def render_sudoku(view, *, max_width: int, max_height: int) -> Text:
     if room > 1:
         lines.append(Text(""))
         lines.extend(belief_panel(view.belief, view.condition, max_width, room))
-    return _assemble(lines, max_width, max_height)
+    return stack(lines[:max_height], max_width)
 
 
 def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
@@ -223,17 +224,7 @@ def render_grid(view: dict, *, max_width: int, max_height: int) -> Text:
         lines.append(Text(""))
         names = {f.factor.id: f"{f.reward:+g}" for f in view["factors"]}  # "+10", not its id "r1"
         lines.extend(belief_panel(view["belief"], view.get("condition"), max_width, room, names))
-    return _assemble(lines, max_width, max_height)
-
-
-def _assemble(lines: list[Text], width: int, height: int) -> Text:
-    out = Text(no_wrap=True, overflow="crop", end="")
-    for i, line in enumerate(lines[:height]):
-        line.truncate(width)
-        if i:
-            out.append("\n")
-        out.append_text(line)
-    return out
+    return stack(lines[:max_height], max_width)
 
 
 class _RareView(WorldView):

@@ -30,8 +30,9 @@ from rich.text import Text
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.registry import spec
 from coachbot.scenarios.search_games.session import SearchView
+from coachbot.tui.drawing import map_rows, stack, window
 from coachbot.tui.world import WorldView
-from coachbot.tui.zoom import ZOOMED, cell_rows, cell_size, natural_width
+from coachbot.tui.zoom import ZOOMED, cell_size, natural_width
 
 #: viridis at 0, 1/4, 1/2, 3/4, 1: dark purple -> blue -> teal -> green -> bright yellow.
 VIRIDIS = ((68, 1, 84), (59, 82, 139), (33, 145, 140), (94, 201, 98), (253, 231, 37))
@@ -75,10 +76,6 @@ def heat_colour(p: float) -> str:
     a, b = VIRIDIS[i], VIRIDIS[i + 1]
     r, g, bl = (round(a[k] + f * (b[k] - a[k])) for k in range(3))
     return f"rgb({r},{g},{bl})"
-
-
-def _window(size: int, shown: int, centre: int) -> int:
-    return max(0, min(centre - shown // 2, size - shown))
 
 
 def _path_arrows(path: tuple, goal) -> dict:
@@ -125,7 +122,7 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
         extra, rows = [], min(h, max_height - 1)
     if rows < min(h, 3):
         show_title, rows = False, min(h, max_height)
-    r0, c0 = _window(h, rows, view.human[0]), _window(w, cols, view.human[1])
+    r0, c0 = window(h, rows, view.human[0]), window(w, cols, view.human[1])
     new_marks = _path_arrows(view.path, view.goal) if show_path else {}
     old_cells = set(just.old_path) if just is not None else set()
     drones = set(view.drones)
@@ -133,41 +130,31 @@ def render_search(view: SearchView, *, max_width: int, max_height: int, phase: i
     lines: list[Text] = [title.copy()] if show_title else []
     if show_title:
         lines[0].truncate(max_width)
-    for r in range(r0, r0 + rows):  # with zoomed cells (ch 2) every map row is 2 text rows
-        texts = [Text() for _ in range(ch)]
-        for c in range(c0, c0 + cols):
-            if not view.passable[r, c]:
-                for text, part in zip(texts, cell_rows(WALL[0], cw, ch, fill=True)):
-                    text.append(part, WALL[1])
-                continue
-            cell = (r, c)
-            glyph, style = (" ", "") if show_heat else FLOOR
-            if cell in view.settled:
-                glyph, style = SETTLED[view.settled[cell]]
-            if cell in revealed:
-                glyph, style = REVEALED
-            if cell in old_cells and cell not in new_marks:
-                glyph, style = OLD_PATH
-            if cell in new_marks:
-                glyph = new_marks[cell]
-                style = GOAL[1] if glyph == GOAL[0] else NEW_PATH_STYLE
-            if cell in drones:
-                glyph, style = DRONE
-            if cell == view.human:
-                glyph, style = HUMAN
-            if show_heat:
-                style = f"{style} on {heat_colour(float(heat[r, c]))}".strip()
-            for text, part in zip(texts, cell_rows(glyph, cw, ch)):
-                text.append(part, style)
-        lines.extend(texts)
+
+    def glyph_at(cell: tuple[int, int]) -> tuple[str, str] | None:
+        if not view.passable[cell]:
+            return None
+        glyph, style = (" ", "") if show_heat else FLOOR
+        if cell in view.settled:
+            glyph, style = SETTLED[view.settled[cell]]
+        if cell in revealed:
+            glyph, style = REVEALED
+        if cell in old_cells and cell not in new_marks:
+            glyph, style = OLD_PATH
+        if cell in new_marks:
+            glyph = new_marks[cell]
+            style = GOAL[1] if glyph == GOAL[0] else NEW_PATH_STYLE
+        if cell in drones:
+            glyph, style = DRONE
+        if cell == view.human:
+            glyph, style = HUMAN
+        if show_heat:
+            style = f"{style} on {heat_colour(float(heat[cell]))}".strip()
+        return glyph, style
+
+    lines.extend(map_rows(r0, rows, c0, cols, cw, ch, glyph_at, WALL))
     lines += extra[: max(0, max_height - len(lines))]
-    out = Text(no_wrap=True, overflow="crop", end="")
-    for i, t in enumerate(lines):
-        if i:
-            out.append("\n")
-        t.truncate(max_width)
-        out.append_text(t)
-    return out
+    return stack(lines, max_width)
 
 
 def _detonates(view: SearchView) -> bool:

@@ -25,6 +25,7 @@ from rich.text import Text
 
 from coachbot.dialogue.templates import Templates, load_templates
 from coachbot.scenarios.tabletop.session import TabletopView
+from coachbot.tui.drawing import stack
 from coachbot.tui.world import WorldView
 from coachbot.tui.zoom import ZOOMED, cell_rows, zoomed
 
@@ -178,13 +179,7 @@ def render_tabletop(view: TabletopView, *, max_width: int, max_height: int) -> T
             lines += block
     if len(lines) > max_height:  # too short even for the table: keep its top part
         lines = lines[1:][:max_height] if max_height < len(table) + 1 else lines[:max_height]
-    out = Text(no_wrap=True, overflow="crop", end="")
-    for i, t in enumerate(lines):
-        t.truncate(max_width)
-        if i:
-            out.append("\n")
-        out.append_text(t)
-    return out
+    return stack(lines, max_width)
 
 
 class TabletopWorldView(WorldView):
