@@ -35,6 +35,7 @@ from coachbot.sim.sudoku.alternatives import (
 )
 from coachbot.sim.sudoku.rules import EMPTY, SIZE, cell_index
 from coachbot.scenarios import follow_ups
+from coachbot.scenarios.rare_games.observing import answer_alike
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -54,11 +55,7 @@ def answer(s: Speaker, intent: Intent) -> None:
         rules = [f.factor.phrase for f in s.domain.factors if not f.factor.imagined]
         s.say("rules_sudoku", intent=name, rules="; ".join(rules))
         return
-    if name in follow_ups.FOLLOW_UP_INTENTS:
-        follow_ups.answer(s, intent)
-        return
-    if name == "guess":  # the phrasings parse_question does not know ("which rule do you think I don't know?")
-        s.say("guess_reply", intent="guess", guess=s.guess())
+    if answer_alike(s, intent):
         return
     if name in ("when_do_you", "what_do_you_do_when"):
         _policy(s, name)

@@ -33,6 +33,7 @@ from coachbot.scenarios.answers import record as _record
 from coachbot.scenarios.rare_games.words import join_names, percent
 from coachbot.sim.gridworld import questions as q
 from coachbot.scenarios import follow_ups
+from coachbot.scenarios.rare_games.observing import answer_alike
 
 
 #: What the answers here read of a session besides :class:`~coachbot.scenarios.answers.Speaker`; each
@@ -48,11 +49,7 @@ HANDLED = (*QUESTION_INTENTS, *follow_ups.FOLLOW_UP_INTENTS, "guess")
 def answer(s: Speaker, intent: Intent) -> None:
     """Answer one of :data:`HANDLED` for session ``s``."""
     name, slots = intent.name, intent.slots
-    if name in follow_ups.FOLLOW_UP_INTENTS:
-        follow_ups.answer(s, intent)
-        return
-    if name == "guess":  # the phrasings parse_question does not know ("which reward do you think I don't know?")
-        s.say("guess_reply", intent="guess", guess=s.guess())
+    if answer_alike(s, intent):
         return
     unknown = _unknown_reward(s, intent.text)
     if unknown is not None:  # "the +1000" is not the +100, "the -10" not the +10
