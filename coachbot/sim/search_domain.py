@@ -74,6 +74,16 @@ _SECTIONS: dict[str, set[str]] = {
     "chooser": {"threshold", "prior_hits", "prior_misses", "scope"},
 }
 
+#: What both search games' coaches default to: MARS's weights (each game adds its own human alpha
+#: and value outside the map to :data:`MARS_DEFAULTS`), the VOI timing of the justifications and
+#: their chooser.
+MARS_DEFAULTS = {"robot_alpha": 10.0, "robot_beta": 0.05, "robot_gamma": 0.9, "human_beta": 10.0, "human_gamma": 0.9}
+COACH_DEFAULTS: dict[str, dict[str, Any]] = {
+    "voi": {"alpha": 0.5, "beta": 1.0, "gamma": 0.3, "kappa": 0.7, "cost": 1.5, "discount": 0.7, "timing": "voi",
+            "every": 4},
+    "chooser": {"threshold": 2.0, "prior_hits": 1.0, "prior_misses": 1.0, "scope": "global"},
+}
+
 
 @dataclass(frozen=True, eq=False)
 class SearchDomain:

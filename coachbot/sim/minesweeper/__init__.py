@@ -10,7 +10,7 @@ The file format is :mod:`coachbot.sim.search_domain`'s, with 'M' for a mine.
 
 from __future__ import annotations
 
-from coachbot.sim.search_domain import SearchDomain, parse_search_domain
+from coachbot.sim.search_domain import COACH_DEFAULTS, MARS_DEFAULTS, SearchDomain, parse_search_domain
 
 GOAL_ACTION = "defuse"
 
@@ -19,11 +19,8 @@ DEFAULTS = {
     "sensor": {"false_positive": 0.1, "false_negative": 0.01},
     "drones": {"count": 1, "speed": 3},
     "game": {"max_turns": 100, "found_points": 10.0, "lost_points": -20.0},
-    "mars": {"robot_alpha": 10.0, "robot_beta": 0.05, "robot_gamma": 0.9, "human_alpha": 0.05, "human_beta": 10.0,
-             "human_gamma": 0.9, "outside": 1.0},
-    "voi": {"alpha": 0.5, "beta": 1.0, "gamma": 0.3, "kappa": 0.7, "cost": 1.5, "discount": 0.7, "timing": "voi",
-            "every": 4},
-    "chooser": {"threshold": 2.0, "prior_hits": 1.0, "prior_misses": 1.0, "scope": "global"},
+    "mars": {**MARS_DEFAULTS, "human_alpha": 0.05, "outside": 1.0},
+    **COACH_DEFAULTS,
 }
 
 

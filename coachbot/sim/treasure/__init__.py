@@ -9,7 +9,7 @@ format is :mod:`coachbot.sim.search_domain`'s, with 'T' for a treasure.
 
 from __future__ import annotations
 
-from coachbot.sim.search_domain import SearchDomain, parse_search_domain
+from coachbot.sim.search_domain import COACH_DEFAULTS, MARS_DEFAULTS, SearchDomain, parse_search_domain
 
 GOAL_ACTION = "dig"
 
@@ -18,11 +18,8 @@ DEFAULTS = {
     "sensor": {"false_positive": 0.1, "false_negative": 0.1},
     "drones": {"count": 3, "speed": 3},
     "game": {"max_turns": 60, "found_points": 1.0, "lost_points": 0.0},
-    "mars": {"robot_alpha": 10.0, "robot_beta": 0.05, "robot_gamma": 0.9, "human_alpha": 0.02, "human_beta": 10.0,
-             "human_gamma": 0.9, "outside": 0.2},
-    "voi": {"alpha": 0.5, "beta": 1.0, "gamma": 0.3, "kappa": 0.7, "cost": 1.5, "discount": 0.7, "timing": "voi",
-            "every": 4},
-    "chooser": {"threshold": 2.0, "prior_hits": 1.0, "prior_misses": 1.0, "scope": "global"},
+    "mars": {**MARS_DEFAULTS, "human_alpha": 0.02, "outside": 0.2},
+    **COACH_DEFAULTS,
 }
 
 
