@@ -590,11 +590,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print coachbot's version and exit")
     sub = p.add_subparsers(dest="command", title="commands", metavar="COMMAND")
 
-    def command(name: str, text: str, *examples: str, **kw: Any) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", formatter_class=_Help,
-                              epilog=_examples(*examples), **kw)
+    def command(name: str, func: Callable[[argparse.Namespace], int] | None, text: str,
+                *examples: str) -> argparse.ArgumentParser:
+        """The subcommand ``name``, run by ``func`` (None: by its own subcommands)."""
+        parser = sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", formatter_class=_Help,
+                                epilog=_examples(*examples))
+        if func is not None:
+            parser.set_defaults(func=func)
+        return parser
 
-    play = command("play", "play a scenario in the TUI (headless demo when stdout is not a terminal)",
+    play = command("play", _play, "play a scenario in the TUI (headless demo when stdout is not a terminal)",
                    "coachbot play", "coachbot play evacuation:office --seed 3 --log run.mcap",
                    "coachbot play sudoku --condition control --headless --json")
     play.add_argument("scenario", nargs="?", metavar="SCENARIO",
@@ -607,9 +612,8 @@ def build_parser() -> argparse.ArgumentParser:
     play.add_argument("--headless", action="store_true", help="print a demo session instead of opening the TUI")
     play.add_argument("--pick", action="store_true", help="choose the scenario from a list (needs a terminal)")
     play.add_argument("--json", action="store_true", help="headless only: print a JSON summary on stdout")
-    play.set_defaults(func=_play)
 
-    rep = command("replay", "replay a session log (.mcap) or a transcript (.toml)",
+    rep = command("replay", _replay, "replay a session log (.mcap) or a transcript (.toml)",
                   "coachbot replay run.mcap", "coachbot replay transcripts/evacuation_questions.toml --check",
                   "coachbot replay evacuation_tutorial_warning --check --json   # a shipped transcript, by name")
     rep.add_argument("file", metavar="FILE", help="a .mcap session log, or a transcript .toml (a relative path or bare name not "
@@ -619,16 +623,14 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--log", help="transcripts: where to write the session log (default logs/<scenario>-<time>.mcap)")
     rep.add_argument("--overwrite", action="store_true", help="transcripts: replace the file at --log if there is one")
     rep.add_argument("--json", action="store_true", help=JSON_HELP)
-    rep.set_defaults(func=_replay)
 
-    doc = command("doctor", "check dependencies, coachbot's data, WordNet, MILP solvers and the terminal",
+    doc = command("doctor", _doctor, "check dependencies, coachbot's data, WordNet, MILP solvers and the terminal",
                   "coachbot doctor", "coachbot doctor --json")
     doc.add_argument("--json", action="store_true", help=JSON_HELP)
-    doc.set_defaults(func=_doctor)
 
     from coachbot.bench import BENCHMARKS
 
-    bench = command("bench", "side-by-side benchmarks against baselines",
+    bench = command("bench", _bench, "side-by-side benchmarks against baselines",
                     "coachbot bench mdp --quick", "coachbot bench rare --json > rare.json",
                     "coachbot bench eval --quick --quiet")
     bench.add_argument("name", choices=sorted(BENCHMARKS), metavar="NAME",
@@ -637,11 +639,10 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats, for smoke tests")
     bench.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     bench.add_argument("--plot", action="store_true", help=PLOT_HELP + " (spear, spear-reward, mars)")
-    bench.set_defaults(func=_bench)
 
     from coachbot.studies import STUDIES
 
-    st = command("study", "simulated studies with the thesis's conditions",
+    st = command("study", _study, "simulated studies with the thesis's conditions",
                  "coachbot study rare --participants 30 --workers 2",
                  "coachbot study soak --sessions 100 --cluster tcp://127.0.0.1:8786 --json",
                  "coachbot study justification --logs runs/ --overwrite")
@@ -650,19 +651,14 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--participants", type=_positive, default=None,
                     help="simulated participants (default: the study's own number)")
     st.add_argument("--sessions", type=_positive, default=None, help="sessions, for the soak run (default: 1000)")
-    st.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
-    st.add_argument("--cluster", default=None, help=CLUSTER_HELP)
-    st.add_argument("--shared-fs", action="store_true", help=SHARED_FS_HELP)
+    _parallel_options(st)
     st.add_argument("--seed", type=_seed, default=0, help="random seed of the whole study")
     st.add_argument("--logs", default=None, help="write each session's MCAP log into this folder (studies that play "
                     "sessions; default: no logs)")
     st.add_argument("--overwrite", action="store_true", help="with --logs: replace the .mcap logs already in the folder")
-    st.add_argument("--json", action="store_true", help=JSON_HELP)
-    st.add_argument("--quiet", action="store_true", help=QUIET_HELP)
-    st.add_argument("--plot", action="store_true", help=PLOT_HELP + " (rare, voi-timing, hmars, spear-scenarios)")
-    st.set_defaults(func=_study)
+    _output_options(st, plot="rare, voi-timing, hmars, spear-scenarios")
 
-    fig = command("figures", "the thesis's figures as SVGs, computed by the benchmarks and studies in this run",
+    fig = command("figures", _figures, "the thesis's figures as SVGs, computed by the benchmarks and studies in this run",
                   "coachbot figures --quick --out figures/",
                   "coachbot figures --quick --json > figures.json",
                   "coachbot figures --only fig-4.5,table-6.1 --workers 2")
@@ -675,9 +671,8 @@ def build_parser() -> argparse.ArgumentParser:
     fig.add_argument("--json", action="store_true", help="print one JSON object: each figure's id, title, path, "
                      "thesis reference, caption and the data behind it")
     fig.add_argument("--quiet", action="store_true", help=QUIET_HELP)
-    fig.set_defaults(func=_figures)
 
-    ps = command("parsec", "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
+    ps = command("parsec", _parsec, "PARSEC: repair a tabletop skill from an explanation, over shuffled trials",
                  'coachbot parsec handoff --explanation "you spilled it, keep the mug level"',
                  'coachbot parsec pouring --explanation "pour slower" --method tree --trials 20 --json',
                  'coachbot parsec cleaning --explanation "too close to me" --method tree-nlp --ties shuffle')
@@ -687,9 +682,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="how questions are chosen: the most informative question under a prior from the words "
                     "(bayes, ours), or the thesis's three: the tree and the words, the tree only, the words only")
     _trial_options(ps, "trials, each with the tree's children shuffled")
-    ps.set_defaults(func=_parsec)
 
-    ev = command("eval", "evaluate session logs (eval logs), or PARSEC over a file of explanations (eval parsec)",
+    ev = command("eval", None, "evaluate session logs (eval logs), or PARSEC over a file of explanations (eval parsec)",
                  "coachbot eval logs runs/ --html report.html",
                  "coachbot eval parsec --explanations domains/tabletop/explanations_heldout.tsv",
                  "coachbot eval logs --help")
@@ -703,14 +697,11 @@ def build_parser() -> argparse.ArgumentParser:
                                              "coachbot eval logs runs/ --svg report.svg --html report.html"))
     evl.add_argument("targets", nargs="*", metavar="LOG",
                      help="LOG.mcap files or folders of them (default: $COACHBOT_LOG_DIR, else ./logs)")
-    evl.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
-    evl.add_argument("--cluster", default=None, help=CLUSTER_HELP)
-    evl.add_argument("--shared-fs", action="store_true", help=SHARED_FS_HELP)
+    _parallel_options(evl)
     evl.add_argument("--svg", help="write an SVG report here (default: none)")
     evl.add_argument("--html", help="write an HTML report here (default: none)")
     evl.add_argument("--overwrite", action="store_true", help="replace the files at --svg/--html if there are any")
-    evl.add_argument("--json", action="store_true", help=JSON_HELP)
-    evl.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    _output_options(evl)
     evl.set_defaults(func=_eval)
     evp = ev_sub.add_parser("parsec", help="PARSEC's 4.4 evaluation over a file of explanations, per method",
                             description="PARSEC's 4.4 evaluation: every explanation x method over shuffled trials,\n"
@@ -720,16 +711,14 @@ def build_parser() -> argparse.ArgumentParser:
                                              "coachbot eval parsec --explanations mine.tsv --trials 20 --seed 1"))
     evp.add_argument("--explanations", required=True, help="TSV of task<TAB>explanation[<TAB>quality] (required; a "
                      "relative path not found here is looked up in coachbot's data, e.g. domains/tabletop/...)")
-    _trial_options(evp, "trials per explanation and method")
-    evp.add_argument("--plot", action="store_true", help=PLOT_HELP + " (Fig. 4.5)")
+    _trial_options(evp, "trials per explanation and method", plot="Fig. 4.5")
     evp.set_defaults(func=_eval_parsec)
 
-    sc = command("scenarios", "list scenarios and their domain files", "coachbot scenarios",
+    sc = command("scenarios", _scenarios, "list scenarios and their domain files", "coachbot scenarios",
                  "coachbot scenarios --json", "coachbot --domains my_domains/ scenarios")
     sc.add_argument("--json", action="store_true", help=JSON_HELP)
-    sc.set_defaults(func=_scenarios)
 
-    gen = command("generate", "generate a random evacuation building in the domain format",
+    gen = command("generate", _generate, "generate a random evacuation building in the domain format",
                   "coachbot generate evacuation --seed 1 -o my_building.toml",
                   "coachbot generate evacuation --size 25 --rooms 6 --fires 3 --json   # TOML inside the JSON",
                   "coachbot play my_building.toml")
@@ -750,33 +739,29 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
     gen.add_argument("--json", action="store_true", help="print a JSON summary; without -o the TOML is in it, "
                      "under \"toml\"")
-    gen.set_defaults(func=_generate)
 
-    pa = command("parse", "show the intent and slots of a chat line (or of each line of --file)",
+    pa = command("parse", _parse, "show the intent and slots of a chat line (or of each line of --file)",
                  'coachbot parse "why not the front door?"', 'coachbot parse "what if I put 5 in row 2, column 3?" '
                  '--scenario sudoku --json', "coachbot parse --scenario treasure --file phrases.txt")
     pa.add_argument("text", nargs="?", metavar="TEXT", help="what the user types (or give --file)")
     pa.add_argument("--scenario", default="evacuation", help="scenario id, id:name or a domain .toml file")
     pa.add_argument("--file", help="one phrase per line; prints a JSON list in the same order (default: parse TEXT)")
     pa.add_argument("--json", action="store_true", help=JSON_HELP)
-    pa.set_defaults(func=_parse)
 
-    ins = command("inspect", "summarise a session log, even a truncated one",
+    ins = command("inspect", _inspect, "summarise a session log, even a truncated one",
                   "coachbot inspect run.mcap", "coachbot inspect run.mcap --turn 12", "coachbot inspect run.mcap --json")
     ins.add_argument("log", metavar="LOG", help="the .mcap session log")
     ins.add_argument("--turn", type=_count, help="show one turn: its events and why the coach spoke or stayed silent "
                      "(default: a summary of the whole log)")
     ins.add_argument("--json", action="store_true", help=JSON_HELP)
-    ins.set_defaults(func=_inspect)
 
-    rec = command("recover", "rewrite a killed or damaged session log as a complete, indexed one",
+    rec = command("recover", _recover, "rewrite a killed or damaged session log as a complete, indexed one",
                   "coachbot recover broken.mcap -o fixed.mcap", "coachbot recover run.mcap -o run.mcap --overwrite",
                   "coachbot recover broken.mcap -o fixed.mcap --json")
     rec.add_argument("log", metavar="LOG", help="the damaged .mcap log")
     rec.add_argument("-o", "--output", required=True, help="where to write the recovered log (required)")
     rec.add_argument("--overwrite", action="store_true", help="replace the file at -o if there is one")
     rec.add_argument("--json", action="store_true", help=JSON_HELP)
-    rec.set_defaults(func=_recover)
 
     _add_common(p, sub)
     return p
@@ -789,15 +774,29 @@ METAVARS = {"seed": "S", "participants": "N", "sessions": "N", "workers": "W", "
             "explanation": "TEXT", "name": "TEXT", "condition": "C", "scenario": "S", "cluster": "URL"}
 
 
-def _trial_options(p: argparse.ArgumentParser, trials_help: str) -> None:
+def _parallel_options(p: argparse.ArgumentParser) -> None:
+    """Where a command that runs many sessions runs them: local workers, or a cluster."""
+    p.add_argument("--workers", type=_positive, default=None, help="local worker processes (default: all cores)")
+    p.add_argument("--cluster", default=None, help=CLUSTER_HELP)
+    p.add_argument("--shared-fs", action="store_true", help=SHARED_FS_HELP)
+
+
+def _output_options(p: argparse.ArgumentParser, plot: str | None = None) -> None:
+    """A result's output: as JSON, without progress, and drawn as figures where ``plot`` names the ones it draws."""
+    p.add_argument("--json", action="store_true", help=JSON_HELP)
+    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    if plot is not None:
+        p.add_argument("--plot", action="store_true", help=f"{PLOT_HELP} ({plot})")
+
+
+def _trial_options(p: argparse.ArgumentParser, trials_help: str, plot: str | None = None) -> None:
     """The options `parsec` and `eval parsec` share: PARSEC's shuffled trials and their output."""
     p.add_argument("--trials", type=_int_at_least(1, "a whole number, 1 or more", MAX_TRIALS), default=100,
                    help=trials_help)
     p.add_argument("--seed", type=_seed, default=0, help="random seed of the trials")
     p.add_argument("--ties", default="plan", choices=["plan", "shuffle"],
                    help="equal scores: first what could change the plan, or the thesis's shuffled order")
-    p.add_argument("--json", action="store_true", help=JSON_HELP)
-    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    _output_options(p, plot)
 
 
 def _add_common(top: argparse.ArgumentParser, sub: argparse._SubParsersAction) -> None:
