@@ -18,6 +18,7 @@ from coachbot.explain.predicates import building_predicates, exit_predicates, wi
 from coachbot.planning.rollout import step as mdp_step
 from coachbot.scenarios import answers
 from coachbot.scenarios.conversation import Conversation
+from coachbot.scenarios.map_view import MapView
 from coachbot.session.events import Event
 from coachbot.sim.evacuation.building import Building, Cell
 from coachbot.sim.evacuation.evacuee import (
@@ -36,19 +37,13 @@ COMPOSITE_SIZE = 2
 
 
 @dataclass(frozen=True)
-class EvacuationView:
-    """What a world view needs to draw the evacuation (a plain snapshot, no behaviour)."""
+class EvacuationView(MapView):
+    """What a world view needs to draw the evacuation: the map view's, the building, and the exits and
+    fires the evacuee knows of."""
 
     building: Building
-    position: Cell
-    trail: tuple[Cell, ...]
-    plan: tuple[Cell, ...]
     known_exits: frozenset[str]
     believed_fires: frozenset[Cell]
-    highlight: frozenset[Cell]
-    steps: int
-    score: float
-    outcome: str | None
 
 
 class EvacuationSession(Conversation):
@@ -101,11 +96,10 @@ class EvacuationSession(Conversation):
     def view(self) -> EvacuationView:
         """Return a snapshot for drawing the world."""
         assert self.evacuee is not None, "start() first"
-        return EvacuationView(
-            self.building, self.evacuee.position, tuple(self.trail), () if self.finished else self.plan,
-            self.evacuee.belief.exits, self.evacuee.belief.fires, self.highlight, self.evacuee.steps, self.evacuee.total,
-            self.evacuee.outcome,
-        )
+        ev = self.evacuee
+        return EvacuationView(position=ev.position, trail=tuple(self.trail), plan=() if self.finished else self.plan,
+                              highlight=self.highlight, steps=ev.steps, score=ev.total, outcome=ev.outcome,
+                              building=self.building, known_exits=ev.belief.exits, believed_fires=ev.belief.fires)
 
     # ----------------------------------------------------------------- world
     def _on_tick(self) -> None:

@@ -13,6 +13,7 @@ from typing import Any
 
 
 from coachbot.explain.policy_queries import RouteStats
+from coachbot.scenarios.map_view import MapView
 from coachbot.scenarios.reward_tasks.questions import Target
 from coachbot.scenarios.reward_tasks.session import Agent, GridTaskSession
 from coachbot.sim.navigation import (
@@ -25,18 +26,12 @@ Cell = tuple[int, int]
 
 
 @dataclass(frozen=True)
-class NavigationView:
-    """What a world view needs to draw the grid (a plain snapshot)."""
+class NavigationView(MapView):
+    """What a world view needs to draw the grid: the map view's, the domain, and whether the coach's last
+    update was of a bad (-1) or a good (+1) reward."""
 
     domain: NavigationDomain
-    position: Cell
-    trail: tuple[Cell, ...]
-    plan: tuple[Cell, ...]
-    highlight: frozenset[Cell]
     highlight_sign: int
-    steps: int
-    score: float
-    outcome: str | None
 
 
 class NavigationSession(GridTaskSession):
