@@ -39,23 +39,17 @@ from coachbot.scenarios.conversation import Conversation
 from coachbot.scenarios.reward_tasks.talk import SpearTaskTalk
 from coachbot.session.events import Event
 from coachbot.scenarios.reward_tasks.questions import QuestionHooks
+from coachbot.sim.progress import Progress
 from coachbot.sim.reward_belief import BeliefWorld, RewardBelief
 
 
 
 @dataclass(frozen=True)
-class Agent:
-    """The simulated agent: where it is, what it believes, how it has done."""
+class Agent(Progress):
+    """The simulated agent: where it is, what it believes, and how it has done."""
 
     state: int
     belief: RewardBelief
-    steps: int = 0
-    total: float = 0.0
-    outcome: str | None = None
-
-    @property
-    def finished(self) -> bool:
-        return self.outcome is not None
 
 
 class SpearTaskSession(SpearTaskTalk, QuestionHooks, Conversation):

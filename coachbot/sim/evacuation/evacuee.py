@@ -15,6 +15,7 @@ import numpy as np
 
 from coachbot.sim.evacuation.building import Building, Cell
 from coachbot.sim.evacuation.world import Belief
+from coachbot.sim.progress import Progress
 
 #: An exit is discovered when the explorer passes within this many cells of it (Chebyshev distance).
 SIGHT = 2
@@ -77,18 +78,12 @@ def explore(building: Building, rng: np.random.Generator) -> Exploration:
 
 
 @dataclass(frozen=True)
-class EvacueeState:
-    """The evacuee during an evacuation: where it is and what it believes."""
+class EvacueeState(Progress):
+    """The evacuee during an evacuation: where it is and what it believes (its outcome, once finished:
+    ``"exit"``, ``"fire"``, ``"timeout"`` or ``"quit"``)."""
 
     position: Cell
     belief: Belief
-    steps: int = 0
-    total: float = 0.0
-    outcome: str | None = None  # "exit", "fire" or "timeout" once finished
-
-    @property
-    def finished(self) -> bool:
-        return self.outcome is not None
 
 
 def initial_state(building: Building, exploration: Exploration) -> EvacueeState:
