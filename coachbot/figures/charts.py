@@ -77,14 +77,35 @@ INPUTS: dict[str, str] = {
 }
 
 
+#: Figure id -> its caption (before the inputs): what is drawn, from what; ``{fields}`` are the run's.
+CAPTIONS: dict[str, str] = {
+    "fig-3.11": "Mean episodic reward with the coach silent and after its SPEAR updates in each style, on {where}; "
+                "error bars one standard deviation where the run gives it. The thesis's Fig. 3.11 states no values.",
+    "fig-3.12": "SPEAR-IP's wall time per set cover against the number of predicates on generated buildings "
+                "(left; case as SPEAR-IP reports it), and against Quine-McCluskey on the same S-bar at n base "
+                "predicates (right; SPEAR-IP's time includes building the 2^n - 1 composites).",
+    "rare-3.1.5": "Share of simulated colour-Sudoku games ending in a termination, a completion or a timeout, per "
+                  "condition; the marks are the thesis's 8/10 and 2/10 terminations (3.1.5).",
+    "fig-4.5": "Mean questions PARSEC asked until the missing constraint was found, per task, method and explanation "
+               "quality, over {trials} shuffled trials an explanation ({file}, ties: {ties}); error bars one standard "
+               "deviation over trials x explanations. The thesis's Fig. 4.5 states no bar heights.",
+    "fig-5.6": "Share of the hidden targets found within the step budget on generated maps of increasing size, "
+               "mean over runs with one standard deviation; every method plays the same maps, targets and sensor noise.",
+    "table-6.1": "Justifications given in 21-turn treasure-hunt playthroughs per timing strategy (mean, min-max over "
+                 "playthroughs on the same seeds); the marks are the counts the thesis's playthroughs had (6.4.3).",
+}
+
+
 def _number(fig_id: str) -> str:
     kind, _, num = fig_id.partition("-")
     return {"fig": f"Fig. {num}", "table": f"Table {num}", "rare": num}[kind]
 
 
-def _spec(fig_id: str, title: str, panels: list[dict], data: list[dict], caption: str,
-          inputs: str | None = None) -> dict[str, Any]:
+def _spec(fig_id: str, title: str, panels: list[dict], data: list[dict], inputs: str | None = None,
+          **caption_fields: Any) -> dict[str, Any]:
+    """The spec of figure ``fig_id``; its caption is :data:`CAPTIONS`' with ``caption_fields``, then the inputs."""
     inputs = inputs or INPUTS[fig_id]
+    caption = CAPTIONS[fig_id].format(**caption_fields)
     return {"id": fig_id, "number": _number(fig_id), "title": f"{_number(fig_id)}: {title}", "panels": panels,
             "thesis": THESIS[fig_id], "inputs": inputs, "caption": f"{caption} {inputs}", "data": data}
 
@@ -134,10 +155,8 @@ def fig_3_11(result: dict) -> dict[str, Any]:
     panel = {"kind": "bars", "title": f"mean episodic reward, {n} episode(s) a group" + (", +-1 sd" if evacuation else ""),
              "groups": groups, "series": series, "xlabel": "map and dynamics" if evacuation else "task and dynamics",
              "ylabel": f"episodic reward ({unit})", "xscale": "linear", "yscale": "linear", "references": []}
-    caption = (f"Mean episodic reward with the coach silent and after its SPEAR updates in each style, on {where}; "
-               "error bars one standard deviation where the run gives it. The thesis's Fig. 3.11 states no values.")
-    return _spec("fig-3.11", "reward before and after SPEAR updates, per update style", [panel], rows, caption,
-                 None if evacuation else SCENARIO_INPUTS)
+    return _spec("fig-3.11", "reward before and after SPEAR updates, per update style", [panel], rows,
+                 None if evacuation else SCENARIO_INPUTS, where=where)
 
 
 # --------------------------------------------------------------------------- Fig. 3.12
@@ -175,11 +194,8 @@ def fig_3_12(result: dict) -> dict[str, Any]:
              "yscale": "log",
              "references": [{"label": "thesis: QM 60-120 s at 10 predicates", "x": ref[1]["x"], "low": ref[1]["low"],
                              "high": ref[1]["high"], "y": (ref[1]["low"] + ref[1]["high"]) / 2}]}
-    caption = ("SPEAR-IP's wall time per set cover against the number of predicates on generated buildings "
-               "(left; case as SPEAR-IP reports it), and against Quine-McCluskey on the same S-bar at n base "
-               "predicates (right; SPEAR-IP's time includes building the 2^n - 1 composites).")
     return _spec("fig-3.12", "SPEAR-IP runtime against predicates, next to Quine-McCluskey", [left, right],
-                 runtime + ip + qm, caption)
+                 runtime + ip + qm)
 
 
 # --------------------------------------------------------------------------- 3.1.5 RARE
@@ -198,9 +214,7 @@ def rare_3_1_5(result: dict) -> dict[str, Any]:
     panel = {"kind": "bars", "title": f"{n} simulated participants a condition, paired", "groups": groups,
              "series": series, "xlabel": "condition", "ylabel": "games (% of participants)", "xscale": "linear",
              "yscale": "linear", "references": refs}
-    caption = ("Share of simulated colour-Sudoku games ending in a termination, a completion or a timeout, per "
-               "condition; the marks are the thesis's 8/10 and 2/10 terminations (3.1.5).")
-    return _spec("rare-3.1.5", "RARE terminations and completions by condition", [panel], rows, caption)
+    return _spec("rare-3.1.5", "RARE terminations and completions by condition", [panel], rows)
 
 
 # --------------------------------------------------------------------------- Fig. 4.5
@@ -221,11 +235,8 @@ def fig_4_5(result: dict) -> dict[str, Any]:
         panels.append({"kind": "bars", "title": f"{task}", "groups": [QUALITY_NAMES[b] for b in bins],
                        "series": series, "xlabel": "explanation quality", "ylabel": "questions until repaired (count)",
                        "xscale": "linear", "yscale": "linear", "references": []})
-    caption = (f"Mean questions PARSEC asked until the missing constraint was found, per task, method and explanation "
-               f"quality, over {result.get('trials')} shuffled trials an explanation ({result.get('file')}, ties: "
-               f"{result.get('ties')}); error bars one standard deviation over trials x explanations. "
-               "The thesis's Fig. 4.5 states no bar heights.")
-    return _spec("fig-4.5", "PARSEC questions by method and explanation quality", panels, rows, caption)
+    return _spec("fig-4.5", "PARSEC questions by method and explanation quality", panels, rows,
+                 trials=result.get("trials"), file=result.get("file"), ties=result.get("ties"))
 
 
 # --------------------------------------------------------------------------- Fig. 5.6
@@ -248,9 +259,7 @@ def fig_5_6(result: dict) -> dict[str, Any]:
              "xlabel": "traversable states (count)", "ylabel": "targets found (% of the map's targets)",
              "xscale": "log", "yscale": "linear",
              "references": [{"label": "thesis: flat MARS past 300 s above 3,000 states", "vline": ref["vline"]}]}
-    caption = ("Share of the hidden targets found within the step budget on generated maps of increasing size, "
-               "mean over runs with one standard deviation; every method plays the same maps, targets and sensor noise.")
-    return _spec("fig-5.6", "H-MARS, flat MARS and A*: targets found against state count", [panel], rows, caption)
+    return _spec("fig-5.6", "H-MARS, flat MARS and A*: targets found against state count", [panel], rows)
 
 
 # --------------------------------------------------------------------------- Table 6.1
@@ -271,9 +280,7 @@ def table_6_1(result: dict) -> dict[str, Any]:
              "groups": groups, "series": series, "xlabel": "timing strategy",
              "ylabel": "justifications per playthrough (count)", "xscale": "linear", "yscale": "linear",
              "references": refs}
-    caption = ("Justifications given in 21-turn treasure-hunt playthroughs per timing strategy (mean, min-max over "
-               "playthroughs on the same seeds); the marks are the counts the thesis's playthroughs had (6.4.3).")
-    return _spec("table-6.1", "justifications per strategy: always, interval, VOI", [panel], rows, caption)
+    return _spec("table-6.1", "justifications per strategy: always, interval, VOI", [panel], rows)
 
 
 #: Figure id -> builder, in the thesis's order.
