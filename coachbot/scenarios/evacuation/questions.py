@@ -53,14 +53,10 @@ def answer(s: Speaker, intent: Intent) -> None:
     if s.condition == "silent" and name in ("why_not", "what_if", "why_didnt_you"):
         s.say("observing_contrast", intent=name)  # the control condition compares nothing aloud
         return
-    if _no_such_exit(s, intent, _target(s, slots)):
+    target = _target(s, slots)
+    if _no_such_exit(s, intent, target):
         return
-    if name in ("why_not", "what_if", "why_didnt_you"):
-        _contrast(s, name, slots)
-    elif name == "what_do_you_do_when":
-        _what_do_you_do(s, slots)
-    else:
-        _when_do_you(s, slots)
+    ANSWERS[name](s, name, slots, target)
 
 
 # ---------------------------------------------------------------------- contrasts
@@ -114,8 +110,7 @@ def _no_such_exit(s: Speaker, intent: Intent, target: tuple[str, Any] | None) ->
     return True
 
 
-def _contrast(s: Speaker, name: str, slots: dict[str, str]) -> None:
-    target = _target(s, slots)
+def _contrast(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     if target is None:
         s.say("alt_unknown", intent=name, known=_known(s))
         return
@@ -195,12 +190,11 @@ def _policy(s: Speaker):
     return w.policy(s.estimate), fires
 
 
-def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
+def _when_do_you(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     w = s.world
     policy, fires = _policy(s)
-    target = _target(s, slots)
     if target is None:
-        s.say("when_do_you_what", intent="when_do_you", exit=s.building.exits[0].phrase)
+        s.say("when_do_you_what", intent=name, exit=s.building.exits[0].phrase)
         return
     kind, what = target
     if kind == "direction":
@@ -214,51 +208,50 @@ def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
         fields = dict(place=place)
         prefix = "when_do_you_exit" if kind == "exit" else "when_do_you_route"
     if not yes:
-        s.say(prefix + "_never", intent="when_do_you", **fields)
+        s.say(prefix + "_never", intent=name, **fields)
         return
     if not no:
-        s.say(prefix + "_always", intent="when_do_you", **fields)
+        s.say(prefix + "_always", intent=name, **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most states qualify.
     except_ = len(yes) > len(no)
     described, rest = (no, yes) if except_ else (yes, no)
     update = pq.describe_states(w, s.predicates, described, rest, templates=s.templates)
-    _record(s, "when_do_you", slots, target=[kind, _target_id(kind, what)], complement=except_,
+    _record(s, name, slots, target=[kind, _target_id(kind, what)], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "desc_over_except" if except_ else "desc_over")
-    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent=name, dnf=_dnf(s, update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _what_do_you_do(s: Speaker, slots: dict[str, str]) -> None:
+def _what_do_you_do(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     w = s.world
     policy, fires = _policy(s)
-    target = _target(s, slots)
     if target is None or target[0] == "direction":
-        s.say("wdydw_what", intent="what_do_you_do_when", region=_first_region(s))
+        s.say("wdydw_what", intent=name, region=_first_region(s))
         return
     kind, what = target
     if kind == "exit":
-        s.say("wdydw_exit", intent="what_do_you_do_when", exit=what.phrase)
+        s.say("wdydw_exit", intent=name, exit=what.phrase)
         return
     cells = what.cells if kind == "region" else [what]
     place = what.phrase if kind == "region" else _cell_label(s, what)
     by_action = pq.actions_in(w, policy, cells, fires)
     if not by_action:
-        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent=name, place=place)
         return
     actions = list(by_action)
     if len(actions) == 1:
-        s.say("wdydw_one", intent="what_do_you_do_when", place=place, action=actions[0])
+        s.say("wdydw_one", intent=name, place=place, action=actions[0])
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
     update = pq.describe_states(w, s.predicates, top, rest, templates=s.templates)
-    _record(s, "what_do_you_do_when", slots, target=[kind, _target_id(kind, what)],
+    _record(s, name, slots, target=[kind, _target_id(kind, what)],
             actions={a: len(st) for a, st in by_action.items()}, **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "action_count", action=a, n=len(by_action[a])) for a in actions[1:]])
     key = "wdydw_mostly" if update.dnf == place else "wdydw"  # the cover is the place itself: don't say it twice
-    s.say(key, intent="what_do_you_do_when", place=place, action=actions[0], dnf=_dnf(s, update), n=len(top),
+    s.say(key, intent=name, place=place, action=actions[0], dnf=_dnf(s, update), n=len(top),
            m=len(top) + len(rest), others=others, over=_over(s, update, rest))
 
 
@@ -290,3 +283,8 @@ def suggestions(s: Speaker) -> str:
     """What can be asked, with this building's own names in the examples."""
     b = s.building
     return _fixed(s, "evacuation_suggestions", exit=b.exits[0].phrase, region=_first_region(s))
+
+
+#: The answer to each question intent: ``answer(s, name, slots, target)``.
+ANSWERS = {"why_not": _contrast, "what_if": _contrast, "why_didnt_you": _contrast,
+           "what_do_you_do_when": _what_do_you_do, "when_do_you": _when_do_you}

@@ -58,15 +58,10 @@ def answer(s: Speaker, intent: Intent) -> None:
     if name == "why_didnt_you" and not _has_target(slots):
         why_silent(s, intent=name, didnt=True)
         return
-    if name in ("why_not", "what_if", "why_didnt_you"):
-        if s.finished:
-            s.say(s.key_for("grid_session_over"), intent=name)
-        else:
-            _contrast(s, name, slots)
-    elif name == "when_do_you":
-        _when_do_you(s, slots)
+    if name in ("why_not", "what_if", "why_didnt_you") and s.finished:
+        s.say(s.key_for("grid_session_over"), intent=name)
     else:
-        _what_do_you_do(s, slots)
+        ANSWERS[name](s, name, slots, _target(s, slots))
 
 
 # ---------------------------------------------------------------------- why, and silences
@@ -160,8 +155,7 @@ def _target_id(s: Speaker, kind: str, what: Any) -> str:
     return f"{what[0] + 1},{what[1] + 1}" if kind in ("cell", "bad_cell") else str(what)
 
 
-def _contrast(s: Speaker, name: str, slots: dict[str, str]) -> None:
-    target = _target(s, slots)
+def _contrast(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     if target is None:
         s.say("grid_alt_unknown", intent=name, rewards=_rewards(s))
         return
@@ -215,12 +209,11 @@ def _bad_cell(s: Speaker, name: str, cell) -> None:
 
 
 # ---------------------------------------------------------------------- policy queries
-def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
+def _when_do_you(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     d = s.domain
     policy = q.optimal_policy(d)
-    target = _target(s, slots)
     if target is None or target[0] in ("cell", "bad_cell"):
-        s.say("grid_when_what", intent="when_do_you", reward=d.factors[-1].factor.name)
+        s.say("grid_when_what", intent=name, reward=d.factors[-1].factor.name)
         return
     kind, what = target
     if kind == "direction":
@@ -230,35 +223,34 @@ def _when_do_you(s: Speaker, slots: dict[str, str]) -> None:
         yes, no = q.states_reaching(d, policy, what)
         prefix, fields = "grid_when_reward", {"place": d.factors[what].factor.name}
     if not yes or not no:
-        _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], targets=len(yes), others=len(no))
-        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        _record(s, name, slots, target=[kind, _target_id(s, kind, what)], targets=len(yes), others=len(no))
+        s.say(prefix + ("_never" if not yes else "_always"), intent=name, **fields)
         return
     except_ = len(yes) > len(no)  # Hayes and Shah: describe the smaller side
     described, rest = (no, yes) if except_ else (yes, no)
     update = _describe(s, described, rest)
-    _record(s, "when_do_you", slots, target=[kind, _target_id(s, kind, what)], complement=except_,
+    _record(s, name, slots, target=[kind, _target_id(s, kind, what)], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "grid_desc_over_except" if except_ else "grid_desc_over")
-    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update, "grid_cells_phrase"), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent=name, dnf=_dnf(s, update, "grid_cells_phrase"), n=len(yes),
            m=len(yes) + len(no), over=over, highlight=[d.true_grid.cell_of(x) for x in yes], **fields)
 
 
-def _what_do_you_do(s: Speaker, slots: dict[str, str]) -> None:
+def _what_do_you_do(s: Speaker, name: str, slots: dict[str, str], target: tuple[str, Any] | None) -> None:
     d = s.domain
-    target = _target(s, slots)
     if target is None or target[0] == "direction":
-        s.say("grid_wdydw_what", intent="what_do_you_do_when", reward=d.factors[0].factor.name)
+        s.say("grid_wdydw_what", intent=name, reward=d.factors[0].factor.name)
         return
     kind, what = target
     if kind == "bad_cell":
-        _bad_cell(s, "what_do_you_do_when", what)
+        _bad_cell(s, name, what)
         return
     if kind == "cell":
         cells, place = [what], _fixed(s, "grid_place_cell", cell=s.cell_words(what))
         place_in = _fixed(s, "grid_place_cell_in", cell=s.cell_words(what))
         f = next((f for f in d.factors if f.cell == what and f.terminal), None)
         if f is not None:
-            s.say("grid_wdydw_terminal", intent="what_do_you_do_when", place=s.cell_words(what), value=f"{f.reward:g}")
+            s.say("grid_wdydw_terminal", intent=name, place=s.cell_words(what), value=f"{f.reward:g}")
             return
     else:
         fc = d.factors[what].cell
@@ -271,20 +263,20 @@ def _what_do_you_do(s: Speaker, slots: dict[str, str]) -> None:
     actions = list(by_action)
     numbers = dict(target=[kind, _target_id(s, kind, what)], actions={a: len(v) for a, v in by_action.items()})
     if len(actions) <= 1:
-        _record(s, "what_do_you_do_when", slots, **numbers)
+        _record(s, name, slots, **numbers)
     if not actions:  # no cell there where the agent still chooses (walls all round, or only the reward)
-        s.say("grid_wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("grid_wdydw_none", intent=name, place=place)
         return
     if len(actions) == 1:
-        s.say("grid_wdydw_one", intent="what_do_you_do_when", place=place, place_in=place_in,
+        s.say("grid_wdydw_one", intent=name, place=place, place_in=place_in,
                action=s.dir_words(actions[0]))
         return
     top, rest = by_action[actions[0]], [x for a in actions[1:] for x in by_action[a]]
     update = _describe(s, top, rest)
-    _record(s, "what_do_you_do_when", slots, **numbers, **_cover_numbers(update, top, rest))
+    _record(s, name, slots, **numbers, **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "grid_action_count", action=s.dir_words(a), n=len(by_action[a])) for a in actions[1:]],
                   "grid_list_and")
-    s.say("grid_wdydw", intent="what_do_you_do_when", place=place, place_in=place_in, action=s.dir_words(actions[0]),
+    s.say("grid_wdydw", intent=name, place=place, place_in=place_in, action=s.dir_words(actions[0]),
            dnf=_dnf(s, update, "grid_cells_phrase"), n=len(top), m=len(top) + len(rest), others=others,
            over=_over(s, update, rest, "grid_desc_over"))
 
@@ -299,3 +291,8 @@ def _describe(s: Speaker, targets: list[int], avoid: list[int]):
 # ---------------------------------------------------------------------- helpers
 def _rewards(s: Speaker) -> str:
     return join_names(s.templates, [f.factor.name for f in s.domain.factors if not f.factor.imagined])
+
+
+#: The answer to each question intent: ``answer(s, name, slots, target)``.
+ANSWERS = {"why_not": _contrast, "what_if": _contrast, "why_didnt_you": _contrast,
+           "what_do_you_do_when": _what_do_you_do, "when_do_you": _when_do_you}

@@ -91,12 +91,7 @@ def answer(s: Speaker, intent: Intent) -> None:
     if s.silent and name in ("why_not", "what_if", "why_didnt_you"):
         s.say("observing_contrast", intent=name)  # the control condition compares nothing aloud
         return
-    if name in ("why_not", "what_if", "why_didnt_you"):
-        _contrast(s, name, slots, target)
-    elif name == "what_do_you_do_when":
-        _what_do_you_do(s, slots, target)
-    else:
-        _when_do_you(s, slots, target)
+    ANSWERS[name](s, name, slots, target)
 
 
 def _relative(entity_id: str) -> bool:
@@ -292,11 +287,11 @@ def _policy(s: Speaker):
     return s.world.policy(s.estimate), s.decision_states()
 
 
-def _when_do_you(s: Speaker, slots: dict[str, str], target: Target | None) -> None:
+def _when_do_you(s: Speaker, name: str, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None:
-        s.say("when_do_you_what", intent="when_do_you", example=s.example())
+        s.say("when_do_you_what", intent=name, example=s.example())
         return
     if target.action is not None:
         pool = [x for x in live if x in set(target.where)] if target.where else live
@@ -307,51 +302,56 @@ def _when_do_you(s: Speaker, slots: dict[str, str], target: Target | None) -> No
         prefix = "when_do_you_route"
     fields: dict[str, Any] = {"action": s.action_word(target.action), "place": target.place}
     if not yes or not no:
-        _record(s, "when_do_you", slots, target=[target.kind, target.id], yes=len(yes), no=len(no))
-        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        _record(s, name, slots, target=[target.kind, target.id], yes=len(yes), no=len(no))
+        s.say(prefix + ("_never" if not yes else "_always"), intent=name, **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most states qualify.
     except_ = len(yes) > len(no)
     described, rest = (no, yes) if except_ else (yes, no)
     update = s.describe(described, rest)
-    _record(s, "when_do_you", slots, target=[target.kind, target.id], complement=except_, yes=len(yes), no=len(no),
+    _record(s, name, slots, target=[target.kind, target.id], complement=except_, yes=len(yes), no=len(no),
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, "desc_over_except" if except_ else "desc_over")
-    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=s.cover_text(update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent=name, dnf=s.cover_text(update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
-def _what_do_you_do(s: Speaker, slots: dict[str, str], target: Target | None) -> None:
+def _what_do_you_do(s: Speaker, name: str, slots: dict[str, str], target: Target | None) -> None:
     mdp = s.world.mdp
     policy, live = _policy(s)
     if target is None or not target.where:
-        s.say("wdydw_what", intent="what_do_you_do_when", example=s.example())
+        s.say("wdydw_what", intent=name, example=s.example())
         return
     by_action = pq.actions_in(mdp, policy, target.where, live)
     place = s.in_place(target)
     if not by_action:
-        _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id], actions={})
-        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
+        _record(s, name, slots, target=[target.kind, target.id], actions={})
+        s.say("wdydw_none", intent=name, place=place)
         return
     actions = list(by_action)
     if len(actions) == 1:
-        _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id],
+        _record(s, name, slots, target=[target.kind, target.id],
                 actions={a: len(x) for a, x in by_action.items()})
         m = len(by_action[actions[0]])
         key = "wdydw_one_cell" if m == 1 and s.templates.has("wdydw_one_cell") else "wdydw_one"
-        s.say(key, intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]), m=m)
+        s.say(key, intent=name, place=place, action=s.action_word(actions[0]), m=m)
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
     update = s.describe(top, rest)
-    _record(s, "what_do_you_do_when", slots, target=[target.kind, target.id],
+    _record(s, name, slots, target=[target.kind, target.id],
             actions={a: len(x) for a, x in by_action.items()}, **_cover_numbers(update, top, rest))
     others = s.join([s.fixed("action_count", action=s.action_word(a), n=len(by_action[a]),
                               dnf=s.cover_text(s.describe(by_action[a], [x for x in top + rest
                                                                          if x not in by_action[a]])))
                       for a in actions[1:]])
-    s.say("wdydw", intent="what_do_you_do_when", place=place, action=s.action_word(actions[0]),
+    s.say("wdydw", intent=name, place=place, action=s.action_word(actions[0]),
            dnf=s.cover_text(update), n=len(top), m=len(top) + len(rest), others=others, over=_over(s, update, rest))
 
 
 # ---------------------------------------------------------------------- the record behind an answer
+
+
+#: The answer to each question intent: ``answer(s, name, slots, target)``.
+ANSWERS = {"why_not": _contrast, "what_if": _contrast, "why_didnt_you": _contrast,
+           "what_do_you_do_when": _what_do_you_do, "when_do_you": _when_do_you}

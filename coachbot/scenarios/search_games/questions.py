@@ -65,12 +65,7 @@ def answer(s: Speaker, intent: Intent) -> None:
     if s.finished or s.rec is None:
         s.say("session_over", intent=name)
         return
-    if name in ("why_not", "what_if", "why_didnt_you"):
-        _contrast(s, name, intent, target)
-    elif name == "what_do_you_do_when":
-        _what_do_you_do(s, intent, target)
-    else:
-        _when_do_you(s, intent, target)
+    ANSWERS[name](s, name, intent, target)
 
 
 # ---------------------------------------------------------------------- naming the alternative
@@ -283,10 +278,10 @@ def _predicates(s: Speaker):
                                 words=dict(target=s.target_word, goal_past=s.goal_past))
 
 
-def _when_do_you(s: Speaker, intent: Intent, target) -> None:
+def _when_do_you(s: Speaker, name: str, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
-        s.say("policy_none", intent="when_do_you")
+        s.say("policy_none", intent=name)
         return
     n = w.map.n_states
     if target is not None and target[0] in ("direction", "here"):
@@ -297,7 +292,7 @@ def _when_do_you(s: Speaker, intent: Intent, target) -> None:
     elif target is not None:
         kind, what = target
         if kind == "cell":
-            state = check_cell(s, what, "when_do_you")
+            state = check_cell(s, what, name)
             if state is None:
                 return
             goals, place = [state], _fixed(s, "pred_square", **s.spoken(state))
@@ -306,27 +301,27 @@ def _when_do_you(s: Speaker, intent: Intent, target) -> None:
         else:
             best = alt.likeliest(w)
             if best is None:  # every square settled: no likeliest square left to aim at
-                s.say("when_nothing_open", intent="when_do_you", goal=s.goal)
+                s.say("when_nothing_open", intent=name, goal=s.goal)
                 return
             goals, place = [best], _fixed(s, "pred_square", **s.spoken(best))
         yes, no = pq.states_aiming(w, policy, goals, s.domain.planner.max_path)
         fields = dict(place=place, goal=s.goal, act=_fixed(s, "action_goal", goal=s.goal))
         prefix, over_key = "when_aim", "desc_over_except"
     else:
-        s.say("when_what", intent="when_do_you", goal=s.goal)
+        s.say("when_what", intent=name, goal=s.goal)
         return
     if not yes or not no:
-        _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], yes=len(yes), no=len(no))
-        s.say(prefix + ("_never" if not yes else "_always"), intent="when_do_you", **fields)
+        _record(s, name, intent, target=[target[0], target_id(target[1])], yes=len(yes), no=len(no))
+        s.say(prefix + ("_never" if not yes else "_always"), intent=name, **fields)
         return
     # Hayes and Shah describe the smaller side: "everywhere except X" when most squares qualify.
     except_ = len(yes) > len(no)
     described, rest = (no, yes) if except_ else (yes, no)
     update = pq.describe(w, _predicates(s), described, rest, s.templates)
-    _record(s, "when_do_you", intent, target=[target[0], target_id(target[1])], complement=except_,
+    _record(s, name, intent, target=[target[0], target_id(target[1])], complement=except_,
             **_cover_numbers(update, described, rest))
     over = _over(s, update, rest, over_key if except_ else "desc_over", act=fields["act"])
-    s.say(prefix + ("_except" if except_ else ""), intent="when_do_you", dnf=_dnf(s, update), n=len(yes),
+    s.say(prefix + ("_except" if except_ else ""), intent=name, dnf=_dnf(s, update), n=len(yes),
            m=len(yes) + len(no), over=over, **fields)
 
 
@@ -361,20 +356,20 @@ def situation(s: Speaker, intent: Intent, target) -> tuple[list[int], str] | Non
     return sorted(set(range(w.map.n_states)) - scanned - settled), _fixed(s, "place_unscanned")
 
 
-def _what_do_you_do(s: Speaker, intent: Intent, target) -> None:
+def _what_do_you_do(s: Speaker, name: str, intent: Intent, target) -> None:
     w, policy = s.world, s.rec.policy
     if policy is None:
-        s.say("policy_none", intent="what_do_you_do_when")
+        s.say("policy_none", intent=name)
         return
     if target is not None and target[0] == "cell":
-        state = check_cell(s, target[1], "what_do_you_do_when")
+        state = check_cell(s, target[1], name)
         if state is None:
             return
         states, place = [state], ""
     else:
         found = situation(s, intent, target)
         if found is None:
-            s.say("wdydw_what", intent="what_do_you_do_when", target=s.target_word, **s.example_square())
+            s.say("wdydw_what", intent=name, target=s.target_word, **s.example_square())
             return
         states, place = found
     where = _fixed(s, "where_in" if target is not None and target[0] == "area" else "where_on", place=place)
@@ -382,21 +377,21 @@ def _what_do_you_do(s: Speaker, intent: Intent, target) -> None:
         _from_square(s, intent, states[0])
         return
     if not states:
-        s.say("wdydw_none", intent="what_do_you_do_when", place=place)
+        s.say("wdydw_none", intent=name, place=place)
         return
     by_action = pq.actions_in(policy, states, _names(s))
     actions = list(by_action)
     if len(actions) == 1:
-        _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()})
-        s.say("wdydw_one", intent="what_do_you_do_when", where=where, n=len(states), act=action_words(s, actions[0]))
+        _record(s, name, intent, place=place, actions={a: len(v) for a, v in by_action.items()})
+        s.say("wdydw_one", intent=name, where=where, n=len(states), act=action_words(s, actions[0]))
         return
     top = by_action[actions[0]]
     rest = [x for a in actions[1:] for x in by_action[a]]
     update = pq.describe(w, _predicates(s), top, rest, s.templates)
-    _record(s, "what_do_you_do_when", intent, place=place, actions={a: len(v) for a, v in by_action.items()},
+    _record(s, name, intent, place=place, actions={a: len(v) for a, v in by_action.items()},
             **_cover_numbers(update, top, rest))
     others = _join(s, [_fixed(s, "action_count", act=action_words(s, a), n=len(by_action[a])) for a in actions[1:]])
-    s.say("wdydw", intent="what_do_you_do_when", where=where, act=action_words(s, actions[0]), dnf=_dnf(s, update),
+    s.say("wdydw", intent=name, where=where, act=action_words(s, actions[0]), dnf=_dnf(s, update),
            n=len(top), m=len(states), others=others, over=_over(s, update, rest))
 
 
@@ -468,3 +463,8 @@ def where_goal(s: Speaker) -> None:
     ties = len(tied)
     key = "where_goal" if ties == 1 else "where_goal_tied"
     s.say(key, intent="where_goal", target=s.target_word, p=pct(pmf[state]), ties=ties, **s.spoken(state))
+
+
+#: The answer to each question intent: ``answer(s, name, intent, target)``.
+ANSWERS = {"why_not": _contrast, "what_if": _contrast, "why_didnt_you": _contrast,
+           "what_do_you_do_when": _what_do_you_do, "when_do_you": _when_do_you}
