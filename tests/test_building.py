@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from coachbot.errors import DomainError
+from coachbot.sim.domain_text import find_key_line
 from coachbot.sim.evacuation.building import (
-    Building, Exit, Rewards, default_building_path, exit_side, find_key_line, list_buildings,
-    load_building, parse_building,
+    Building, Exit, Rewards, default_building_path, exit_side, list_buildings, load_building, parse_building,
 )
 from coachbot.sim.evacuation.generate import generate_building, write_building
 

@@ -22,8 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 from coachbot.errors import DomainError
 from coachbot.limits import MAX_MAP_SIDE, MAX_STEPS
-from coachbot.sim.domain_text import DomainText
-from coachbot.sim.evacuation.building import key_lines
+from coachbot.sim.domain_text import DomainText, key_line, key_lines
 
 if TYPE_CHECKING:  # pragma: no cover
     from coachbot.sim.reward_belief import Told
@@ -48,13 +47,7 @@ class DomainFile:
 
     def line(self, key: str) -> int | None:
         """The line of dotted ``key``, or of its nearest enclosing table."""
-        parts = key.split(".")
-        while parts:
-            found = self.lines.get(".".join(parts))
-            if found is not None:
-                return found
-            parts.pop()
-        return None
+        return key_line(self.lines, key)
 
     def fail(self, key: str | None, message: str):
         raise DomainError(self.path, message, line=self.line(key) if key else None, key=key)

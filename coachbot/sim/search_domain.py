@@ -54,7 +54,7 @@ from coachbot.limits import MAX_DRONES, MAX_MAP_SIDE, MAX_SPEED, MAX_STEPS
 from coachbot.search.grid import SearchMap
 from coachbot.search.mars import PlannerConfig
 from coachbot.search.rewards import HumanParams, RobotParams
-from coachbot.sim.evacuation.building import key_lines
+from coachbot.sim.domain_text import key_lines
 
 Cell = tuple[int, int]
 

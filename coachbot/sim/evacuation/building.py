@@ -25,7 +25,7 @@ from typing import Any
 
 from coachbot.errors import DomainError, read_text
 from coachbot.limits import MAX_EPISODES, MAX_EXPLORATION_STEPS, MAX_MAP_SIDE, MAX_STEPS
-from coachbot.sim.domain_text import DomainText
+from coachbot.sim.domain_text import DomainText, key_line, key_lines
 
 Cell = tuple[int, int]  # (row, col)
 
@@ -41,28 +41,31 @@ _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
 
 
 @dataclass(frozen=True)
-class Region:
-    """A named set of cells the coach can talk about.
+class Place:
+    """A place the coach can name: a region or an exit.
 
     Attributes:
-        id: Unique id, e.g. ``"kitchen"``.
-        phrase: How to say it in a sentence, e.g. ``"the kitchen"``.
-        kind: ``"room"``, ``"hallway"`` or ``"area"``.
-        cells: The region's passable cells in row-major order.
+        id: Unique id, e.g. ``"kitchen"``, ``"front"``.
+        phrase: How to say it in a sentence, e.g. ``"the kitchen"``, ``"the front door"``.
     """
 
     id: str
     phrase: str
+
+
+@dataclass(frozen=True)
+class Region(Place):
+    """A named set of cells: its ``kind`` (``"room"``, ``"hallway"`` or ``"area"``) and its passable
+    ``cells`` in row-major order."""
+
     kind: str
     cells: tuple[Cell, ...]
 
 
 @dataclass(frozen=True)
-class Exit:
-    """An exit cell with its id (``"north"``, ``"front"``) and phrase (``"the front door"``)."""
+class Exit(Place):
+    """An exit: the ``cell`` of it."""
 
-    id: str
-    phrase: str
     cell: Cell
 
 
@@ -163,85 +166,6 @@ class Building(DomainText):
 
 
 # ---------------------------------------------------------------------------------------------
-# Finding keys in the raw text
-
-
-_KEY_PART = re.compile(r'"((?:[^"\\]|\\.)*)"|\'([^\']*)\'|([A-Za-z0-9_\-]+)')
-
-
-def _split_key(raw: str) -> tuple[str, ...] | None:
-    """Split a TOML dotted key (``a."b.c".d``) into parts; None if it does not look like one."""
-    parts: list[str] = []
-    pos, raw = 0, raw.strip()
-    while pos < len(raw):
-        m = _KEY_PART.match(raw, pos)
-        if not m:
-            return None
-        parts.append(next(g for g in m.groups() if g is not None))
-        pos = m.end()
-        while pos < len(raw) and raw[pos] in " \t":
-            pos += 1
-        if pos < len(raw):
-            if raw[pos] != ".":
-                return None
-            pos += 1
-            while pos < len(raw) and raw[pos] in " \t":
-                pos += 1
-    return tuple(parts) if parts else None
-
-
-_HEADER = re.compile(r"^\s*\[\[?\s*(.*?)\s*\]\]?\s*(#.*)?$")
-_KEY = r"(?:\"(?:[^\"\\]|\\.)*\"|'[^']*'|[A-Za-z0-9_\-]+)"  # a bare or quoted TOML key
-_ASSIGN = re.compile(r"^\s*(" + _KEY + r"(?:\s*\.\s*" + _KEY + r")*)\s*=")
-
-
-def key_lines(text: str) -> dict[str, int]:
-    """Map each dotted key and table header in TOML ``text`` to the 1-based line it first appears on.
-
-    A small line scanner, not a TOML parser: it follows ``[table]`` headers and ``key =`` lines and
-    skips the bodies of multi-line strings. Keys inside inline tables are not found.
-    """
-    found: dict[str, int] = {}
-    table: tuple[str, ...] = ()
-    in_string: str | None = None
-    for number, line in enumerate(text.splitlines(), 1):
-        if in_string is not None:
-            if line.count(in_string) % 2 == 1:
-                in_string = None
-            continue
-        header = _HEADER.match(line)
-        if header and not line.lstrip().startswith("#"):
-            parts = _split_key(header.group(1))
-            if parts is not None:
-                table = parts
-                found.setdefault(".".join(table), number)
-            continue
-        assign = _ASSIGN.match(line)
-        if assign:
-            parts = _split_key(assign.group(1))
-            if parts is not None:
-                found.setdefault(".".join(table + parts), number)
-            rest = line[assign.end():].lstrip()
-            for delim in ('"""', "'''"):
-                if rest.startswith(delim) and rest.count(delim) % 2 == 1:
-                    in_string = delim
-                    break
-    return found
-
-
-def find_key_line(text: str, key: str) -> int | None:
-    """The 1-based line of dotted ``key`` (or of its nearest enclosing table) in ``text``, or None."""
-    lines = key_lines(text)
-    parts = key.split(".")
-    while parts:
-        line = lines.get(".".join(parts))
-        if line is not None:
-            return line
-        parts.pop()
-    return None
-
-
-# ---------------------------------------------------------------------------------------------
 # Validation helpers
 
 
@@ -269,15 +193,7 @@ class _Checker:
         self.keys = key_lines(text)
 
     def line(self, key: str | None) -> int | None:
-        if not key:
-            return None
-        parts = key.split(".")
-        while parts:
-            line = self.keys.get(".".join(parts))
-            if line is not None:
-                return line
-            parts.pop()
-        return None
+        return key_line(self.keys, key) if key else None
 
     def fail(self, key: str | None, message: str, line: int | None = None) -> None:
         raise DomainError(self.path, message, line=line if line is not None else self.line(key), key=key)

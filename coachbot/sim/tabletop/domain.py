@@ -21,8 +21,7 @@ from pathlib import Path
 from coachbot.errors import DomainError, load_input
 from coachbot.parsec.language import LanguageSettings
 from coachbot.parsec.vocabulary import Constraint, Entry, Function, ParamType, Value, Vocabulary, parse_call
-from coachbot.sim.domain_text import DomainText
-from coachbot.sim.evacuation.building import key_lines
+from coachbot.sim.domain_text import DomainText, key_line, key_lines
 from coachbot.sim.tabletop.constraints import SEMANTICS, check_signature
 
 SCENARIO_ID = "tabletop"
@@ -138,12 +137,7 @@ class _Check:
         self.path, self.keys = path, key_lines(text)
 
     def line(self, key: str) -> int | None:
-        parts = key.split(".")
-        while parts:
-            if ".".join(parts) in self.keys:
-                return self.keys[".".join(parts)]
-            parts.pop()
-        return None
+        return key_line(self.keys, key)
 
     def fail(self, key: str, message: str):
         raise DomainError(self.path, message, line=self.line(key), key=key)

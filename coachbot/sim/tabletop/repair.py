@@ -57,7 +57,7 @@ class TabletopRepair:
 def _check_senses(domain: TabletopDomain, similarity: WordSimilarity, key: str, words: tuple[str, ...]) -> None:
     bad = similarity.unknown_senses(words)
     if bad:
-        from coachbot.sim.evacuation.building import find_key_line  # noqa: PLC0415
+        from coachbot.sim.domain_text import find_key_line  # noqa: PLC0415
 
         raise DomainError(domain.path, f"WordNet has no sense {bad[0]!r}; write a word, or a sense such as "
                           f"'cup.n.01'", line=find_key_line(domain.source, key), key=key)
