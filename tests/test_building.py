@@ -78,7 +78,7 @@ def test_domains_root_can_be_overridden(tmp_path, monkeypatch):
 def test_sizes_and_counts():
     t = load_building(DOMAINS / "tutorial.toml")
     assert (t.height, t.width) == (10, 10)
-    assert t.slip == 0.0 and len(t.exits) == 2 and 1 <= len(t.fires) <= 3 and 3 <= len(t.regions) <= 5
+    assert t.dynamics.slip == 0.0 and len(t.exits) == 2 and 1 <= len(t.fires) <= 3 and 3 <= len(t.regions) <= 5
     o = load_building(DOMAINS / "office.toml")
     assert (o.height, o.width) == (25, 25) and len(o.exits) == 3 and len(o.fires) >= 2
     b = load_building(DOMAINS / "building40.toml")
@@ -90,9 +90,10 @@ def test_sizes_and_counts():
 def test_stochastic_office_is_the_office_with_slip():
     o = load_building(DOMAINS / "office.toml")
     s = load_building(DOMAINS / "office_stochastic.toml")
-    assert s.slip == 0.15 and o.slip == 0.0
+    assert s.dynamics.slip == 0.15 and o.dynamics.slip == 0.0
     assert s.terrain == o.terrain and s.regions == o.regions and s.exits == o.exits
-    assert (s.gamma, s.max_steps, s.threshold) == (o.gamma, o.max_steps, o.threshold)
+    assert (s.dynamics.gamma, s.dynamics.max_steps) == (o.dynamics.gamma, o.dynamics.max_steps)
+    assert s.coach.threshold == o.coach.threshold
 
 
 @pytest.mark.parametrize("name", HAND_MADE)
@@ -135,10 +136,10 @@ def test_tutorial_details():
     cells = b.passable_cells()
     assert cells == sorted(cells) and len(cells) == sum(ch != "#" for row in b.terrain for ch in row)
     assert (0, 3) in cells and (0, 0) not in cells
-    assert b.threshold == -50.0 and b.gamma == 0.95 and b.max_steps == 100
+    assert b.coach.threshold == -50.0 and b.dynamics.gamma == 0.95 and b.dynamics.max_steps == 100
     hash(b)  # frozen and hashable
     with pytest.raises(AttributeError):
-        b.slip = 0.5  # type: ignore[misc]
+        b.start = (1, 1)  # type: ignore[misc]
 
 
 def test_unnamed_exits_are_named_by_side():
@@ -397,7 +398,7 @@ def test_generator_seeds_differ_and_params_are_honoured():
     assert len(texts) == 5
     b = parse_building(generate_building(np.random.default_rng(3), height=25, width=30, rooms=4, hallways=15,
                                          exits=3, fires=2, name="Small", slip=0.15))
-    assert (b.height, b.width, len(b.exits), len(b.fires), b.name, b.slip) == (25, 30, 3, 2, "Small", 0.15)
+    assert (b.height, b.width, len(b.exits), len(b.fires), b.name, b.dynamics.slip) == (25, 30, 3, 2, "Small", 0.15)
     assert sum(r.kind == "room" for r in b.regions) == 4
     for seed in range(10):
         small = parse_building(generate_building(np.random.default_rng(seed), height=10, width=10, rooms=1,

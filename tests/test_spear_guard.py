@@ -253,10 +253,10 @@ def test_missing_goals_is_the_exit_the_safe_path_needs():
     start = w.grid.state_of(b.start)
     knows_west = Belief(frozenset({west.id}))
     told = knows_west.with_fires(b.fires)  # told about the fire, it has no way out it knows
-    assert missing_goals(w, told, start, b.max_steps) == (w.grid.state_of(east.cell),)
-    assert missing_goals(w, knows_west.with_exits([east.id]).with_fires(b.fires), start, b.max_steps) == ()
+    assert missing_goals(w, told, start, b.dynamics.max_steps) == (w.grid.state_of(east.cell),)
+    assert missing_goals(w, knows_west.with_exits([east.id]).with_fires(b.fires), start, b.dynamics.max_steps) == ()
     result = spear(w, knows_west, start, np.eye(w.mdp.n_states, dtype=bool), np.ones(w.mdp.n_states),
-                   threshold=b.threshold, max_steps=b.max_steps, reveal=True)
+                   threshold=b.coach.threshold, max_steps=b.dynamics.max_steps, reveal=True)
     assert result.revealed == (w.grid.state_of(east.cell),) and w.is_goal(result.desired[-1])
     assert not result.no_alternative
     # without the east exit in the building, no desired path reaches a goal: "no alternative" from round 1
@@ -264,5 +264,5 @@ def test_missing_goals_is_the_exit_the_safe_path_needs():
     w2 = EvacuationWorld(walled)
     only = Belief(frozenset(e.id for e in walled.exits))
     r2 = spear(w2, only, w2.grid.state_of(walled.start), np.eye(w2.mdp.n_states, dtype=bool),
-               np.ones(w2.mdp.n_states), threshold=walled.threshold, max_steps=walled.max_steps, reveal=True)
+               np.ones(w2.mdp.n_states), threshold=walled.coach.threshold, max_steps=walled.dynamics.max_steps, reveal=True)
     assert r2.no_alternative and r2.revealed == () and r2.case in (1, 2)

@@ -67,7 +67,7 @@ class Instance:
         policy = value_iteration(self.grid.mdp).policy
         start = self.grid.state_of(self.building.start)
         self.path = np.array(sorted(set(most_likely_rollout(self.grid.mdp, policy, start,
-                                                            max_steps=self.building.max_steps).states)))
+                                                            max_steps=self.building.dynamics.max_steps).states)))
         b, g = self.building, self.grid
         fire_regions = {r.id for c in b.fires for r in b.regions_of(c)}
         hot = {g.state_of(c) for c in b.fires}
@@ -76,7 +76,7 @@ class Instance:
                 hot |= {g.state_of(c) for c in r.cells}
         on_path = set(self.path.tolist())
         self.targets = {"fire-regions": np.array(sorted(hot - on_path))}
-        crossed = next((r for s in most_likely_rollout(g.mdp, policy, start, max_steps=b.max_steps).states
+        crossed = next((r for s in most_likely_rollout(g.mdp, policy, start, max_steps=b.dynamics.max_steps).states
                         for r in b.regions_of(g.cell_of(s)) if r.id not in fire_regions), None)
         if crossed is not None:
             self.targets["path-crossing"] = np.array(sorted((hot - on_path) | {g.state_of(c) for c in crossed.cells}))

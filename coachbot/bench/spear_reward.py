@@ -67,7 +67,7 @@ def informed_return(building, seed: int) -> float:
     rng = np.random.default_rng(seed).spawn(5)[1]  # the stream EvacuationSession moves the world with
     policy, mdp = world.policy(world.true_belief), world.grid.mdp
     state, total = world.grid.state_of(building.start), 0.0
-    for _ in range(building.max_steps):
+    for _ in range(building.dynamics.max_steps):
         if mdp.terminal[state]:
             break
         state, reward, _ = step(mdp, state, int(policy[state]), rng)

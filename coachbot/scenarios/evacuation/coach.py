@@ -112,19 +112,19 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
         horizon: Steps the evacuee has left (the guard's rollouts stop there); default the building's cap.
     """
     b = world.building
-    horizon = b.max_steps if horizon is None else int(horizon)
+    horizon = b.dynamics.max_steps if horizon is None else int(horizon)
     plan = world.rollout_in_truth(belief, position)
     cells = tuple(world.cell(s) for s in plan.states)
     fire_step = next((i for i, c in enumerate(cells) if world.is_fire(c)), None)
     numbers: dict[str, Any] = {"plan_return": round(plan.total, 3), "plan_steps": len(plan.actions),
-                               "threshold": b.threshold, "fire_step": fire_step}
-    stochastic = b.slip > 0 and rng is not None
+                               "threshold": b.coach.threshold, "fire_step": fire_step}
+    stochastic = b.dynamics.slip > 0 and rng is not None
     start = world.grid.state_of(position)
-    result = spear(world, belief, start, predicates, predicates.costs, threshold=b.threshold,
+    result = spear(world, belief, start, predicates, predicates.costs, threshold=b.coach.threshold,
                    k=STOCHASTIC_ROLLOUTS if stochastic else 1, rng=rng if stochastic else None,
-                   max_steps=b.max_steps, reveal=exits is not None)
+                   max_steps=b.dynamics.max_steps, reveal=exits is not None)
     numbers.update(result.numbers())
-    numbers["risky_rollouts"] = sum(1 for r in result.rollouts if r <= b.threshold)
+    numbers["risky_rollouts"] = sum(1 for r in result.rollouts if r <= b.coach.threshold)
     if not result.speaks:
         escapes = plan.terminated and world.exit_at(cells[-1]) is not None
         return Decision(False, "plan_safe" if escapes else "no_route", numbers, cells)
@@ -148,8 +148,8 @@ def decide(world: EvacuationWorld, predicates: PredicateSet, belief: Belief, pos
         """S-bar over re-planned rollouts: told of the first fire, would they run into the next?"""
         if not result.targets:
             return None
-        return spear(world, belief, start, predicates, predicates.costs, threshold=b.threshold,
-                     k=RETRAIN_ROLLOUTS, rng=rng if stochastic else None, max_steps=b.max_steps,
+        return spear(world, belief, start, predicates, predicates.costs, threshold=b.coach.threshold,
+                     k=RETRAIN_ROLLOUTS, rng=rng if stochastic else None, max_steps=b.dynamics.max_steps,
                      reveal=exits is not None, retrain=True)
 
     def options():  # lazy: S-bar over re-planned rollouts is found only if the first candidates fail

@@ -126,7 +126,7 @@ class EvacuationSession(Conversation):
             ev = replace(ev, outcome="exit")
         elif self.world.is_fire(cell):
             ev = replace(ev, outcome="fire")
-        elif ev.steps >= self.building.max_steps:
+        elif ev.steps >= self.building.dynamics.max_steps:
             ev = replace(ev, outcome="timeout")
         self.evacuee = ev
         if ev.finished:
@@ -153,7 +153,7 @@ class EvacuationSession(Conversation):
         ev, estimate = self.evacuee, self.estimate
         assert ev is not None and estimate is not None
         decision = decide(self.world, self.predicates, estimate, ev.position, style=STYLES.get(self.condition, "C3"),
-                          rng=self._rng_coach, exits=self.exit_words, horizon=self.building.max_steps - ev.steps)
+                          rng=self._rng_coach, exits=self.exit_words, horizon=self.building.dynamics.max_steps - ev.steps)
         if self.condition == "silent" and decision.speak:  # the log keeps what it would have said
             decision = replace(decision, speak=False, reason="condition_silent")
         self.decision = decision

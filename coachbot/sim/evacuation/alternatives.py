@@ -92,8 +92,8 @@ def simulate(world: EvacuationWorld, phases: list[Phase], start: Cell, rng: np.r
     fire = np.array([world.is_fire(grid.cell_of(s)) for s in range(grid.mdp.n_states)])
     out = np.array([world.exit_at(grid.cell_of(s)) is not None for s in range(grid.mdp.n_states)])
     r = policy_queries.simulate(grid.mdp, phases, grid.state_of(start), bad=fire, goal=out,
-                                max_steps=world.building.max_steps,
-                                rng=rng if world.building.slip > 0 else None, k=k)
+                                max_steps=world.building.dynamics.max_steps,
+                                rng=rng if world.building.dynamics.slip > 0 else None, k=k)
     return RouteStats(
         expected_return=r.expected_return, steps=r.steps, p_fire=r.p_bad, p_exit=r.p_goal,
         exit_id=None if r.goal_end is None else world.exit_at(grid.cell_of(r.goal_end)).id,
@@ -113,6 +113,6 @@ def _solve_to(world: EvacuationWorld, cells: tuple[Cell, ...]) -> np.ndarray:
     for c in cells:
         enter[c] = b.rewards.exit
         terminal[c] = True
-    grid = grid_mdp(world.passable, enter_reward=enter, terminal=terminal, step_reward=b.rewards.step, slip=b.slip,
-                    gamma=b.gamma)
+    grid = grid_mdp(world.passable, enter_reward=enter, terminal=terminal, step_reward=b.rewards.step, slip=b.dynamics.slip,
+                    gamma=b.dynamics.gamma)
     return value_iteration(grid.mdp).policy

@@ -25,6 +25,7 @@ from typing import Any
 
 from coachbot.errors import DomainError, read_text
 from coachbot.limits import MAX_EPISODES, MAX_EXPLORATION_STEPS, MAX_MAP_SIDE, MAX_STEPS
+from coachbot.sim.domain_file import Dynamics
 from coachbot.sim.domain_text import DomainText, key_line, key_lines
 
 Cell = tuple[int, int]  # (row, col)
@@ -79,6 +80,16 @@ class Rewards:
 
 
 @dataclass(frozen=True)
+class EvacuationCoach:
+    """``[coach]``: SPEAR's threshold R_L, the cumulative reward below which the coach steps in, and the
+    evacuee's hazard-free exploration before the evacuation: its episodes, and the steps of each."""
+
+    threshold: float
+    exploration_episodes: int
+    exploration_steps: int
+
+
+@dataclass(frozen=True)
 class Building(DomainText):
     """A validated evacuation building. Build one with :func:`parse_building` or :func:`load_building`.
 
@@ -91,12 +102,8 @@ class Building(DomainText):
         fires: Fire cells (``F``), row-major.
         regions: Named regions, in file order.
         rewards: Exit, fire and step rewards.
-        slip: Probability that a move goes another way.
-        gamma: Discount factor.
-        max_steps: Episode cap.
-        threshold: SPEAR's R_L, the cumulative reward below which the coach steps in.
-        exploration_episodes: The evacuee's hazard-free exploration episodes.
-        exploration_steps: Steps per exploration episode.
+        dynamics: Slip (the probability that a move goes another way), discount and episode cap.
+        coach: The coach's threshold and the evacuee's exploration.
     """
 
     terrain: tuple[str, ...]
@@ -107,12 +114,8 @@ class Building(DomainText):
     fires: tuple[Cell, ...]
     regions: tuple[Region, ...]
     rewards: Rewards
-    slip: float
-    gamma: float
-    max_steps: int
-    threshold: float
-    exploration_episodes: int
-    exploration_steps: int
+    dynamics: Dynamics
+    coach: EvacuationCoach
 
     def __post_init__(self) -> None:
         region_of: dict[Cell, Region] = {}
@@ -448,8 +451,7 @@ def _build(ck: _Checker, data: dict) -> Building:
     return Building(
         path=ck.path, name=name, description=description, terrain=tuple(terrain), height=height, width=width,
         start=start, exits=exits, fires=tuple(cells_by_char[FIRE]), regions=regions, rewards=rewards,
-        slip=slip, gamma=gamma, max_steps=max_steps, threshold=threshold, exploration_episodes=episodes,
-        exploration_steps=steps, source=ck.text,
+        dynamics=Dynamics(slip, gamma, max_steps), coach=EvacuationCoach(threshold, episodes, steps), source=ck.text,
     )
 
 

@@ -54,10 +54,10 @@ def explore(building: Building, rng: np.random.Generator) -> Exploration:
     exit_cells = {e.cell: e.id for e in building.exits}
     found: list[str] = []
     visited: set[Cell] = set()
-    for _ in range(building.exploration_episodes):
+    for _ in range(building.coach.exploration_episodes):
         r, c = cells[int(rng.integers(len(cells)))]
         heading = int(rng.integers(4))
-        for _ in range(building.exploration_steps):
+        for _ in range(building.coach.exploration_steps):
             visited.add((r, c))
             for cell, eid in exit_cells.items():
                 if eid not in found and max(abs(cell[0] - r), abs(cell[1] - c)) <= SIGHT:
@@ -74,7 +74,7 @@ def explore(building: Building, rng: np.random.Generator) -> Exploration:
         sr, sc = building.start
         nearest = min(building.exits, key=lambda e: (abs(e.cell[0] - sr) + abs(e.cell[1] - sc), e.id))
         found.append(nearest.id)
-    return Exploration(tuple(found), len(visited), building.exploration_episodes, fallback)
+    return Exploration(tuple(found), len(visited), building.coach.exploration_episodes, fallback)
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ def states_routing(world: EvacuationWorld, policy: np.ndarray, through: Iterable
     do you go through the kitchen?"); a start inside ``through`` counts.
     """
     return pq.states_routing(world.grid.mdp, policy, [world.grid.state_of(c) for c in through],
-                             decision_states(world, exclude), max_steps=world.building.max_steps)
+                             decision_states(world, exclude), max_steps=world.building.dynamics.max_steps)
 
 
 def describe_states(world: EvacuationWorld, predicates, targets: list[int], avoid: list[int],

@@ -63,7 +63,7 @@ class EvacuationWorld:
             enter[cell] = b.rewards.fire
             terminal[cell] = True
         return grid_mdp(self.passable, enter_reward=enter, terminal=terminal, step_reward=b.rewards.step,
-                        slip=b.slip, gamma=b.gamma)
+                        slip=b.dynamics.slip, gamma=b.dynamics.gamma)
 
     def _solve_uncached(self, belief: Belief) -> tuple[GridMDP, Solution]:
         grid = self.grid if belief == self.true_belief else self._grid(belief)
@@ -83,7 +83,7 @@ class EvacuationWorld:
         This is Algorithm 2's forward rollout: actions from the believed policy, outcomes and
         rewards from the true world. It takes the most likely outcome each step.
         """
-        steps = self.building.max_steps if max_steps is None else max_steps
+        steps = self.building.dynamics.max_steps if max_steps is None else max_steps
         return most_likely_rollout(self.grid.mdp, self.policy(belief), self.grid.state_of(start), max_steps=steps)
 
     def expected_return(self, belief: Belief, start: Cell, horizon: int) -> float:
