@@ -25,6 +25,8 @@ from typing import Any
 
 from coachbot.errors import DomainError, read_text
 from coachbot.limits import MAX_EPISODES, MAX_EXPLORATION_STEPS, MAX_MAP_SIDE, MAX_STEPS
+from coachbot.sim.domain_file import Dynamics
+from coachbot.sim.domain_text import DomainText, key_line, key_lines
 
 Cell = tuple[int, int]  # (row, col)
 
@@ -40,28 +42,31 @@ _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]*$")
 
 
 @dataclass(frozen=True)
-class Region:
-    """A named set of cells the coach can talk about.
+class Place:
+    """A place the coach can name: a region or an exit.
 
     Attributes:
-        id: Unique id, e.g. ``"kitchen"``.
-        phrase: How to say it in a sentence, e.g. ``"the kitchen"``.
-        kind: ``"room"``, ``"hallway"`` or ``"area"``.
-        cells: The region's passable cells in row-major order.
+        id: Unique id, e.g. ``"kitchen"``, ``"front"``.
+        phrase: How to say it in a sentence, e.g. ``"the kitchen"``, ``"the front door"``.
     """
 
     id: str
     phrase: str
+
+
+@dataclass(frozen=True)
+class Region(Place):
+    """A named set of cells: its ``kind`` (``"room"``, ``"hallway"`` or ``"area"``) and its passable
+    ``cells`` in row-major order."""
+
     kind: str
     cells: tuple[Cell, ...]
 
 
 @dataclass(frozen=True)
-class Exit:
-    """An exit cell with its id (``"north"``, ``"front"``) and phrase (``"the front door"``)."""
+class Exit(Place):
+    """An exit: the ``cell`` of it."""
 
-    id: str
-    phrase: str
     cell: Cell
 
 
@@ -75,13 +80,20 @@ class Rewards:
 
 
 @dataclass(frozen=True)
-class Building:
+class EvacuationCoach:
+    """``[coach]``: SPEAR's threshold R_L, the cumulative reward below which the coach steps in, and the
+    evacuee's hazard-free exploration before the evacuation: its episodes, and the steps of each."""
+
+    threshold: float
+    exploration_episodes: int
+    exploration_steps: int
+
+
+@dataclass(frozen=True)
+class Building(DomainText):
     """A validated evacuation building. Build one with :func:`parse_building` or :func:`load_building`.
 
-    Attributes:
-        path: The file it came from, or ``"<generated>"`` / ``"<string>"``.
-        name: Display name.
-        description: One-line description (may be empty).
+    Attributes (beyond the file's, :class:`~coachbot.sim.domain_text.DomainText`):
         terrain: The map rows exactly as in the file.
         height: Number of rows.
         width: Number of columns.
@@ -90,18 +102,10 @@ class Building:
         fires: Fire cells (``F``), row-major.
         regions: Named regions, in file order.
         rewards: Exit, fire and step rewards.
-        slip: Probability that a move goes another way.
-        gamma: Discount factor.
-        max_steps: Episode cap.
-        threshold: SPEAR's R_L, the cumulative reward below which the coach steps in.
-        exploration_episodes: The evacuee's hazard-free exploration episodes.
-        exploration_steps: Steps per exploration episode.
-        source: The raw TOML text.
+        dynamics: Slip (the probability that a move goes another way), discount and episode cap.
+        coach: The coach's threshold and the evacuee's exploration.
     """
 
-    path: str
-    name: str
-    description: str
     terrain: tuple[str, ...]
     height: int
     width: int
@@ -110,13 +114,8 @@ class Building:
     fires: tuple[Cell, ...]
     regions: tuple[Region, ...]
     rewards: Rewards
-    slip: float
-    gamma: float
-    max_steps: int
-    threshold: float
-    exploration_episodes: int
-    exploration_steps: int
-    source: str
+    dynamics: Dynamics
+    coach: EvacuationCoach
 
     def __post_init__(self) -> None:
         region_of: dict[Cell, Region] = {}
@@ -170,85 +169,6 @@ class Building:
 
 
 # ---------------------------------------------------------------------------------------------
-# Finding keys in the raw text
-
-
-_KEY_PART = re.compile(r'"((?:[^"\\]|\\.)*)"|\'([^\']*)\'|([A-Za-z0-9_\-]+)')
-
-
-def _split_key(raw: str) -> tuple[str, ...] | None:
-    """Split a TOML dotted key (``a."b.c".d``) into parts; None if it does not look like one."""
-    parts: list[str] = []
-    pos, raw = 0, raw.strip()
-    while pos < len(raw):
-        m = _KEY_PART.match(raw, pos)
-        if not m:
-            return None
-        parts.append(next(g for g in m.groups() if g is not None))
-        pos = m.end()
-        while pos < len(raw) and raw[pos] in " \t":
-            pos += 1
-        if pos < len(raw):
-            if raw[pos] != ".":
-                return None
-            pos += 1
-            while pos < len(raw) and raw[pos] in " \t":
-                pos += 1
-    return tuple(parts) if parts else None
-
-
-_HEADER = re.compile(r"^\s*\[\[?\s*(.*?)\s*\]\]?\s*(#.*)?$")
-_KEY = r"(?:\"(?:[^\"\\]|\\.)*\"|'[^']*'|[A-Za-z0-9_\-]+)"  # a bare or quoted TOML key
-_ASSIGN = re.compile(r"^\s*(" + _KEY + r"(?:\s*\.\s*" + _KEY + r")*)\s*=")
-
-
-def key_lines(text: str) -> dict[str, int]:
-    """Map each dotted key and table header in TOML ``text`` to the 1-based line it first appears on.
-
-    A small line scanner, not a TOML parser: it follows ``[table]`` headers and ``key =`` lines and
-    skips the bodies of multi-line strings. Keys inside inline tables are not found.
-    """
-    found: dict[str, int] = {}
-    table: tuple[str, ...] = ()
-    in_string: str | None = None
-    for number, line in enumerate(text.splitlines(), 1):
-        if in_string is not None:
-            if line.count(in_string) % 2 == 1:
-                in_string = None
-            continue
-        header = _HEADER.match(line)
-        if header and not line.lstrip().startswith("#"):
-            parts = _split_key(header.group(1))
-            if parts is not None:
-                table = parts
-                found.setdefault(".".join(table), number)
-            continue
-        assign = _ASSIGN.match(line)
-        if assign:
-            parts = _split_key(assign.group(1))
-            if parts is not None:
-                found.setdefault(".".join(table + parts), number)
-            rest = line[assign.end():].lstrip()
-            for delim in ('"""', "'''"):
-                if rest.startswith(delim) and rest.count(delim) % 2 == 1:
-                    in_string = delim
-                    break
-    return found
-
-
-def find_key_line(text: str, key: str) -> int | None:
-    """The 1-based line of dotted ``key`` (or of its nearest enclosing table) in ``text``, or None."""
-    lines = key_lines(text)
-    parts = key.split(".")
-    while parts:
-        line = lines.get(".".join(parts))
-        if line is not None:
-            return line
-        parts.pop()
-    return None
-
-
-# ---------------------------------------------------------------------------------------------
 # Validation helpers
 
 
@@ -276,15 +196,7 @@ class _Checker:
         self.keys = key_lines(text)
 
     def line(self, key: str | None) -> int | None:
-        if not key:
-            return None
-        parts = key.split(".")
-        while parts:
-            line = self.keys.get(".".join(parts))
-            if line is not None:
-                return line
-            parts.pop()
-        return None
+        return key_line(self.keys, key) if key else None
 
     def fail(self, key: str | None, message: str, line: int | None = None) -> None:
         raise DomainError(self.path, message, line=line if line is not None else self.line(key), key=key)
@@ -539,8 +451,7 @@ def _build(ck: _Checker, data: dict) -> Building:
     return Building(
         path=ck.path, name=name, description=description, terrain=tuple(terrain), height=height, width=width,
         start=start, exits=exits, fires=tuple(cells_by_char[FIRE]), regions=regions, rewards=rewards,
-        slip=slip, gamma=gamma, max_steps=max_steps, threshold=threshold, exploration_episodes=episodes,
-        exploration_steps=steps, source=ck.text,
+        dynamics=Dynamics(slip, gamma, max_steps), coach=EvacuationCoach(threshold, episodes, steps), source=ck.text,
     )
 
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from coachbot.sim.evacuation.building import Building, Cell
 from coachbot.sim.evacuation.world import Belief
+from coachbot.sim.progress import Progress
 
 #: An exit is discovered when the explorer passes within this many cells of it (Chebyshev distance).
 SIGHT = 2
@@ -53,10 +54,10 @@ def explore(building: Building, rng: np.random.Generator) -> Exploration:
     exit_cells = {e.cell: e.id for e in building.exits}
     found: list[str] = []
     visited: set[Cell] = set()
-    for _ in range(building.exploration_episodes):
+    for _ in range(building.coach.exploration_episodes):
         r, c = cells[int(rng.integers(len(cells)))]
         heading = int(rng.integers(4))
-        for _ in range(building.exploration_steps):
+        for _ in range(building.coach.exploration_steps):
             visited.add((r, c))
             for cell, eid in exit_cells.items():
                 if eid not in found and max(abs(cell[0] - r), abs(cell[1] - c)) <= SIGHT:
@@ -73,22 +74,16 @@ def explore(building: Building, rng: np.random.Generator) -> Exploration:
         sr, sc = building.start
         nearest = min(building.exits, key=lambda e: (abs(e.cell[0] - sr) + abs(e.cell[1] - sc), e.id))
         found.append(nearest.id)
-    return Exploration(tuple(found), len(visited), building.exploration_episodes, fallback)
+    return Exploration(tuple(found), len(visited), building.coach.exploration_episodes, fallback)
 
 
 @dataclass(frozen=True)
-class EvacueeState:
-    """The evacuee during an evacuation: where it is and what it believes."""
+class EvacueeState(Progress):
+    """The evacuee during an evacuation: where it is and what it believes (its outcome, once finished:
+    ``"exit"``, ``"fire"``, ``"timeout"`` or ``"quit"``)."""
 
     position: Cell
     belief: Belief
-    steps: int = 0
-    total: float = 0.0
-    outcome: str | None = None  # "exit", "fire" or "timeout" once finished
-
-    @property
-    def finished(self) -> bool:
-        return self.outcome is not None
 
 
 def initial_state(building: Building, exploration: Exploration) -> EvacueeState:
