@@ -350,6 +350,7 @@ def _drive(executor, fn, chunks: list[list], context, prep, advance, *, in_fligh
 
     results: list = [None] * len(chunks)
     pending: dict = {}
+    done: set = set()
     upcoming = iter(enumerate(chunks))
 
     def submit_next() -> bool:
@@ -363,7 +364,8 @@ def _drive(executor, fn, chunks: list[list], context, prep, advance, *, in_fligh
             pass
         while pending:
             done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
-            for future in done:
+            while done:
+                future = done.pop()
                 i = pending.pop(future)
                 out = future.result()
                 results[i] = out["results"]
@@ -386,6 +388,11 @@ def _drive(executor, fn, chunks: list[list], context, prep, advance, *, in_fligh
                 _end_workers(executor)
             else:
                 executor.shutdown(wait=False)  # distributed's executor cancels every future it made
+            # The traceback keeps this frame alive, and a Dask client forgets a future only once nothing
+            # refers to it: drop this frame's references now, not whenever the garbage collector runs.
+            pending.clear()
+            done.clear()
+            future = None  # noqa: F841
         finally:
             signal.signal(signal.SIGINT, previous)
         raise

@@ -124,14 +124,17 @@ def test_ctrl_c_cancels_the_futures(cluster):
     with pytest.raises(KeyboardInterrupt):
         pool.pool_map(_timing_task, [(i, "always") for i in range(20)], cluster=cluster, prepare=prepare)
 
+    def left() -> tuple[dict, list]:
+        return {w: t for w, t in c.processing().items() if t}, [k for k in c.futures if "run_chunk" in str(k)]
+
     def idle() -> bool:  # nothing running, and none of the chunks' futures left
-        return not any(c.processing().values()) and not [k for k in c.futures if "run_chunk" in str(k)]
+        return left() == ({}, [])
 
     for _ in range(1200):  # the scheduler hears of the cancellation asynchronously (a hang guard, not a timing)
         if idle():
             break
         time.sleep(0.1)
-    assert idle() and len(sent) == 3
+    assert idle() and len(sent) == 3, f"still running / futures kept: {left()}"
 
 
 def test_a_bad_cluster_address_is_one_line(capsys):
