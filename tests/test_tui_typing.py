@@ -38,25 +38,35 @@ async def send(pilot, text: str) -> None:
     await pilot.press(*text, "enter")
 
 
+async def watch_until_asked(app: CoachApp, pilot) -> None:
+    """Step the tabletop run until it fails and the coach asks what went wrong."""
+    for _ in range(40):
+        if app.world.snapshot.phase != "watching":
+            break
+        await pilot.press("n")
+    assert app.world.snapshot.phase == "asking"
+
+
+async def answer_until_repaired(app: CoachApp, pilot) -> None:
+    """Answer the coach's questions as the person would (yes, no or a number) until the phase changes."""
+    session = app.runner.session
+    for _ in range(20):
+        if app.world.snapshot.phase != "asking":
+            break
+        await send(pilot, str(session.oracle.answer(session.pending)))
+    assert app.world.snapshot.phase != "asking"  # repaired (or given up on): the phase changed
+
+
 async def test_the_issue_repro_after_a_tabletop_repair_keeps_the_app_and_the_line(tmp_path):
     log = tmp_path / "t.mcap"
     app = CoachApp(open_scenario("tabletop:handoff", seed=0), log)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        for _ in range(40):  # watch the run until it fails and the coach asks what went wrong
-            if app.world.snapshot.phase != "watching":
-                break
-            await pilot.press("n")
-        assert app.world.snapshot.phase == "asking"
+        await watch_until_asked(app, pilot)
         await pilot.pause()
         assert isinstance(app.focused, ChatInput)
         await send(pilot, "keep the cup upright")
-        session = app.runner.session
-        for _ in range(10):  # answer the coach's questions until the repair is done
-            if app.world.snapshot.phase != "asking":
-                break
-            await send(pilot, "yes" if session.oracle.answer(session.pending) else "no")
-        assert app.world.snapshot.phase != "asking"  # repaired: the new run plays
+        await answer_until_repaired(app, pilot)  # repaired: the new run plays
         await pilot.pause()
         assert isinstance(app.focused, ChatInput)  # the focus stayed in the input
         await send(pilot, QUESTION)
@@ -81,18 +91,9 @@ async def test_a_line_right_after_each_tabletop_repair_reaches_the_chat(tmp_path
     app = CoachApp(open_scenario(target, seed=0), log)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        for _ in range(40):
-            if app.world.snapshot.phase != "watching":
-                break
-            await pilot.press("n")
-        assert app.world.snapshot.phase == "asking"
+        await watch_until_asked(app, pilot)
         await send(pilot, REPAIRS[target])
-        session = app.runner.session
-        for _ in range(20):
-            if app.world.snapshot.phase != "asking":
-                break
-            await send(pilot, str(session.oracle.answer(session.pending)))  # yes, no or a number, as the person would
-        assert app.world.snapshot.phase != "asking"  # repaired (or given up on): the phase changed
+        await answer_until_repaired(app, pilot)
         await send(pilot, QUESTION)  # straight after the phase change, no pause
         await pilot.pause()
         assert app.is_running and isinstance(app.focused, ChatInput)
