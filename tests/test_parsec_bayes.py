@@ -416,3 +416,13 @@ def test_the_commands_and_the_scenario_know_every_method():
 
     assert COMMAND_METHODS == METHODS
     assert SCENARIOS["tabletop"].conditions == METHODS  # the TUI's default (the first) is bayes
+
+
+def test_calibrating_on_a_task_whose_target_cannot_be_said_is_a_one_line_error(tmp_path):
+    from coachbot.errors import DomainError
+    from coachbot.evaluate.parsec_commands import calibrate_file
+
+    bad = tmp_path / "limited.tsv"
+    bad.write_text("handoff\tkeep the cup level\thigh\nhandoff_limited\tkeep the cup level\thigh\n")
+    with pytest.raises(DomainError, match=r"limited.tsv:2: .*cannot express its target upright\(cup\)"):
+        calibrate_file(bad)

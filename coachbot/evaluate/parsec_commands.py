@@ -288,6 +288,9 @@ def calibrate_file(path: str | Path) -> dict:
         except CoachbotError as exc:
             raise DomainError(path, f"task {task!r}: {exc}", line=line) from exc
         example = prior_example(repair.setup(True), text, repair.oracle(text).target)
+        if example.base is not None and example.target not in example.base:
+            raise DomainError(path, f"task {task!r}: its vocabulary cannot express its target {example.target}, "
+                              "so no prior can be fitted to it (leave this task out of a tuning file)", line=line)
         if example.possible is not None and example.target not in example.possible:
             raise DomainError(path, f"task {task!r}: its target {example.target} cannot change the failing plan, "
                               "so no prior can be fitted to it (is the task's target right?)", line=line)
